@@ -1,0 +1,2 @@
+<library path="lib/liblidar_tracking_nodelets">
+</library>

@@ -1,0 +1,131 @@
+/**
+ * @file tracking_types.h
+ * @brief Plain data types of the ROS-free tracker: detections in, tracks out, configuration.
+ */
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace lidar_tracking
+{
+/// @brief Class labels shared with DetectedObject / TrackedObject messages.
+enum TrackClass : uint8_t
+{
+  kClassUnknown = 0,
+  kClassCar = 1,
+  kClassTruck = 2,
+  kClassBus = 3,
+  kClassCyclist = 4,
+  kClassPedestrian = 5,
+  kNumTrackClasses = 6
+};
+
+/// @brief Track states shared with the TrackedObject message.
+enum TrackState : uint8_t
+{
+  kTrackTentative = 0,
+  kTrackConfirmed = 1,
+  kTrackCoasting = 2
+};
+
+/**
+ * @brief One detected box, already transformed into the fixed frame.
+ */
+struct Detection
+{
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();      ///< box centre (m)
+  Eigen::Vector3d dimensions = Eigen::Vector3d::Zero();  ///< length, width, height (m)
+  double yaw = 0;  ///< heading (rad), ambiguous by pi for detections
+  uint8_t label = 0;
+  float confidence = 0;
+  uint32_t num_points = 0;
+};
+
+/// @brief Motion model of every track's Kalman filter.
+enum class MotionModel
+{
+  Static,                ///< position random walk, no velocity (reports zero velocity)
+  ConstantVelocity,      ///< linear KF, [x y vx vy yaw]
+  ConstantAcceleration,  ///< linear KF, [x y vx vy ax ay yaw]
+  CTRV                   ///< EKF, [x y v yaw yaw_rate]: constant turn rate and velocity
+};
+
+/**
+ * @brief Tracker parameters. Every field may be changed at run time (setConfig).
+ *
+ * Noise values were tuned on the synthetic sequences of test_tracking_filter.cpp (10 Hz,
+ * 0.15 m centre noise, 0.1 rad yaw noise); see the README section on tracking.
+ */
+struct TrackerConfig
+{
+  /// CTRV: it is the only model that yields a yaw rate and, on the synthetic turning and
+  /// straight sequences, its speed error is as low as CV's (numbers in the README).
+  MotionModel model = MotionModel::CTRV;
+  int confirm_hits = 6;  ///< original design: shown after matched in more than 5 frames
+  int max_misses = 5;    ///< a track is deleted at its max_misses-th consecutive miss
+  /// Tentative tracks are deleted at this many consecutive misses (1: at the first miss, which
+  /// keeps clutter from ever reaching confirm_hits).
+  int tentative_max_misses = 1;
+  double gate_chi2 = 9.21;         ///< Mahalanobis gate on BEV position (2 dof, 99 %)
+  double max_gate_distance = 4.0;  ///< and a hard distance gate (m)
+  /// A gap between sweeps larger than this (s) drops every track: after it a prediction is
+  /// meaningless and a stale track would steal a new object's detections.
+  double max_dt = 1.0;
+  bool publish_tentative = false;
+
+  // --- measurement noise (standard deviations) ------------------------------------------
+  double meas_pos_std = 0.15;  ///< box centre, per axis (m)
+  double meas_yaw_std = 0.1;   ///< box heading (rad), modulo pi
+  /// A detection whose footprint (l*w) is below this fraction of the track's smoothed footprint
+  /// is a partial view: its centre noise is multiplied by partial_view_noise_scale.
+  double partial_view_area_ratio = 0.7;
+  double partial_view_noise_scale = 3.0;
+
+  // --- process noise ----------------------------------------------------------------------
+  double accel_std = 1.5;       ///< CV / CTRV: white acceleration (m/s^2)
+  double jerk_std = 3.0;        ///< CA: white jerk (m/s^3)
+  double yaw_accel_std = 0.6;   ///< CTRV: white yaw acceleration (rad/s^2)
+  double yaw_walk_std = 0.3;    ///< Static / CV / CA: heading random walk (rad/sqrt(s))
+  double static_walk_std = 0.05;  ///< Static: position random walk (m/sqrt(s))
+
+  // --- initial uncertainty of a new track -------------------------------------------------
+  double init_speed_std = 8.0;     ///< (m/s) per axis; covers urban speeds within ~2 sigma
+  double init_accel_std = 2.0;     ///< (m/s^2), CA
+  double init_yaw_rate_std = 0.5;  ///< (rad/s), CTRV
+
+  /// The heading is flipped by pi to the velocity direction once the speed exceeds both this
+  /// (m/s) and 3 standard deviations of the speed estimate.
+  double heading_flip_min_speed = 1.0;
+
+  // --- box size smoothing -----------------------------------------------------------------
+  double size_grow_gain = 0.5;    ///< fast growth: partial views only ever underestimate
+  double size_shrink_gain = 0.05; ///< slow shrink: a partial view should not shrink the box
+  double z_gain = 0.3;            ///< centre height low-pass gain
+};
+
+/**
+ * @brief One track after an update, in the fixed frame.
+ */
+struct TrackOutput
+{
+  uint32_t id = 0;
+  uint8_t label = 0;
+  float label_confidence = 0;
+  uint8_t state = 0;  ///< TrackState
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dimensions = Eigen::Vector3d::Zero();
+  double yaw = 0;
+  Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();
+  bool has_yaw_rate = false;
+  double yaw_rate = 0, yaw_rate_variance = 0;
+  bool has_acceleration = false;
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+  double age = 0;  ///< seconds since birth
+  uint32_t hits = 0, consecutive_misses = 0;
+};
+
+}  // namespace lidar_tracking

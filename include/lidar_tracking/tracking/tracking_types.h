@@ -74,6 +74,13 @@ struct TrackerConfig
   /// meaningless and a stale track would steal a new object's detections.
   double max_dt = 1.0;
   bool publish_tentative = false;
+  /// Association cost adds this times the squared heading innovation (modulo pi, over its
+  /// variance, capped at 9): it only breaks ties between gated pairs, e.g. two cars crossing at
+  /// the same point with different headings. 0 disables.
+  double yaw_cost_weight = 1.0;
+  /// A measured heading (modulo pi) more than this many sigma and 0.3 rad off the track's is
+  /// treated as an outlier and not fused (a wrong association or an L-fit on the wrong side).
+  double yaw_outlier_sigma = 3.0;
 
   // --- measurement noise (standard deviations) ------------------------------------------
   double meas_pos_std = 0.15;  ///< box centre, per axis (m)

@@ -1,0 +1,94 @@
+/**
+ * @file multi_object_tracker.h
+ * @brief ROS-free multi-object tracker: predict, gate, Hungarian association, update, track
+ *        life cycle. Detections and tracks live in one fixed frame.
+ */
+#pragma once
+
+#include "lidar_tracking/tracking/hungarian.h"
+#include "lidar_tracking/tracking/track.h"
+#include "lidar_tracking/tracking/tracking_types.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace lidar_tracking
+{
+/// @brief Why the last update() dropped all tracks.
+enum class ResetReason
+{
+  None,            ///< no reset
+  StampBackwards,  ///< stamp older than the previous one (looping bag): full reset
+  TimeGap          ///< stamp more than max_dt after the previous one: tracks dropped
+};
+
+/**
+ * @brief Tracks boxes over sweeps.
+ *
+ * Per sweep: dt = stamp - previous stamp; every track is predicted by dt (dt == 0, a repeated
+ * stamp, predicts nothing); the cost of track i / detection j is the squared Mahalanobis
+ * distance of the BEV centre under the innovation covariance, forbidden when above gate_chi2,
+ * farther than max_gate_distance or of incompatible class; solveAssignment() picks the pairs.
+ * Matched tracks are updated, unmatched tracks count a miss (confirmed -> coasting, deleted at
+ * max_misses; tentative deleted at tentative_max_misses, default 1 = at the first miss), each
+ * unmatched detection births a tentative track, confirmed after confirm_hits hits.
+ *
+ * Time: a stamp older than the previous one resets the tracker (ResetReason::StampBackwards);
+ * a gap above max_dt drops every track (ResetReason::TimeGap), because a prediction that far
+ * is meaningless and would steal detections from new objects; both set lastUpdateWasReset()
+ * and the sweep's detections then start new tracks. Ids keep counting up across resets.
+ */
+class MultiObjectTracker
+{
+public:
+  explicit MultiObjectTracker(const TrackerConfig& cfg = {});
+
+  /// @brief Live reconfigure; tracks are kept (a new motion model converts their filters).
+  void setConfig(const TrackerConfig& cfg);
+  const TrackerConfig& config() const { return cfg_; }
+
+  /// @brief Forgets all tracks and the last stamp; ids keep counting up (never reused in a run).
+  void reset();
+
+  /**
+   * @brief One sweep. stamp in seconds. Returns confirmed + coasting tracks (plus tentative if
+   *        configured), sorted by id. Without a sensor position the partial-view side is
+   *        inferred from the innovation; prefer the overload below.
+   */
+  std::vector<TrackOutput> update(double stamp, const std::vector<Detection>& detections);
+
+  /**
+   * @brief Same, with the sensor origin in the fixed frame at this sweep, which tells which box
+   *        corner is the visible one (partial-view re-anchoring, see Track).
+   */
+  std::vector<TrackOutput> update(double stamp, const std::vector<Detection>& detections,
+                                  const Eigen::Vector3d& sensor_position);
+
+  /// @brief True when the last update() dropped the tracks (see lastResetReason()).
+  bool lastUpdateWasReset() const { return last_reason_ != ResetReason::None; }
+  ResetReason lastResetReason() const { return last_reason_; }
+
+  std::size_t numTracks() const { return tracks_.size(); }
+  /// @brief All tracks, tentative included, in creation order.
+  const std::vector<Track>& tracks() const { return tracks_; }
+
+  /// @brief The association result of the last update (rows: tracks before births, cols:
+  ///        detections), for diagnostics and tests.
+  const Assignment& lastAssignment() const { return last_assignment_; }
+
+private:
+  std::vector<TrackOutput> step(double stamp, const std::vector<Detection>& detections,
+                                const Eigen::Vector3d* sensor);
+  void buildCostMatrix(const std::vector<Detection>& detections);
+
+  TrackerConfig cfg_;
+  std::vector<Track> tracks_;
+  uint32_t next_id_ = 1;
+  bool has_stamp_ = false;
+  double last_stamp_ = 0;
+  ResetReason last_reason_ = ResetReason::None;
+  Eigen::MatrixXd cost_;
+  Assignment last_assignment_;
+};
+
+}  // namespace lidar_tracking

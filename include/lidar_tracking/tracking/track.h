@@ -1,0 +1,82 @@
+/**
+ * @file track.h
+ * @brief One track: motion filter plus box size, height, class votes and life-cycle counters.
+ */
+#pragma once
+
+#include "lidar_tracking/tracking/motion_filter.h"
+#include "lidar_tracking/tracking/tracking_types.h"
+
+#include <array>
+
+namespace lidar_tracking
+{
+/// @brief Vehicles (car/truck/bus) and vulnerable road users (cyclist/pedestrian) never mix;
+///        unknown is compatible with everything.
+bool labelsCompatible(uint8_t a, uint8_t b);
+
+/**
+ * @brief A single tracked object in the fixed frame.
+ *
+ * Partial views: the box of a partly visible car is shorter and its centre is shifted toward
+ * the sensor, while the box corner nearest the sensor is observed correctly. The track keeps
+ * smoothed full dimensions (fast growth, slow shrink) and
+ *  1. re-anchors the measured centre on that visible corner: measured centre = visible corner
+ *     minus half the smoothed dimensions, so a short box does not pull the centre;
+ *  2. when the smoothed dimensions change, moves the state's centre by the same amount away
+ *     from the visible corner, so the growth from partial to full view is a pure position shift
+ *     and never enters the velocity;
+ *  3. inflates the centre noise of a detection clearly smaller than the smoothed box.
+ * The visible corner comes from the sensor position when the caller gives one; without it, the
+ * side is inferred from the innovation (the centre of a shorter box lies toward the sensor).
+ */
+class Track
+{
+public:
+  /// @brief Births a tentative track from an unmatched detection.
+  Track(uint32_t id, double stamp, const Detection& det, const TrackerConfig& cfg);
+
+  /// @brief Prediction only (dt <= 0 does nothing).
+  void predict(double dt, const TrackerConfig& cfg);
+
+  /// @brief Measurement update with an associated detection; sensor may be null.
+  void update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg);
+
+  /// @brief No detection this sweep: counts the miss, confirmed tracks start coasting.
+  void markMissed();
+
+  /// @brief True when the track has been missed too often for its state.
+  bool expired(const TrackerConfig& cfg) const;
+
+  /// @brief Snapshot for the caller, stamp is the current sweep's time.
+  TrackOutput output(double stamp) const;
+
+  uint32_t id() const { return id_; }
+  uint8_t label() const;
+  uint8_t state() const { return state_; }
+  MotionFilter& filter() { return filter_; }
+  const MotionFilter& filter() const { return filter_; }
+  const Eigen::Vector3d& dimensions() const { return dims_; }
+
+  /// @brief Heading term of the association cost (see TrackerConfig::yaw_cost_weight).
+  double yawCost(const Detection& det, const TrackerConfig& cfg) const;
+
+  /// @brief Base centre noise of a detection (before partial-view inflation).
+  static Eigen::Matrix2d baseMeasurementNoise(const TrackerConfig& cfg);
+
+private:
+  /// Whether the detector's heading is worth measuring (elongated, not a pedestrian).
+  static bool yawObservable(const Detection& det);
+
+  uint32_t id_;
+  double birth_stamp_;
+  MotionFilter filter_;
+  Eigen::Vector3d dims_;
+  double z_;      ///< low-passed centre height
+  double z_var_;  ///< its variance
+  std::array<float, kNumTrackClasses> votes_{};
+  uint8_t state_ = kTrackTentative;
+  uint32_t hits_ = 1, misses_ = 0;
+};
+
+}  // namespace lidar_tracking

@@ -1,0 +1,119 @@
+/**
+ * @file tracking_multi_object_tracker.cpp
+ * @brief Sweep loop of the multi-object tracker (see multi_object_tracker.h).
+ */
+#include "lidar_tracking/tracking/multi_object_tracker.h"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+
+namespace lidar_tracking
+{
+namespace
+{
+/// Stand-in for a forbidden pair; anything at or above it is never assigned.
+constexpr double kForbidden = 1e9;
+}  // namespace
+
+MultiObjectTracker::MultiObjectTracker(const TrackerConfig& cfg) : cfg_(cfg) {}
+
+void MultiObjectTracker::setConfig(const TrackerConfig& cfg) { cfg_ = cfg; }
+
+void MultiObjectTracker::reset()
+{
+  tracks_.clear();
+  has_stamp_ = false;
+  last_assignment_ = Assignment{};
+}
+
+std::vector<TrackOutput> MultiObjectTracker::update(double stamp,
+                                                    const std::vector<Detection>& detections)
+{
+  return step(stamp, detections, nullptr);
+}
+
+std::vector<TrackOutput> MultiObjectTracker::update(double stamp,
+                                                    const std::vector<Detection>& detections,
+                                                    const Eigen::Vector3d& sensor_position)
+{
+  return step(stamp, detections, &sensor_position);
+}
+
+void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detections)
+{
+  const int nt = static_cast<int>(tracks_.size()), nd = static_cast<int>(detections.size());
+  cost_.setConstant(nt, nd, kForbidden);
+  const Eigen::Matrix2d R = Track::baseMeasurementNoise(cfg_);
+  const double max_d2 = cfg_.max_gate_distance * cfg_.max_gate_distance;
+  for (int i = 0; i < nt; ++i)
+  {
+    const Track& t = tracks_[i];
+    const Eigen::Vector2d p = t.filter().position();
+    // One 2x2 inverse per track; each pair is then a handful of flops.
+    const Eigen::Matrix2d S_inv = t.filter().innovationCovariance(R).inverse();
+    const uint8_t label = t.label();
+    for (int j = 0; j < nd; ++j)
+    {
+      const Eigen::Vector2d d = detections[j].center.head<2>() - p;
+      if (d.squaredNorm() > max_d2 || !labelsCompatible(label, detections[j].label))
+        continue;
+      const double m2 = d.dot(S_inv * d);
+      if (m2 <= cfg_.gate_chi2)
+        cost_(i, j) = m2 + t.yawCost(detections[j], cfg_);
+    }
+  }
+}
+
+std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
+                                                  const std::vector<Detection>& detections,
+                                                  const Eigen::Vector3d* sensor)
+{
+  last_reason_ = ResetReason::None;
+  double dt = 0;
+  if (has_stamp_)
+  {
+    dt = stamp - last_stamp_;
+    if (dt < 0)
+    {
+      reset();
+      last_reason_ = ResetReason::StampBackwards;
+      dt = 0;
+    }
+    else if (dt > cfg_.max_dt)
+    {
+      tracks_.clear();
+      last_reason_ = ResetReason::TimeGap;
+      dt = 0;
+    }
+  }
+  has_stamp_ = true;
+  last_stamp_ = stamp;
+
+  for (Track& t : tracks_)
+    t.predict(dt, cfg_);
+
+  buildCostMatrix(detections);
+  last_assignment_ = solveAssignment(cost_, kForbidden);
+
+  for (const auto& m : last_assignment_.matches)
+    tracks_[m.first].update(detections[m.second], sensor, cfg_);
+  for (int i : last_assignment_.unmatched_rows)
+    tracks_[i].markMissed();
+
+  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                               [this](const Track& t) { return t.expired(cfg_); }),
+                tracks_.end());
+  for (int j : last_assignment_.unmatched_cols)
+    tracks_.emplace_back(next_id_++, stamp, detections[j], cfg_);
+
+  std::vector<TrackOutput> out;
+  out.reserve(tracks_.size());
+  for (const Track& t : tracks_)
+    if (t.state() != kTrackTentative || cfg_.publish_tentative)
+      out.push_back(t.output(stamp));
+  // Tracks are created with increasing ids and erased in place, so out is sorted by id.
+  return out;
+}
+
+}  // namespace lidar_tracking

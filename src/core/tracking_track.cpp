@@ -1,0 +1,196 @@
+/**
+ * @file tracking_track.cpp
+ * @brief Track update: partial-view re-anchoring, size smoothing, class votes (see track.h).
+ */
+#include "lidar_tracking/tracking/track.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lidar_tracking
+{
+namespace
+{
+int labelGroup(uint8_t l)
+{
+  if (l == kClassCar || l == kClassTruck || l == kClassBus)
+    return 1;
+  if (l == kClassCyclist || l == kClassPedestrian)
+    return 2;
+  return 0;
+}
+
+double signOr(double v, double fallback) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : fallback); }
+
+/// Smoothed size: detections only ever see part of an object, so growth is trusted faster.
+double smoothSize(double current, double measured, const TrackerConfig& cfg)
+{
+  const double gain = measured > current ? cfg.size_grow_gain : cfg.size_shrink_gain;
+  return current + gain * (measured - current);
+}
+}  // namespace
+
+bool labelsCompatible(uint8_t a, uint8_t b)
+{
+  const int ga = labelGroup(a), gb = labelGroup(b);
+  return ga == 0 || gb == 0 || ga == gb;
+}
+
+double Track::yawCost(const Detection& det, const TrackerConfig& cfg) const
+{
+  if (cfg.yaw_cost_weight <= 0 || !yawObservable(det))
+    return 0.0;
+  const double d =
+      MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(det.yaw, filter_.yaw()) - filter_.yaw());
+  const double var = filter_.yawVariance() + cfg.meas_yaw_std * cfg.meas_yaw_std;
+  return cfg.yaw_cost_weight * std::min(d * d / var, 9.0);
+}
+
+Eigen::Matrix2d Track::baseMeasurementNoise(const TrackerConfig& cfg)
+{
+  return Eigen::Matrix2d::Identity() * (cfg.meas_pos_std * cfg.meas_pos_std);
+}
+
+bool Track::yawObservable(const Detection& det)
+{
+  // A near-square footprint has no meaningful heading, nor has a pedestrian's box.
+  const double l = det.dimensions.x(), w = det.dimensions.y();
+  return det.label != kClassPedestrian && std::max(l, w) > 1.2 * std::min(l, w);
+}
+
+Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfig& cfg)
+  : id_(id), birth_stamp_(stamp), dims_(det.dimensions), z_(det.center.z()),
+    z_var_(cfg.meas_pos_std * cfg.meas_pos_std)
+{
+  const double yaw_var = yawObservable(det) ? cfg.meas_yaw_std * cfg.meas_yaw_std : M_PI * M_PI;
+  filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
+  votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
+}
+
+void Track::predict(double dt, const TrackerConfig& cfg)
+{
+  if (filter_.model() != cfg.model)
+    filter_.convert(cfg.model, cfg);  // live reconfigure of the model
+  filter_.predict(dt, cfg);
+}
+
+void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg)
+{
+  // Box frame: the detection's heading, taken modulo pi nearest the track's, so that length
+  // and width of detection and track refer to the same axes.
+  const double yaw = MotionFilter::nearestModuloPi(det.yaw, filter_.yaw());
+  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
+  const Eigen::Vector2d c_det = det.center.head<2>();
+  const double l = det.dimensions.x(), w = det.dimensions.y();
+  const double L0 = dims_.x(), W0 = dims_.y();
+  const double L1 = smoothSize(L0, l, cfg), W1 = smoothSize(W0, w, cfg);
+
+  // Side of the visible corner along u and n (+1: toward +u / +n).
+  double sx, sy;
+  if (sensor)
+  {
+    const Eigen::Vector2d r = sensor->head<2>() - c_det;
+    sx = signOr(r.dot(u), 1.0);
+    sy = signOr(r.dot(n), 1.0);
+  }
+  else
+  {
+    // The visible corner is common to the track's box (size L0) and the detection (size l):
+    // c_det - c_track = -s (l - L0) / 2 along each axis. Only trust this when the size
+    // difference is clearly larger than the noise; otherwise no re-anchoring on that axis.
+    const Eigen::Vector2d innov = c_det - filter_.position();
+    const double min_diff = 4.0 * cfg.meas_pos_std;
+    sx = std::abs(l - L0) > min_diff ? -signOr(innov.dot(u), 0.0) * signOr(l - L0, 0.0) : 0.0;
+    sy = std::abs(w - W0) > min_diff ? -signOr(innov.dot(n), 0.0) * signOr(w - W0, 0.0) : 0.0;
+  }
+  // (2) the size change moves the state's centre away from the visible corner.
+  filter_.shiftPosition(-sx * (L1 - L0) / 2 * u - sy * (W1 - W0) / 2 * n);
+  // (1) measured centre anchored on the visible corner with the smoothed size.
+  const Eigen::Vector2d z = c_det + sx * (l - L1) / 2 * u + sy * (w - W1) / 2 * n;
+
+  // (3) partial views are noisier than the anchoring assumes.
+  Eigen::Matrix2d R = baseMeasurementNoise(cfg);
+  if (l * w < cfg.partial_view_area_ratio * L1 * W1)
+    R *= cfg.partial_view_noise_scale * cfg.partial_view_noise_scale;
+
+  const double yaw_var = cfg.meas_yaw_std * cfg.meas_yaw_std;
+  const double yaw_innov = std::abs(MotionFilter::wrapAngle(yaw - filter_.yaw()));
+  const bool yaw_outlier = yaw_innov > 0.3 &&
+                           yaw_innov > cfg.yaw_outlier_sigma * std::sqrt(filter_.yawVariance() + yaw_var);
+  filter_.update(z, R, yawObservable(det) && !yaw_outlier, yaw, yaw_var);
+  filter_.resolveHeading(cfg);
+
+  dims_ = Eigen::Vector3d(L1, W1, smoothSize(dims_.z(), det.dimensions.z(), cfg));
+  z_ += cfg.z_gain * (det.center.z() - z_);
+  // Steady-state variance of a first-order low-pass with gain g on white noise: g / (2 - g).
+  z_var_ = cfg.z_gain / (2.0 - cfg.z_gain) * cfg.meas_pos_std * cfg.meas_pos_std;
+
+  // Class votes decay so that a track can change its mind, slowly.
+  for (float& v : votes_)
+    v *= 0.95f;
+  votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
+
+  ++hits_;
+  misses_ = 0;
+  if (state_ == kTrackCoasting || (state_ == kTrackTentative && hits_ >= static_cast<uint32_t>(
+                                                                            cfg.confirm_hits)))
+    state_ = kTrackConfirmed;
+}
+
+void Track::markMissed()
+{
+  ++misses_;
+  if (state_ == kTrackConfirmed)
+    state_ = kTrackCoasting;
+}
+
+bool Track::expired(const TrackerConfig& cfg) const
+{
+  const int limit = state_ == kTrackTentative ? cfg.tentative_max_misses : cfg.max_misses;
+  return static_cast<int>(misses_) >= std::max(limit, 1);
+}
+
+uint8_t Track::label() const
+{
+  // Any known class outvotes "unknown".
+  int best = 0;
+  for (int c = 1; c < kNumTrackClasses; ++c)
+    if (votes_[c] > 0 && (best == 0 || votes_[c] > votes_[best]))
+      best = c;
+  return static_cast<uint8_t>(best);
+}
+
+TrackOutput Track::output(double stamp) const
+{
+  TrackOutput o;
+  o.id = id_;
+  o.label = label();
+  float total = 0;
+  for (float v : votes_)
+    total += v;
+  o.label_confidence = total > 0 ? votes_[o.label] / total : 0.f;
+  o.state = state_;
+  o.center = Eigen::Vector3d(filter_.position().x(), filter_.position().y(), z_);
+  o.dimensions = dims_;
+  o.yaw = filter_.yaw();
+  o.position_covariance.setZero();
+  o.position_covariance.topLeftCorner<2, 2>() = filter_.positionCovariance();
+  o.position_covariance(2, 2) = z_var_;  // the height is low-passed, not part of the KF
+  const Eigen::Vector2d v = filter_.velocity();
+  o.velocity = Eigen::Vector3d(v.x(), v.y(), 0.0);
+  o.velocity_covariance.setZero();
+  o.velocity_covariance.topLeftCorner<2, 2>() = filter_.velocityCovariance();
+  o.velocity_covariance(2, 2) = 0.01;  // ground motion: vertical speed assumed ~0
+  o.has_yaw_rate = filter_.hasYawRate();
+  o.yaw_rate = filter_.yawRate();
+  o.yaw_rate_variance = filter_.yawRateVariance();
+  o.has_acceleration = filter_.hasAcceleration();
+  const Eigen::Vector2d a = filter_.acceleration();
+  o.acceleration = Eigen::Vector3d(a.x(), a.y(), 0.0);
+  o.age = stamp - birth_stamp_;
+  o.hits = hits_;
+  o.consecutive_misses = misses_;
+  return o;
+}
+
+}  // namespace lidar_tracking

@@ -1,0 +1,379 @@
+/**
+ * @file test_tracking_scenarios.cpp
+ * @brief Scripted detection sequences through MultiObjectTracker: life cycle, ids, crossing
+ *        targets, occlusion, static object, heading flip, partial view, time handling.
+ */
+#include "lidar_tracking/tracking/multi_object_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+using namespace lidar_tracking;
+
+namespace
+{
+constexpr double kDt = 0.1;
+
+Detection car(double x, double y, double yaw, double l = 4.5, double w = 1.8)
+{
+  Detection d;
+  d.center = Eigen::Vector3d(x, y, 0.8);
+  d.dimensions = Eigen::Vector3d(l, w, 1.5);
+  d.yaw = yaw;
+  d.label = kClassCar;
+  d.confidence = 0.9f;
+  d.num_points = 200;
+  return d;
+}
+
+const TrackOutput* findId(const std::vector<TrackOutput>& out, uint32_t id)
+{
+  for (const auto& o : out)
+    if (o.id == id)
+      return &o;
+  return nullptr;
+}
+
+/// Two cars crossing; returns true when both keep one id each from confirmation to the end.
+void runCrossing(double angle_b, double lateral_offset, unsigned seed)
+{
+  MultiObjectTracker trk;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 0.1);
+  const double v = 10.0;
+  const Eigen::Vector2d da(1, 0), db(std::cos(angle_b), std::sin(angle_b));
+  // Both reach the crossing point (offset by lateral_offset) at t = 3 s.
+  std::map<int, uint32_t> id_of;  // target -> id
+  for (int k = 0; k <= 60; ++k)
+  {
+    const double t = k * kDt;
+    const Eigen::Vector2d pa = (t - 3.0) * v * da;
+    const Eigen::Vector2d pb = Eigen::Vector2d(0, lateral_offset) + (t - 3.0) * v * db;
+    std::vector<Detection> dets = {car(pa.x() + n(rng), pa.y() + n(rng), 0.0),
+                                   car(pb.x() + n(rng), pb.y() + n(rng), angle_b)};
+    const auto out = trk.update(100.0 + t, dets);
+    for (const auto& o : out)
+    {
+      const int target = (o.center.head<2>() - pa).norm() < (o.center.head<2>() - pb).norm() ? 0 : 1;
+      // Away from the crossing the nearest target is unambiguous; there the id must not change.
+      if ((pa - pb).norm() < 3.0)
+        continue;
+      if (!id_of.count(target))
+        id_of[target] = o.id;
+      EXPECT_EQ(id_of[target], o.id) << "target " << target << " t " << t << " seed " << seed << " angle " << angle_b;
+    }
+  }
+  EXPECT_EQ(id_of.size(), 2u);
+  EXPECT_NE(id_of[0], id_of[1]);
+}
+}  // namespace
+
+TEST(TrackerScenario, ConfirmedAfterConfirmHits)
+{
+  MultiObjectTracker trk;
+  for (int k = 0; k < 5; ++k)
+  {
+    EXPECT_TRUE(trk.update(k * kDt, {car(10 + k, 0, 0)}).empty()) << k;
+    EXPECT_EQ(trk.numTracks(), 1u);
+  }
+  const auto out = trk.update(5 * kDt, {car(15, 0, 0)});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].id, 1u);
+  EXPECT_EQ(out[0].state, kTrackConfirmed);
+  EXPECT_EQ(out[0].hits, 6u);
+  EXPECT_EQ(out[0].label, kClassCar);
+  EXPECT_NEAR(out[0].age, 0.5, 1e-9);
+}
+
+TEST(TrackerScenario, PublishTentativeAndTentativeDiesAtFirstMiss)
+{
+  TrackerConfig cfg;
+  cfg.publish_tentative = true;
+  MultiObjectTracker trk(cfg);
+  auto out = trk.update(0.0, {car(10, 0, 0)});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].state, kTrackTentative);
+  out = trk.update(0.1, {});
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(trk.numTracks(), 0u);
+}
+
+TEST(TrackerScenario, CrossingTargetsKeepIds)
+{
+  for (unsigned seed = 1; seed <= 10; ++seed)
+  {
+    runCrossing(M_PI / 2, 0.0, seed);   // perpendicular, through the same point
+    runCrossing(0.35, 0.0, seed);       // shallow 20 degree crossing
+    runCrossing(M_PI, 2.0, seed);       // oncoming, passing 2 m apart
+  }
+}
+
+TEST(TrackerScenario, OcclusionShorterThanMaxMissesKeepsId)
+{
+  MultiObjectTracker trk;
+  const TrackerConfig cfg = trk.config();
+  int k = 0;
+  for (; k < 20; ++k)
+    trk.update(k * kDt, {car(10 * k * kDt, 5, 0)});
+  // max_misses - 1 sweeps without a detection: coasting prediction.
+  for (int g = 0; g < cfg.max_misses - 1; ++g, ++k)
+  {
+    const auto out = trk.update(k * kDt, {});
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].state, kTrackCoasting);
+    EXPECT_EQ(out[0].consecutive_misses, static_cast<uint32_t>(g + 1));
+    EXPECT_NEAR(out[0].center.x(), 10 * k * kDt, 0.2);  // predicted along the motion
+  }
+  const auto out = trk.update(k * kDt, {car(10 * k * kDt, 5, 0)});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].id, 1u);
+  EXPECT_EQ(out[0].state, kTrackConfirmed);
+  EXPECT_EQ(out[0].consecutive_misses, 0u);
+}
+
+TEST(TrackerScenario, DeletedAfterMaxMisses)
+{
+  MultiObjectTracker trk;
+  const TrackerConfig cfg = trk.config();
+  int k = 0;
+  for (; k < 20; ++k)
+    trk.update(k * kDt, {car(10 * k * kDt, 5, 0)});
+  for (int g = 0; g < cfg.max_misses; ++g, ++k)
+    trk.update(k * kDt, {});
+  EXPECT_EQ(trk.numTracks(), 0u);
+  // The object comes back: a new track with a new id.
+  trk.update(k * kDt, {car(10 * k * kDt, 5, 0)});
+  ASSERT_EQ(trk.numTracks(), 1u);
+  EXPECT_EQ(trk.tracks()[0].id(), 2u);
+}
+
+TEST(TrackerScenario, StaticObjectWithNoiseIsStill)
+{
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  MultiObjectTracker trk;
+  double max_speed = 0;
+  for (int k = 0; k < 200; ++k)
+  {
+    // 0.15 m centre noise, 0.1 rad heading noise, +-0.3 m length noise, heading pi flips.
+    Detection d = car(15 + 0.15 * n(rng), -4 + 0.15 * n(rng), 1.0 + 0.1 * n(rng) + (k % 3 ? 0 : M_PI),
+                      4.5 + 0.3 * n(rng));
+    const auto out = trk.update(k * kDt, {d});
+    if (k * kDt >= 3.0)
+    {
+      ASSERT_EQ(out.size(), 1u);
+      max_speed = std::max(max_speed, out[0].velocity.norm());
+    }
+  }
+  std::printf("static object: max reported speed %.3f m/s\n", max_speed);
+  EXPECT_LT(max_speed, 0.2);
+}
+
+TEST(TrackerScenario, HeadingFlipsToVelocityDirection)
+{
+  for (MotionModel m : {MotionModel::CTRV, MotionModel::ConstantVelocity,
+                        MotionModel::ConstantAcceleration})
+  {
+    TrackerConfig cfg;
+    cfg.model = m;
+    MultiObjectTracker trk(cfg);
+    std::vector<TrackOutput> out;
+    // Moving toward -x while the detector always says yaw = 0 (the pi-ambiguous twin).
+    for (int k = 0; k < 30; ++k)
+      out = trk.update(k * kDt, {car(30 - 8 * k * kDt, 2, 0.0)});
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_NEAR(std::abs(MotionFilter::wrapAngle(out[0].yaw)), M_PI, 0.05) << static_cast<int>(m);
+    EXPECT_NEAR(out[0].velocity.x(), -8.0, 0.2) << static_cast<int>(m);
+  }
+}
+
+namespace
+{
+/// A car at 10 m/s along +x at y = 8 seen from the origin: for the first 2 s only its near
+/// (rear-right) part is visible (2.0 x 1.2 m of 4.5 x 1.8 m), then the full box. Returns the
+/// largest deviation of the reported velocity from the truth while confirmed.
+double partialToFullSpike(bool give_sensor, double noise, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  MultiObjectTracker trk;
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  double worst = 0;
+  for (int k = 0; k < 60; ++k)
+  {
+    const double t = k * kDt;
+    const Eigen::Vector2d c(5 + 10 * t, 8);
+    const bool partial = t < 2.0;
+    const double l = partial ? 2.0 : 4.5, w = partial ? 1.2 : 1.8;
+    // The visible corner (rear-right, toward the sensor) is where both boxes agree.
+    const Eigen::Vector2d det_c = c + Eigen::Vector2d(-(4.5 - l) / 2, -(1.8 - w) / 2);
+    const Detection d = car(det_c.x() + noise * n(rng), det_c.y() + noise * n(rng),
+                            0.05 * noise * n(rng), l + noise * n(rng), w + noise * n(rng));
+    const auto out = give_sensor ? trk.update(t, {d}, sensor) : trk.update(t, {d});
+    if (out.size() == 1 && t > 1.0)
+      worst = std::max(worst, (out[0].velocity.head<2>() - Eigen::Vector2d(10, 0)).norm());
+    if (t > 5.0 && out.size() == 1)
+    {
+      // Full size learned, centre back on the true centre.
+      EXPECT_NEAR(out[0].dimensions.x(), 4.5, 0.35);
+      EXPECT_NEAR(out[0].center.x(), c.x(), 0.3);
+    }
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(TrackerScenario, PartialToFullViewHasNoVelocitySpike)
+{
+  const double with_sensor = partialToFullSpike(true, 0.0, 1);
+  const double without_sensor = partialToFullSpike(false, 0.0, 1);
+  double noisy = 0;
+  for (unsigned s = 1; s <= 5; ++s)
+    noisy = std::max(noisy, partialToFullSpike(true, 0.05, s));
+  std::printf("partial->full max velocity error: sensor %.3f, no sensor %.3f, noisy %.3f m/s\n",
+              with_sensor, without_sensor, noisy);
+  EXPECT_LT(with_sensor, 0.1);
+  EXPECT_LT(without_sensor, 0.3);
+  EXPECT_LT(noisy, 0.6);
+}
+
+TEST(TrackerScenario, BackwardsStampResets)
+{
+  MultiObjectTracker trk;
+  for (int k = 0; k < 10; ++k)
+  {
+    trk.update(50 + k * kDt, {car(k, 0, 0), car(k, 10, 0)});
+    EXPECT_FALSE(trk.lastUpdateWasReset());
+  }
+  EXPECT_EQ(trk.numTracks(), 2u);
+  trk.update(10.0, {car(0, 0, 0)});  // the bag looped
+  EXPECT_TRUE(trk.lastUpdateWasReset());
+  EXPECT_EQ(trk.lastResetReason(), ResetReason::StampBackwards);
+  ASSERT_EQ(trk.numTracks(), 1u);
+  EXPECT_EQ(trk.tracks()[0].id(), 3u);  // ids are never reused
+  trk.update(10.1, {car(0.1, 0, 0)});
+  EXPECT_FALSE(trk.lastUpdateWasReset());
+  EXPECT_EQ(trk.tracks()[0].id(), 3u);
+}
+
+TEST(TrackerScenario, HugeTimeGapDropsTracks)
+{
+  MultiObjectTracker trk;
+  for (int k = 0; k < 10; ++k)
+    trk.update(k * kDt, {car(k, 0, 0)});
+  // Just under max_dt: a long prediction, but the track survives and matches.
+  trk.update(0.9 + 0.95, {car(18.5, 0, 0)});
+  EXPECT_FALSE(trk.lastUpdateWasReset());
+  ASSERT_EQ(trk.numTracks(), 1u);
+  EXPECT_EQ(trk.tracks()[0].id(), 1u);
+  // Above max_dt: dropped, the detection starts a new track.
+  trk.update(1.85 + 5.0, {car(60, 0, 0)});
+  EXPECT_TRUE(trk.lastUpdateWasReset());
+  EXPECT_EQ(trk.lastResetReason(), ResetReason::TimeGap);
+  ASSERT_EQ(trk.numTracks(), 1u);
+  EXPECT_EQ(trk.tracks()[0].id(), 2u);
+}
+
+TEST(TrackerScenario, EqualStampDoesNotPredict)
+{
+  MultiObjectTracker trk;
+  std::vector<TrackOutput> out;
+  for (int k = 0; k < 10; ++k)
+    out = trk.update(k * kDt, {car(10 * k * kDt, 0, 0)});
+  ASSERT_EQ(out.size(), 1u);
+  const double x_before = out[0].center.x();
+  out = trk.update(0.9, {});  // same stamp again, no detection: no motion, one miss
+  EXPECT_FALSE(trk.lastUpdateWasReset());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_DOUBLE_EQ(out[0].center.x(), x_before);
+  EXPECT_EQ(out[0].state, kTrackCoasting);
+}
+
+TEST(TrackerScenario, VehicleAndPedestrianNeverAssociate)
+{
+  MultiObjectTracker trk;
+  for (int k = 0; k < 10; ++k)
+    trk.update(k * kDt, {car(10, 0, 0)});
+  Detection ped = car(10.2, 0, 0, 0.6, 0.6);
+  ped.label = kClassPedestrian;
+  trk.update(1.0, {ped});
+  ASSERT_EQ(trk.lastAssignment().matches.size(), 0u);
+  EXPECT_EQ(trk.numTracks(), 2u);  // coasting car + tentative pedestrian
+  // Unknown and truck are compatible with a car track.
+  Detection unk = car(10, 0, 0);
+  unk.label = kClassUnknown;
+  trk.update(1.1, {unk});
+  EXPECT_EQ(trk.lastAssignment().matches.size(), 1u);
+  EXPECT_TRUE(labelsCompatible(kClassCar, kClassBus));
+  EXPECT_TRUE(labelsCompatible(kClassCyclist, kClassPedestrian));
+  EXPECT_FALSE(labelsCompatible(kClassTruck, kClassCyclist));
+}
+
+TEST(TrackerScenario, GateRejectsFarDetection)
+{
+  MultiObjectTracker trk;
+  for (int k = 0; k < 10; ++k)
+    trk.update(k * kDt, {car(10, 0, 0)});
+  trk.update(1.0, {car(13.5, 0, 0)});  // within 4 m but far outside the Mahalanobis gate
+  EXPECT_TRUE(trk.lastAssignment().matches.empty());
+  EXPECT_EQ(trk.numTracks(), 2u);
+}
+
+TEST(TrackerScenario, LiveReconfigureKeepsTracks)
+{
+  MultiObjectTracker trk;
+  for (int k = 0; k < 20; ++k)
+    trk.update(k * kDt, {car(10 * k * kDt, 0, 0)});
+  TrackerConfig cfg = trk.config();
+  cfg.model = MotionModel::ConstantAcceleration;
+  trk.setConfig(cfg);
+  std::vector<TrackOutput> out;
+  for (int k = 20; k < 30; ++k)
+    out = trk.update(k * kDt, {car(10 * k * kDt, 0, 0)});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].id, 1u);
+  EXPECT_TRUE(out[0].has_acceleration);
+  EXPECT_NEAR(out[0].velocity.x(), 10.0, 0.3);
+}
+
+TEST(TrackerScenario, ResetKeepsCountingIds)
+{
+  MultiObjectTracker trk;
+  trk.update(0.0, {car(0, 0, 0), car(10, 0, 0)});
+  trk.reset();
+  EXPECT_EQ(trk.numTracks(), 0u);
+  trk.update(0.0, {car(0, 0, 0)});  // the same stamp after reset() is not "backwards"
+  EXPECT_FALSE(trk.lastUpdateWasReset());
+  EXPECT_EQ(trk.tracks()[0].id(), 3u);
+}
+
+TEST(TrackerScenario, CtrvTurningTrackReportsYawRate)
+{
+  MultiObjectTracker trk;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  double se = 0, sv = 0;
+  int cnt = 0;
+  for (int k = 0; k < 150; ++k)
+  {
+    const double t = k * kDt, w = 0.25, v = 9.0, yaw = w * t;
+    const Eigen::Vector2d c = (v / w) * Eigen::Vector2d(std::sin(yaw), 1 - std::cos(yaw));
+    const auto out = trk.update(t, {car(c.x() + 0.15 * n(rng), c.y() + 0.15 * n(rng),
+                                        yaw + 0.1 * n(rng) + (k % 2 ? M_PI : 0))});
+    if (t >= 3.0)
+    {
+      ASSERT_EQ(out.size(), 1u);
+      ASSERT_TRUE(out[0].has_yaw_rate);
+      se += std::pow(out[0].yaw_rate - w, 2);
+      sv += std::pow(out[0].velocity.norm() - v, 2);
+      ++cnt;
+    }
+  }
+  std::printf("turning car through the tracker: yaw-rate RMSE %.3f rad/s, speed RMSE %.3f m/s\n",
+              std::sqrt(se / cnt), std::sqrt(sv / cnt));
+  EXPECT_LT(std::sqrt(se / cnt), 0.1);
+  EXPECT_LT(std::sqrt(sv / cnt), 0.3);
+}

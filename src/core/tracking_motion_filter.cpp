@@ -22,6 +22,7 @@ int stateSize(MotionModel m)
     case MotionModel::ConstantVelocity: return 5;
     case MotionModel::ConstantAcceleration: return 7;
     case MotionModel::CTRV: return 5;
+    case MotionModel::IMM: return 5;  // a MotionFilter is never IMM; TrackFilter handles it
   }
   return 5;
 }
@@ -34,6 +35,7 @@ int yawIndexOf(MotionModel m)
     case MotionModel::ConstantVelocity: return 4;
     case MotionModel::ConstantAcceleration: return 6;
     case MotionModel::CTRV: return 3;
+    case MotionModel::IMM: return 3;
   }
   return 4;
 }
@@ -57,10 +59,12 @@ double MotionFilter::nearestModuloPi(double measured, double reference)
   return wrapAngle(reference + d);
 }
 
-void MotionFilter::init(MotionModel model, const Eigen::Vector2d& position,
+void MotionFilter::init(MotionModel model_in, const Eigen::Vector2d& position,
                         const Eigen::Matrix2d& position_cov, double yaw, double yaw_var,
                         const TrackerConfig& cfg)
 {
+  // IMM is composed of several MotionFilters (TrackFilter); alone it means its CTRV part.
+  const MotionModel model = model_in == MotionModel::IMM ? MotionModel::CTRV : model_in;
   model_ = model;
   const int n = stateSize(model);
   yaw_index_ = yawIndexOf(model);
@@ -80,14 +84,16 @@ void MotionFilter::init(MotionModel model, const Eigen::Vector2d& position,
       P_(4, 4) = P_(5, 5) = cfg.init_accel_std * cfg.init_accel_std;
       break;
     case MotionModel::CTRV:
+    case MotionModel::IMM:
       P_(2, 2) = sv2;
       P_(4, 4) = cfg.init_yaw_rate_std * cfg.init_yaw_rate_std;
       break;
   }
 }
 
-void MotionFilter::convert(MotionModel model, const TrackerConfig& cfg)
+void MotionFilter::convert(MotionModel model_in, const TrackerConfig& cfg)
 {
+  const MotionModel model = model_in == MotionModel::IMM ? MotionModel::CTRV : model_in;
   if (model == model_)
     return;
   const Eigen::Vector2d p = position(), v = velocity();
@@ -159,12 +165,14 @@ void MotionFilter::predict(double dt, const TrackerConfig& cfg)
             Q(a + 2 * r, a + 2 * c) = qj * g[r] * g[c];
       break;
     }
-    case MotionModel::CTRV: break;
+    case MotionModel::CTRV:
+    case MotionModel::IMM: break;
   }
   Q(yaw_index_, yaw_index_) = yaw_q;
-  x_ = F * x_;
+  x_ = F.lazyProduct(x_).eval();
   x_(yaw_index_) = wrapAngle(x_(yaw_index_));
-  P_ = F * P_ * F.transpose() + Q;
+  const Mat FP = F.lazyProduct(P_);
+  P_ = FP.lazyProduct(F.transpose()) + Q;
   symmetrize();
 }
 
@@ -211,10 +219,11 @@ void MotionFilter::predictCtrv(double dt, const TrackerConfig& cfg)
   G(3, 1) = 0.5 * dt * dt;
   G(4, 1) = dt;
   const Eigen::Vector2d q(cfg.accel_std * cfg.accel_std, cfg.yaw_accel_std * cfg.yaw_accel_std);
-  Mat Q = G * q.asDiagonal() * G.transpose();
+  Mat Q = (G * q.asDiagonal() * G.transpose()).eval();
   // A small heading walk covers the detector's heading that is not exactly the motion direction.
   Q(3, 3) += 0.01 * cfg.yaw_walk_std * cfg.yaw_walk_std * dt;
-  P_ = F * P_ * F.transpose() + Q;
+  const Mat FP = F.lazyProduct(P_);
+  P_ = FP.lazyProduct(F.transpose()) + Q;
   symmetrize();
 }
 
@@ -223,9 +232,16 @@ Eigen::Matrix2d MotionFilter::innovationCovariance(const Eigen::Matrix2d& R) con
   return P_.topLeftCorner<2, 2>() + R;
 }
 
-void MotionFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw,
-                          double yaw, double yaw_var)
+double MotionFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R,
+                            bool use_yaw, double yaw, double yaw_var)
 {
+  // Position-only likelihood: comparable between models whatever their heading handling.
+  const Eigen::Matrix2d S_pos = P_.topLeftCorner<2, 2>() + R;
+  const Eigen::Vector2d nu = position - x_.head<2>();
+  const double log_lik = -0.5 * nu.dot(S_pos.inverse() * nu) -
+                         0.5 * std::log(std::max(S_pos.determinant(), 1e-300)) -
+                         std::log(2.0 * M_PI);
+
   const int n = static_cast<int>(x_.size());
   const int m = use_yaw ? 3 : 2;
   using MeasVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
@@ -254,8 +270,14 @@ void MotionFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d
     for (int c = 0; c < m; ++c)
       S(r, c) += PHt(ir, c);
   }
-  const Gain K = PHt * S.inverse();
-  x_ += K * innov;
+  // Closed-form fixed-size inverse: the dynamic-size LU path costs more than the whole update.
+  MeasMat S_inv(m, m);
+  if (m == 2)
+    S_inv = Eigen::Matrix2d(S).inverse();
+  else
+    S_inv = Eigen::Matrix3d(S).inverse();
+  const Gain K = PHt.lazyProduct(S_inv);
+  x_ += K.lazyProduct(innov);
   x_(yaw_index_) = wrapAngle(x_(yaw_index_));
   // Joseph form keeps P positive definite despite rounding: P = (I-KH) P (I-KH)^T + K R K^T.
   Mat IKH = Mat::Identity(n, n);
@@ -265,7 +287,17 @@ void MotionFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d
   Rm.topLeftCorner<2, 2>() = R;
   if (use_yaw)
     Rm(2, 2) = yaw_var;
-  P_ = IKH * P_ * IKH.transpose() + K * Rm * K.transpose();
+  const Mat IKHP = IKH.lazyProduct(P_);
+  P_ = IKHP.lazyProduct(IKH.transpose()) + K.lazyProduct(Rm).lazyProduct(K.transpose());
+  symmetrize();
+  return log_lik;
+}
+
+void MotionFilter::setState(const Vec& x, const Mat& P)
+{
+  x_ = x;
+  x_(yaw_index_) = wrapAngle(x_(yaw_index_));
+  P_ = P;
   symmetrize();
 }
 
@@ -309,7 +341,8 @@ Eigen::Vector2d MotionFilter::velocity() const
   switch (model_)
   {
     case MotionModel::Static: return Eigen::Vector2d::Zero();
-    case MotionModel::CTRV: return x_(2) * Eigen::Vector2d(std::cos(x_(3)), std::sin(x_(3)));
+    case MotionModel::CTRV:
+    case MotionModel::IMM: return x_(2) * Eigen::Vector2d(std::cos(x_(3)), std::sin(x_(3)));
     default: return x_.segment<2>(2);
   }
 }
@@ -321,6 +354,7 @@ Eigen::Matrix2d MotionFilter::velocityCovariance() const
     case MotionModel::Static:
       return Eigen::Matrix2d::Zero();
     case MotionModel::CTRV:
+    case MotionModel::IMM:
     {
       // First-order propagation of (v, yaw) to (vx, vy).
       const double c = std::cos(x_(3)), s = std::sin(x_(3)), v = x_(2);

@@ -40,25 +40,24 @@ std::vector<TrackOutput> MultiObjectTracker::update(double stamp,
   return step(stamp, detections, &sensor_position);
 }
 
-void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detections)
+void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detections,
+                                         const Eigen::Vector3d* sensor)
 {
   const int nt = static_cast<int>(tracks_.size()), nd = static_cast<int>(detections.size());
   cost_.setConstant(nt, nd, kForbidden);
-  const Eigen::Matrix2d R = Track::baseMeasurementNoise(cfg_);
   const double max_d2 = cfg_.max_gate_distance * cfg_.max_gate_distance;
   for (int i = 0; i < nt; ++i)
   {
     const Track& t = tracks_[i];
     const Eigen::Vector2d p = t.filter().position();
-    // One 2x2 inverse per track; each pair is then a handful of flops.
-    const Eigen::Matrix2d S_inv = t.filter().innovationCovariance(R).inverse();
     const uint8_t label = t.label();
     for (int j = 0; j < nd; ++j)
     {
+      // Cheap tests first: most pairs of a busy scene fail the distance gate.
       const Eigen::Vector2d d = detections[j].center.head<2>() - p;
       if (d.squaredNorm() > max_d2 || !labelsCompatible(label, detections[j].label))
         continue;
-      const double m2 = d.dot(S_inv * d);
+      const double m2 = t.gateDistance(detections[j], sensor, cfg_);
       if (m2 <= cfg_.gate_chi2)
         cost_(i, j) = m2 + t.yawCost(detections[j], cfg_);
     }
@@ -93,7 +92,7 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
   for (Track& t : tracks_)
     t.predict(dt, cfg_);
 
-  buildCostMatrix(detections);
+  buildCostMatrix(detections, sensor);
   last_assignment_ = solveAssignment(cost_, kForbidden);
 
   for (const auto& m : last_assignment_.matches)

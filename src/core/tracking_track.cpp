@@ -4,6 +4,8 @@
  */
 #include "lidar_tracking/tracking/track.h"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 
@@ -70,20 +72,23 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
 void Track::predict(double dt, const TrackerConfig& cfg)
 {
   if (filter_.model() != cfg.model)
-    filter_.convert(cfg.model, cfg);  // live reconfigure of the model
+    filter_.setModel(cfg.model, cfg);  // live reconfigure of the model
   filter_.predict(dt, cfg);
 }
 
-void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg)
+Track::Measurement Track::measure(const Detection& det, const Eigen::Vector3d* sensor,
+                                  const TrackerConfig& cfg) const
 {
+  Measurement m;
   // Box frame: the detection's heading, taken modulo pi nearest the track's, so that length
   // and width of detection and track refer to the same axes.
-  const double yaw = MotionFilter::nearestModuloPi(det.yaw, filter_.yaw());
-  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
+  m.yaw = MotionFilter::nearestModuloPi(det.yaw, filter_.yaw());
+  const Eigen::Vector2d u(std::cos(m.yaw), std::sin(m.yaw)), n(-u.y(), u.x());
   const Eigen::Vector2d c_det = det.center.head<2>();
   const double l = det.dimensions.x(), w = det.dimensions.y();
   const double L0 = dims_.x(), W0 = dims_.y();
   const double L1 = smoothSize(L0, l, cfg), W1 = smoothSize(W0, w, cfg);
+  m.dims = Eigen::Vector3d(L1, W1, smoothSize(dims_.z(), det.dimensions.z(), cfg));
 
   // Side of the visible corner along u and n (+1: toward +u / +n).
   double sx, sy;
@@ -97,30 +102,56 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   {
     // The visible corner is common to the track's box (size L0) and the detection (size l):
     // c_det - c_track = -s (l - L0) / 2 along each axis. Only trust this when the size
-    // difference is clearly larger than the noise; otherwise no re-anchoring on that axis.
+    // difference is clearly larger than the noise and the centre moved by about half of it;
+    // otherwise no re-anchoring on that axis.
     const Eigen::Vector2d innov = c_det - filter_.position();
     const double min_diff = 4.0 * cfg.meas_pos_std;
-    sx = std::abs(l - L0) > min_diff ? -signOr(innov.dot(u), 0.0) * signOr(l - L0, 0.0) : 0.0;
-    sy = std::abs(w - W0) > min_diff ? -signOr(innov.dot(n), 0.0) * signOr(w - W0, 0.0) : 0.0;
+    auto side = [&](double d_size, double d_centre) {
+      if (std::abs(d_size) < min_diff || std::abs(d_centre) < 0.25 * std::abs(d_size))
+        return 0.0;
+      return -signOr(d_centre, 0.0) * signOr(d_size, 0.0);
+    };
+    sx = side(l - L0, innov.dot(u));
+    sy = side(w - W0, innov.dot(n));
   }
   // (2) the size change moves the state's centre away from the visible corner.
-  filter_.shiftPosition(-sx * (L1 - L0) / 2 * u - sy * (W1 - W0) / 2 * n);
+  m.shift = -sx * (L1 - L0) / 2 * u - sy * (W1 - W0) / 2 * n;
   // (1) measured centre anchored on the visible corner with the smoothed size.
-  const Eigen::Vector2d z = c_det + sx * (l - L1) / 2 * u + sy * (w - W1) / 2 * n;
+  m.z = c_det + sx * (l - L1) / 2 * u + sy * (w - W1) / 2 * n;
 
   // (3) partial views are noisier than the anchoring assumes.
-  Eigen::Matrix2d R = baseMeasurementNoise(cfg);
+  m.R = baseMeasurementNoise(cfg);
   if (l * w < cfg.partial_view_area_ratio * L1 * W1)
-    R *= cfg.partial_view_noise_scale * cfg.partial_view_noise_scale;
+    m.R *= cfg.partial_view_noise_scale * cfg.partial_view_noise_scale;
+  const double anchor_var = 0.25 * cfg.meas_size_std * cfg.meas_size_std;
+  m.R += anchor_var * (sx * sx * u * u.transpose() + sy * sy * n * n.transpose());
 
-  const double yaw_var = cfg.meas_yaw_std * cfg.meas_yaw_std;
-  const double yaw_innov = std::abs(MotionFilter::wrapAngle(yaw - filter_.yaw()));
-  const bool yaw_outlier = yaw_innov > 0.3 &&
-                           yaw_innov > cfg.yaw_outlier_sigma * std::sqrt(filter_.yawVariance() + yaw_var);
-  filter_.update(z, R, yawObservable(det) && !yaw_outlier, yaw, yaw_var);
+  m.yaw_var = cfg.meas_yaw_std * cfg.meas_yaw_std;
+  const double yaw_innov = std::abs(MotionFilter::wrapAngle(m.yaw - filter_.yaw()));
+  const bool yaw_outlier =
+      yaw_innov > 0.3 &&
+      yaw_innov > cfg.yaw_outlier_sigma * std::sqrt(filter_.yawVariance() + m.yaw_var);
+  m.use_yaw = yawObservable(det) && !yaw_outlier;
+  return m;
+}
+
+double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
+                           const TrackerConfig& cfg) const
+{
+  // The same anchored innovation the update will see, so gate and update agree.
+  const Measurement m = measure(det, sensor, cfg);
+  const Eigen::Vector2d nu = m.z - (filter_.position() + m.shift);
+  return nu.dot(filter_.innovationCovariance(m.R).inverse() * nu);
+}
+
+void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg)
+{
+  const Measurement m = measure(det, sensor, cfg);
+  filter_.shiftPosition(m.shift);
+  filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
   filter_.resolveHeading(cfg);
 
-  dims_ = Eigen::Vector3d(L1, W1, smoothSize(dims_.z(), det.dimensions.z(), cfg));
+  dims_ = m.dims;
   z_ += cfg.z_gain * (det.center.z() - z_);
   // Steady-state variance of a first-order low-pass with gain g on white noise: g / (2 - g).
   z_var_ = cfg.z_gain / (2.0 - cfg.z_gain) * cfg.meas_pos_std * cfg.meas_pos_std;

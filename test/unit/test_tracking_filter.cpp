@@ -3,7 +3,7 @@
  * @brief Convergence of every motion model on noiseless and noisy synthetic motion, and the
  *        model-vs-trajectory error table that picked the default model (printed).
  */
-#include "lidar_tracking/tracking/motion_filter.h"
+#include "lidar_tracking/tracking/track_filter.h"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +14,7 @@
 
 using lidar_tracking::MotionFilter;
 using lidar_tracking::MotionModel;
+using lidar_tracking::TrackFilter;
 using lidar_tracking::TrackerConfig;
 
 namespace
@@ -86,7 +87,7 @@ Errors run(MotionModel model, Motion motion, double pos_std, double yaw_std, uns
   std::normal_distribution<double> n01(0.0, 1.0);
   std::bernoulli_distribution flip(0.5);
   const double dt = 0.1;
-  MotionFilter f;
+  TrackFilter f;
   const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * std::max(pos_std * pos_std, 1e-4);
   const double yaw_var = std::max(yaw_std * yaw_std, 1e-4);
   Errors e;
@@ -152,6 +153,7 @@ const char* name(MotionModel m)
     case MotionModel::ConstantVelocity: return "CV";
     case MotionModel::ConstantAcceleration: return "CA";
     case MotionModel::CTRV: return "CTRV";
+    case MotionModel::IMM: return "IMM";
   }
   return "?";
 }
@@ -236,7 +238,7 @@ TEST(MotionFilter, ModelComparisonTable)
   std::printf("%-7s %-9s %9s %9s %9s %11s %9s\n", "model", "motion", "pos_rmse", "spd_rmse",
               "vel_rmse", "yawrt_rmse", "hdg_max");
   for (MotionModel m : {MotionModel::Static, MotionModel::ConstantVelocity,
-                        MotionModel::ConstantAcceleration, MotionModel::CTRV})
+                        MotionModel::ConstantAcceleration, MotionModel::CTRV, MotionModel::IMM})
     for (Motion mo : {Motion::Still, Motion::Straight, Motion::Accelerating, Motion::Circle})
     {
       const Errors e = runSeeds(m, mo, 0.15, 0.1);
@@ -261,4 +263,70 @@ TEST(MotionFilter, ConvertCarriesVelocity)
   f.convert(MotionModel::ConstantAcceleration, cfg);
   EXPECT_NEAR(f.velocity().x(), 5.0, 0.1);
   EXPECT_NEAR(f.position().x(), 15.0, 0.1);
+}
+
+TEST(MotionFilter, ImmNoiselessCircleAndStill)
+{
+  const Errors c = run(MotionModel::IMM, Motion::Circle, 0, 0, 1);
+  EXPECT_LT(c.speed_rmse, 0.02);
+  EXPECT_LT(c.yaw_rate_rmse, 0.005);
+  const Errors s = run(MotionModel::IMM, Motion::Still, 0, 0, 1);
+  EXPECT_LT(s.speed_rmse, 1e-3);
+}
+
+namespace
+{
+struct StopAndGo
+{
+  double parked_max = 0, moving_err_max = 0, p_static = 0;
+};
+
+StopAndGo stopAndGo(MotionModel model)
+{
+  // 8 m/s, brake at 4 m/s^2 to a stop at t = 2 s, parked until 6 s, then 2 m/s^2 again.
+  TrackerConfig cfg;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 0.15);
+  TrackFilter f;
+  const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * 0.0225;
+  double x = 0, v = 8;
+  double parked_max = 0, moving_err_max = 0;
+  for (int k = 0; k <= 100; ++k)
+  {
+    const double t = k * 0.1;
+    if (k > 0)
+    {
+      const double a = t <= 2.0 ? -4.0 : (t > 6.0 ? 2.0 : 0.0);
+      x += v * 0.1 + 0.5 * a * 0.01;
+      v = std::max(0.0, v + a * 0.1);
+    }
+    const Eigen::Vector2d z(x + n(rng), n(rng));
+    if (k == 0)
+      f.init(model, z, R, 0.0, 0.01, cfg);
+    else
+    {
+      f.predict(0.1, cfg);
+      f.update(z, R, true, 0.0, 0.01);
+      f.resolveHeading(cfg);
+    }
+    if (t >= 3.5 && t <= 6.0)
+      parked_max = std::max(parked_max, f.velocity().norm());
+    if (t >= 7.5)
+      moving_err_max = std::max(moving_err_max, std::abs(f.velocity().norm() - v));
+  }
+  return StopAndGo{parked_max, moving_err_max, f.staticProbability()};
+}
+}  // namespace
+
+TEST(MotionFilter, ImmStopAndGo)
+{
+  const StopAndGo imm = stopAndGo(MotionModel::IMM), ctrv = stopAndGo(MotionModel::CTRV);
+  std::printf("stop-and-go: IMM parked max %.3f, moving max error %.3f, final p(static) %.4f | "
+              "CTRV parked max %.3f, moving max error %.3f m/s\n",
+              imm.parked_max, imm.moving_err_max, imm.p_static, ctrv.parked_max,
+              ctrv.moving_err_max);
+  EXPECT_LT(imm.parked_max, 0.2);
+  // Restarting costs the IMM little against CTRV alone (both lag a 2 m/s^2 acceleration).
+  EXPECT_LT(imm.moving_err_max, ctrv.moving_err_max + 0.3);
+  EXPECT_LT(imm.p_static, 0.01);
 }

@@ -50,9 +50,13 @@ public:
   /**
    * @brief Measurement update with a position and, when use_yaw, a heading that is only known
    *        modulo pi (the candidate nearest the current heading is used).
+   * @return log-likelihood of the position innovation (for model probabilities of an IMM)
    */
-  void update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw,
+  double update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw,
               double yaw, double yaw_var);
+
+  /// @brief Overwrites state and covariance (IMM mixing); sizes must match the model.
+  void setState(const Vec& x, const Mat& P);
 
   /// @brief Moves the position without touching velocity or covariance (re-anchoring).
   void shiftPosition(const Eigen::Vector2d& delta);

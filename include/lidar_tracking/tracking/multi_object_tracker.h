@@ -27,8 +27,10 @@ enum class ResetReason
  *
  * Per sweep: dt = stamp - previous stamp; every track is predicted by dt (dt == 0, a repeated
  * stamp, predicts nothing); the cost of track i / detection j is the squared Mahalanobis
- * distance of the BEV centre under the innovation covariance, forbidden when above gate_chi2,
- * farther than max_gate_distance or of incompatible class; solveAssignment() picks the pairs.
+ * distance of the BEV centre (re-anchored for partial views exactly as the update will use it)
+ * under the innovation covariance, forbidden when above gate_chi2, when the raw centres are
+ * farther apart than max_gate_distance or when the classes are incompatible; a capped heading
+ * term (yaw_cost_weight) breaks ties between gated pairs; solveAssignment() picks the pairs.
  * Matched tracks are updated, unmatched tracks count a miss (confirmed -> coasting, deleted at
  * max_misses; tentative deleted at tentative_max_misses, default 1 = at the first miss), each
  * unmatched detection births a tentative track, confirmed after confirm_hits hits.
@@ -79,7 +81,7 @@ public:
 private:
   std::vector<TrackOutput> step(double stamp, const std::vector<Detection>& detections,
                                 const Eigen::Vector3d* sensor);
-  void buildCostMatrix(const std::vector<Detection>& detections);
+  void buildCostMatrix(const std::vector<Detection>& detections, const Eigen::Vector3d* sensor);
 
   TrackerConfig cfg_;
   std::vector<Track> tracks_;

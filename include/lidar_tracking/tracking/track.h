@@ -4,7 +4,7 @@
  */
 #pragma once
 
-#include "lidar_tracking/tracking/motion_filter.h"
+#include "lidar_tracking/tracking/track_filter.h"
 #include "lidar_tracking/tracking/tracking_types.h"
 
 #include <array>
@@ -42,6 +42,10 @@ public:
   /// @brief Measurement update with an associated detection; sensor may be null.
   void update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg);
 
+  /// @brief Squared Mahalanobis distance of the detection's (re-anchored) centre.
+  double gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
+                      const TrackerConfig& cfg) const;
+
   /// @brief No detection this sweep: counts the miss, confirmed tracks start coasting.
   void markMissed();
 
@@ -54,8 +58,8 @@ public:
   uint32_t id() const { return id_; }
   uint8_t label() const;
   uint8_t state() const { return state_; }
-  MotionFilter& filter() { return filter_; }
-  const MotionFilter& filter() const { return filter_; }
+  TrackFilter& filter() { return filter_; }
+  const TrackFilter& filter() const { return filter_; }
   const Eigen::Vector3d& dimensions() const { return dims_; }
 
   /// @brief Heading term of the association cost (see TrackerConfig::yaw_cost_weight).
@@ -65,12 +69,25 @@ public:
   static Eigen::Matrix2d baseMeasurementNoise(const TrackerConfig& cfg);
 
 private:
+  /// What one detection means for this track (shared by gating and update).
+  struct Measurement
+  {
+    Eigen::Vector2d z;      ///< centre re-anchored on the visible corner
+    Eigen::Vector2d shift;  ///< state centre shift caused by the size change
+    Eigen::Matrix2d R;      ///< centre noise (inflated for partial views)
+    double yaw, yaw_var;    ///< heading, modulo pi nearest the track's
+    bool use_yaw;           ///< heading observable and not an outlier
+    Eigen::Vector3d dims;   ///< smoothed size after this detection
+  };
+  Measurement measure(const Detection& det, const Eigen::Vector3d* sensor,
+                      const TrackerConfig& cfg) const;
+
   /// Whether the detector's heading is worth measuring (elongated, not a pedestrian).
   static bool yawObservable(const Detection& det);
 
   uint32_t id_;
   double birth_stamp_;
-  MotionFilter filter_;
+  TrackFilter filter_;
   Eigen::Vector3d dims_;
   double z_;      ///< low-passed centre height
   double z_var_;  ///< its variance

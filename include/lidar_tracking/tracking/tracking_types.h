@@ -49,7 +49,8 @@ enum class MotionModel
   Static,                ///< position random walk, no velocity (reports zero velocity)
   ConstantVelocity,      ///< linear KF, [x y vx vy yaw]
   ConstantAcceleration,  ///< linear KF, [x y vx vy ax ay yaw]
-  CTRV                   ///< EKF, [x y v yaw yaw_rate]: constant turn rate and velocity
+  CTRV,                  ///< EKF, [x y v yaw yaw_rate]: constant turn rate and velocity
+  IMM                    ///< interacting multiple model of Static and CTRV (TrackFilter)
 };
 
 /**
@@ -60,9 +61,10 @@ enum class MotionModel
  */
 struct TrackerConfig
 {
-  /// CTRV: it is the only model that yields a yaw rate and, on the synthetic turning and
-  /// straight sequences, its speed error is as low as CV's (numbers in the README).
-  MotionModel model = MotionModel::CTRV;
+  /// IMM (Static + CTRV): on the synthetic sequences it matches CTRV on moving objects (speed
+  /// RMSE 0.15 m/s straight and turning, yaw-rate RMSE 0.06 rad/s) and cuts the speed of a
+  /// still object from 0.15 to 0.04 m/s RMS (table in test_tracking_filter, README).
+  MotionModel model = MotionModel::IMM;
   int confirm_hits = 6;  ///< original design: shown after matched in more than 5 frames
   int max_misses = 5;    ///< a track is deleted at its max_misses-th consecutive miss
   /// Tentative tracks are deleted at this many consecutive misses (1: at the first miss, which
@@ -85,6 +87,9 @@ struct TrackerConfig
   // --- measurement noise (standard deviations) ------------------------------------------
   double meas_pos_std = 0.15;  ///< box centre, per axis (m)
   double meas_yaw_std = 0.1;   ///< box heading (rad), modulo pi
+  /// Box length / width noise (m). A centre re-anchored on the visible corner moves by half
+  /// the size error, so that axis's centre noise grows by (meas_size_std / 2)^2.
+  double meas_size_std = 0.25;
   /// A detection whose footprint (l*w) is below this fraction of the track's smoothed footprint
   /// is a partial view: its centre noise is multiplied by partial_view_noise_scale.
   double partial_view_area_ratio = 0.7;
@@ -96,6 +101,16 @@ struct TrackerConfig
   double yaw_accel_std = 0.6;   ///< CTRV: white yaw acceleration (rad/s^2)
   double yaw_walk_std = 0.3;    ///< Static / CV / CA: heading random walk (rad/sqrt(s))
   double static_walk_std = 0.05;  ///< Static: position random walk (m/sqrt(s))
+
+  // --- IMM (Static + CTRV) ----------------------------------------------------------------
+  double imm_switch_time = 5.0;  ///< mean time (s) between model switches (Markov chain)
+  /// Cap of one update's |log likelihood ratio| between the models: with the 5 s switch time a
+  /// moving track needs two Static-like sweeps in a row to be reported as stopped.
+  double imm_max_log_likelihood_ratio = 3.0;
+  /// Moving -> static switching is scaled by exp(-v^2 / (2 imm_stop_speed^2)), v = CTRV speed
+  /// (m/s): a car must slow down before it can be parked.
+  double imm_stop_speed = 1.0;
+  double imm_initial_static_prob = 0.5;  ///< Static model probability of a new track
 
   // --- initial uncertainty of a new track -------------------------------------------------
   double init_speed_std = 8.0;     ///< (m/s) per axis; covers urban speeds within ~2 sigma

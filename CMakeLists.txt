@@ -57,7 +57,10 @@ target_link_libraries(lidar_tracking_ros lidar_tracking_core ${catkin_LIBRARIES}
 # --- Thin nodelets, one per stage --------------------------------------------------------------
 file(GLOB LT_NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(lidar_tracking_nodelets ${LT_NODELET_SOURCES})
-add_dependencies(lidar_tracking_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+add_dependencies(lidar_tracking_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+if(LT_CFG_FILES)
+  add_dependencies(lidar_tracking_nodelets ${PROJECT_NAME}_gencfg)
+endif()
 target_link_libraries(lidar_tracking_nodelets lidar_tracking_ros lidar_tracking_core ${catkin_LIBRARIES})
 
 # --- Command-line tools: every src/tools/<name>.cpp is an executable <name> -----------------

@@ -1,0 +1,71 @@
+/**
+ * @file box_fitting.h
+ * @brief Oriented boxes around clusters and size-based classification.
+ */
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "lidar_tracking/point_types.h"
+
+namespace lidar_tracking
+{
+/// Class labels, same values as the DetectedObject / TrackedObject CLASS_* constants.
+enum ObjectClass : uint8_t
+{
+  kClassUnknown = 0,
+  kClassCar = 1,
+  kClassTruck = 2,
+  kClassBus = 3,
+  kClassCyclist = 4,
+  kClassPedestrian = 5
+};
+
+/// An oriented box fitted to one cluster.
+struct FittedBox
+{
+  Eigen::Vector3f center = Eigen::Vector3f::Zero();      ///< box centre
+  Eigen::Vector3f dimensions = Eigen::Vector3f::Zero();  ///< length (along yaw), width, height
+  float yaw = 0.0f;                                      ///< heading, in (-pi/2, pi/2] (180 deg ambiguous)
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();    ///< mean of the points
+  std::vector<Eigen::Vector2f> footprint;                ///< convex hull in x-y, counter-clockwise
+  float min_z = 0.0f;                                    ///< lowest point
+  uint32_t num_points = 0;
+};
+
+/**
+ * @brief Search-based rectangle fitting on the bird's-eye points: of the headings in
+ * [0, 90) deg (step `angle_step_deg`) the one whose rectangle hugs the points best (the
+ * closeness criterion: points near two perpendicular edges, as an L-shaped view of a car is)
+ * wins; the box spans the points' extent along that heading, z from min to max.
+ */
+FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg = 1.0f);
+
+/// Size bounds of one class; a box fits when each dimension lies within its bounds.
+struct ClassBounds
+{
+  float min_length, max_length, min_width, max_width, min_height, max_height;
+  bool fits(const Eigen::Vector3f& d) const
+  {
+    return d.x() >= min_length && d.x() <= max_length && d.y() >= min_width && d.y() <= max_width &&
+           d.z() >= min_height && d.z() <= max_height;
+  }
+};
+
+struct ClassifierConfig
+{
+  // Defaults from typical road-user sizes; length >= width always holds for fitted boxes.
+  ClassBounds car{ 2.0f, 6.0f, 1.0f, 2.6f, 0.9f, 2.4f };
+  ClassBounds truck{ 5.0f, 12.0f, 1.9f, 3.0f, 1.8f, 4.5f };
+  ClassBounds bus{ 9.0f, 20.0f, 2.2f, 3.2f, 2.5f, 4.5f };
+  ClassBounds cyclist{ 1.2f, 2.3f, 0.3f, 1.2f, 1.0f, 2.2f };
+  ClassBounds pedestrian{ 0.1f, 1.2f, 0.1f, 1.2f, 0.9f, 2.2f };
+  bool keep_unknown = true;  ///< publish clusters that fit no class as CLASS_UNKNOWN
+};
+
+/// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.
+uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence);
+}  // namespace lidar_tracking

@@ -1,0 +1,40 @@
+/**
+ * @file clustering.h
+ * @brief Splits a non-ground cloud into objects.
+ */
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "lidar_tracking/point_types.h"
+
+namespace lidar_tracking
+{
+enum class ClusterMethod
+{
+  EuclideanGrid  ///< exact Euclidean clustering (single linkage at `tolerance`) on a voxel hash
+};
+
+/// Parses "euclidean_grid"; returns false for an unknown name.
+bool parseClusterMethod(const std::string& name, ClusterMethod& out);
+
+struct ClusterConfig
+{
+  ClusterMethod method = ClusterMethod::EuclideanGrid;
+  float tolerance = 0.5f;    ///< two points closer than this are in the same cluster (m)
+  int min_points = 5;        ///< smaller clusters are dropped as noise
+  int max_points = 200000;   ///< larger clusters are dropped (walls, hedges of a whole street)
+};
+
+std::string validate(const ClusterConfig& cfg);
+
+/// Each cluster is the list of indices of its points in the input cloud.
+using Clusters = std::vector<std::vector<int>>;
+
+/**
+ * @brief Clusters @p cloud. Clusters come out ordered by their smallest point index, so the
+ * result is deterministic for a given cloud.
+ */
+void cluster(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out);
+}  // namespace lidar_tracking

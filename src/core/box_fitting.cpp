@@ -1,0 +1,133 @@
+#include "lidar_tracking/core/box_fitting.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace lidar_tracking
+{
+namespace
+{
+/// Andrew's monotone chain; returns the hull counter-clockwise without repeating the first point.
+std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts)
+{
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3)
+    return pts;
+  auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2f> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+  {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0)
+      --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i)
+  {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i - 1]) <= 0)
+      --k;
+    hull[k++] = pts[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+}  // namespace
+
+FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
+{
+  FittedBox box;
+  box.num_points = static_cast<uint32_t>(indices.size());
+  if (indices.empty())
+    return box;
+  std::vector<Eigen::Vector2f> bev;
+  bev.reserve(indices.size());
+  float min_z = std::numeric_limits<float>::max(), max_z = -min_z;
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (int i : indices)
+  {
+    const auto& p = cloud.points[i];
+    bev.emplace_back(p.x, p.y);
+    min_z = std::min(min_z, p.z);
+    max_z = std::max(max_z, p.z);
+    sum += p.getVector3fMap();
+  }
+  box.centroid = sum / static_cast<float>(indices.size());
+  box.min_z = min_z;
+  box.footprint = convexHull(bev);
+  // The extreme points of the hull carry the rectangle; fitting on the hull is exact for the
+  // extent and keeps the search cheap for big clusters, but the closeness score needs all points.
+  const float step = std::max(0.1f, angle_step_deg) * static_cast<float>(M_PI) / 180.0f;
+  float best_score = -1.0f, best_theta = 0.0f;
+  for (float theta = 0.0f; theta < static_cast<float>(M_PI_2) - 1e-6f; theta += step)
+  {
+    const float c = std::cos(theta), s = std::sin(theta);
+    float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
+    for (const auto& q : box.footprint.size() >= 3 ? box.footprint : bev)
+    {
+      const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
+      min1 = std::min(min1, a);
+      max1 = std::max(max1, a);
+      min2 = std::min(min2, b);
+      max2 = std::max(max2, b);
+    }
+    float score = 0.0f;
+    for (const auto& q : bev)
+    {
+      const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
+      const float d1 = std::min(max1 - a, a - min1), d2 = std::min(max2 - b, b - min2);
+      score += 1.0f / std::max(std::min(d1, d2), 0.05f);
+    }
+    if (score > best_score)
+    {
+      best_score = score;
+      best_theta = theta;
+    }
+  }
+  const float c = std::cos(best_theta), s = std::sin(best_theta);
+  float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
+  for (const auto& q : bev)
+  {
+    const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
+    min1 = std::min(min1, a);
+    max1 = std::max(max1, a);
+    min2 = std::min(min2, b);
+    max2 = std::max(max2, b);
+  }
+  const float mid1 = 0.5f * (min1 + max1), mid2 = 0.5f * (min2 + max2);
+  float length = max1 - min1, width = max2 - min2, yaw = best_theta;
+  if (width > length)
+  {
+    std::swap(length, width);
+    yaw += static_cast<float>(M_PI_2);
+  }
+  if (yaw > static_cast<float>(M_PI_2))
+    yaw -= static_cast<float>(M_PI);
+  box.yaw = yaw;
+  box.dimensions = Eigen::Vector3f(length, width, max_z - min_z);
+  box.center = Eigen::Vector3f(c * mid1 - s * mid2, s * mid1 + c * mid2, 0.5f * (min_z + max_z));
+  return box;
+}
+
+uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence)
+{
+  confidence = 0.5f;
+  if (cfg.pedestrian.fits(box.dimensions))
+    return kClassPedestrian;
+  if (cfg.cyclist.fits(box.dimensions))
+    return kClassCyclist;
+  if (cfg.car.fits(box.dimensions))
+    return kClassCar;
+  if (cfg.truck.fits(box.dimensions))
+    return kClassTruck;
+  if (cfg.bus.fits(box.dimensions))
+    return kClassBus;
+  confidence = 0.0f;
+  return kClassUnknown;
+}
+}  // namespace lidar_tracking

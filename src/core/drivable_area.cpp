@@ -1,0 +1,104 @@
+#include "lidar_tracking/core/drivable_area.h"
+
+#include <cmath>
+
+namespace lidar_tracking
+{
+bool DrivableArea::set(uint32_t width, uint32_t height, float resolution, const Eigen::Isometry3d& origin,
+                       const std::vector<int8_t>& cells, float margin_m, int free_threshold, std::string& error)
+{
+  if (width == 0 || height == 0)
+  {
+    error = "the grid has no cells";
+    return false;
+  }
+  if (!(resolution > 0.0f))
+  {
+    error = "the grid resolution must be > 0";
+    return false;
+  }
+  if (cells.size() != static_cast<std::size_t>(width) * height)
+  {
+    error = "the grid holds " + std::to_string(cells.size()) + " cells, expected width * height = " +
+            std::to_string(static_cast<std::size_t>(width) * height);
+    return false;
+  }
+  width_ = width;
+  height_ = height;
+  resolution_ = resolution;
+  map_to_grid_ = origin.inverse();
+  mask_.assign(cells.size(), 0);
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    mask_[i] = cells[i] >= 0 && cells[i] <= free_threshold;
+  // Dilate by the margin with a square structuring element of the margin's radius.
+  const int r = static_cast<int>(std::ceil(std::max(0.0f, margin_m) / resolution));
+  if (r > 0)
+  {
+    std::vector<uint8_t> rows(mask_.size(), 0);
+    for (uint32_t y = 0; y < height; ++y)
+    {
+      int last = -1000000;
+      for (int x = 0; x < static_cast<int>(width); ++x)
+        if (mask_[y * width + x])
+          last = x;
+        else if (x - last <= r)
+          rows[y * width + x] = 1;
+      last = 1000000;
+      for (int x = static_cast<int>(width) - 1; x >= 0; --x)
+        if (mask_[y * width + x])
+          last = x;
+        else if (last - x <= r)
+          rows[y * width + x] = 1;
+    }
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      rows[i] |= mask_[i];
+    std::vector<uint8_t> out(rows);
+    for (uint32_t x = 0; x < width; ++x)
+    {
+      int last = -1000000;
+      for (int y = 0; y < static_cast<int>(height); ++y)
+        if (rows[y * width + x])
+          last = y;
+        else if (y - last <= r)
+          out[y * width + x] = 1;
+      last = 1000000;
+      for (int y = static_cast<int>(height) - 1; y >= 0; --y)
+        if (rows[y * width + x])
+          last = y;
+        else if (last - y <= r)
+          out[y * width + x] = 1;
+    }
+    mask_.swap(out);
+  }
+  return true;
+}
+
+bool DrivableArea::drivable(double x, double y) const
+{
+  const Eigen::Vector3d g = map_to_grid_ * Eigen::Vector3d(x, y, 0.0);
+  const double cx = std::floor(g.x() / resolution_), cy = std::floor(g.y() / resolution_);
+  if (cx < 0 || cy < 0 || cx >= width_ || cy >= height_)
+    return false;
+  return mask_[static_cast<std::size_t>(cy) * width_ + static_cast<std::size_t>(cx)] != 0;
+}
+
+void DrivableArea::filter(const Cloud& in, const Eigen::Isometry3d& sensor_to_map, Cloud& out) const
+{
+  out.clear();
+  out.header = in.header;
+  out.points.reserve(in.points.size());
+  const Eigen::Isometry3d to_grid = map_to_grid_ * sensor_to_map;
+  for (const auto& p : in.points)
+  {
+    const Eigen::Vector3d g = to_grid * Eigen::Vector3d(p.x, p.y, p.z);
+    const double cx = std::floor(g.x() / resolution_), cy = std::floor(g.y() / resolution_);
+    if (cx < 0 || cy < 0 || cx >= width_ || cy >= height_)
+      continue;
+    if (mask_[static_cast<std::size_t>(cy) * width_ + static_cast<std::size_t>(cx)])
+      out.points.push_back(p);
+  }
+  out.width = static_cast<uint32_t>(out.points.size());
+  out.height = 1;
+  out.is_dense = true;
+}
+}  // namespace lidar_tracking

@@ -1,0 +1,151 @@
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <random>
+
+#include "lidar_tracking/core/ground_segmentation.h"
+
+namespace lidar_tracking
+{
+bool parseGroundMethod(const std::string& name, GroundMethod& out)
+{
+  if (name == "plane_ransac")
+    out = GroundMethod::PlaneRansac;
+  else
+    return false;
+  return true;
+}
+
+std::string validate(const GroundConfig& cfg)
+{
+  if (!(cfg.sensor_height > 0.0f))
+    return "sensor_height must be > 0";
+  if (!(cfg.distance_threshold > 0.0f))
+    return "distance_threshold must be > 0";
+  if (cfg.iterations < 1)
+    return "iterations must be >= 1";
+  if (!(cfg.max_slope_deg > 0.0f && cfg.max_slope_deg < 90.0f))
+    return "max_slope_deg must be in (0, 90)";
+  return "";
+}
+
+namespace
+{
+/// Plane n.p + d = 0 with |n| = 1 and n.z > 0.
+struct Plane
+{
+  Eigen::Vector3f n{ 0, 0, 1 };
+  float d = 0;
+  float distance(const PointXYZIRL& p) const { return std::fabs(n.x() * p.x + n.y() * p.y + n.z() * p.z + d); }
+};
+
+/// Least-squares plane through the given points (smallest principal axis of their scatter).
+bool refine(const Cloud& cloud, const std::vector<int>& idx, Plane& plane)
+{
+  if (idx.size() < 3)
+    return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : idx)
+    mean += cloud.points[i].getVector3fMap().cast<double>();
+  mean /= static_cast<double>(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : idx)
+  {
+    const Eigen::Vector3d q = cloud.points[i].getVector3fMap().cast<double>() - mean;
+    cov += q * q.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.z() < 0)
+    n = -n;
+  plane.n = n.cast<float>();
+  plane.d = static_cast<float>(-n.dot(mean));
+  return true;
+}
+}  // namespace
+
+static void segmentPlaneRansac(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground)
+{
+  // Candidates: points lower than candidate_height above the ground under the sensor.
+  const float z_max = -cfg.sensor_height + cfg.candidate_height;
+  std::vector<int> candidates;
+  candidates.reserve(cloud.points.size() / 2);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (cloud.points[i].z < z_max)
+      candidates.push_back(static_cast<int>(i));
+  if (candidates.size() < 3)
+    return;
+
+  const float min_nz = std::cos(cfg.max_slope_deg * static_cast<float>(M_PI) / 180.0f);
+  std::mt19937 rng(cfg.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, candidates.size() - 1);
+  // Score hypotheses on a fixed subsample: the inlier ratio is what matters, not the count.
+  const std::size_t stride = std::max<std::size_t>(1, candidates.size() / 4000);
+  Plane best;
+  std::size_t best_score = 0;
+  for (int it = 0; it < cfg.iterations; ++it)
+  {
+    const auto& a = cloud.points[candidates[pick(rng)]];
+    const auto& b = cloud.points[candidates[pick(rng)]];
+    const auto& c = cloud.points[candidates[pick(rng)]];
+    Eigen::Vector3f n = (b.getVector3fMap() - a.getVector3fMap()).cross(c.getVector3fMap() - a.getVector3fMap());
+    const float norm = n.norm();
+    if (norm < 1e-6f)
+      continue;
+    n /= norm;
+    if (n.z() < 0)
+      n = -n;
+    if (n.z() < min_nz)
+      continue;
+    Plane h;
+    h.n = n;
+    h.d = -n.dot(a.getVector3fMap());
+    std::size_t score = 0;
+    for (std::size_t k = 0; k < candidates.size(); k += stride)
+      score += h.distance(cloud.points[candidates[k]]) < cfg.distance_threshold;
+    if (score > best_score)
+    {
+      best_score = score;
+      best = h;
+    }
+  }
+  if (best_score == 0)
+    return;
+  std::vector<int> inliers;
+  for (int i : candidates)
+    if (best.distance(cloud.points[i]) < cfg.distance_threshold)
+      inliers.push_back(i);
+  Plane refined = best;
+  if (refine(cloud, inliers, refined) && refined.n.z() >= min_nz)
+    best = refined;
+  for (int i : candidates)
+    if (best.distance(cloud.points[i]) < cfg.distance_threshold)
+      is_ground[i] = 1;
+}
+
+void segmentGround(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground)
+{
+  is_ground.assign(cloud.points.size(), 0);
+  switch (cfg.method)
+  {
+    case GroundMethod::PlaneRansac:
+      segmentPlaneRansac(cloud, cfg, is_ground);
+      break;
+  }
+}
+
+void splitByMask(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& ground, Cloud& nonground)
+{
+  ground.clear();
+  nonground.clear();
+  ground.header = nonground.header = in.header;
+  for (std::size_t i = 0; i < in.points.size(); ++i)
+    (is_ground[i] ? ground : nonground).points.push_back(in.points[i]);
+  for (Cloud* c : { &ground, &nonground })
+  {
+    c->width = static_cast<uint32_t>(c->points.size());
+    c->height = 1;
+    c->is_dense = true;
+  }
+}
+}  // namespace lidar_tracking

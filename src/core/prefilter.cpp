@@ -1,0 +1,75 @@
+#include "lidar_tracking/core/prefilter.h"
+
+#include <cmath>
+#include <unordered_set>
+
+namespace lidar_tracking
+{
+bool parseThinning(const std::string& name, Thinning& out)
+{
+  if (name == "none")
+    out = Thinning::None;
+  else if (name == "voxel")
+    out = Thinning::Voxel;
+  else if (name == "uniform")
+    out = Thinning::Uniform;
+  else
+    return false;
+  return true;
+}
+
+std::string validate(const PrefilterConfig& cfg)
+{
+  if (!(cfg.min_range >= 0.0f))
+    return "min_range must be >= 0";
+  if (!(cfg.max_range > cfg.min_range))
+    return "max_range must be greater than min_range";
+  if (cfg.thinning == Thinning::Voxel && !(cfg.voxel_size > 0.0f))
+    return "voxel_size must be > 0";
+  if (cfg.thinning == Thinning::Uniform && cfg.uniform_n < 1)
+    return "uniform_n must be >= 1";
+  return "";
+}
+
+namespace
+{
+/// Packs integer voxel coordinates into one key (21 bits each, enough for +-100 km at 0.1 m).
+uint64_t voxelKey(float x, float y, float z, float inv)
+{
+  const auto q = [inv](float v) { return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF; };
+  return (q(x) << 42) | (q(y) << 21) | q(z);
+}
+}  // namespace
+
+void prefilter(const Cloud& in, const PrefilterConfig& cfg, Cloud& out)
+{
+  out.clear();
+  out.header = in.header;
+  out.points.reserve(in.points.size());
+  const float min_r2 = cfg.min_range * cfg.min_range;
+  const float max_r2 = cfg.max_range * cfg.max_range;
+  std::unordered_set<uint64_t> voxels;
+  const float inv_voxel = cfg.thinning == Thinning::Voxel ? 1.0f / cfg.voxel_size : 0.0f;
+  std::size_t kept_before_uniform = 0;
+  for (const auto& p : in.points)
+  {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      continue;
+    const float r2 = p.x * p.x + p.y * p.y;
+    if (r2 < min_r2 || r2 > max_r2)
+      continue;
+    if (cfg.crop_enabled && !cfg.crop.contains(p.x, p.y, p.z))
+      continue;
+    if (cfg.ego_enabled && cfg.ego.contains(p.x, p.y, p.z))
+      continue;
+    if (cfg.thinning == Thinning::Uniform && (kept_before_uniform++ % static_cast<std::size_t>(cfg.uniform_n)) != 0)
+      continue;
+    if (cfg.thinning == Thinning::Voxel && !voxels.insert(voxelKey(p.x, p.y, p.z, inv_voxel)).second)
+      continue;
+    out.points.push_back(p);
+  }
+  out.width = static_cast<uint32_t>(out.points.size());
+  out.height = 1;
+  out.is_dense = true;
+}
+}  // namespace lidar_tracking

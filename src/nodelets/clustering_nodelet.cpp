@@ -1,0 +1,152 @@
+/**
+ * ClusteringNodelet: clusters the non-ground points, fits an oriented box to every cluster,
+ * classifies it by size and publishes one DetectedObjectArray per sweep (also for an empty
+ * sweep, so that every sweep in gives one message out). The coloured cluster cloud and the
+ * markers are only built when somebody listens.
+ */
+#include <nodelet/nodelet.h>
+#include <pcl_conversions/pcl_conversions.h>
+#include <pcl_ros/point_cloud.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <memory>
+
+#include "lidar_tracking/DetectedObjectArray.h"
+#include "lidar_tracking/core/box_fitting.h"
+#include "lidar_tracking/core/clustering.h"
+#include "lidar_tracking/nodelets/param_helpers.h"
+#include "lidar_tracking/nodelets/stage_diagnostics.h"
+#include "lidar_tracking/ros/object_conversion.h"
+
+namespace lidar_tracking
+{
+class ClusteringNodelet : public nodelet::Nodelet
+{
+private:
+  using ColorCloud = pcl::PointCloud<pcl::PointXYZRGB>;
+
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    std::string method = "euclidean_grid";
+    pnh.param("method", method, method);
+    if (!parseClusterMethod(method, cfg_.method))
+      NODELET_ERROR("method '%s' is unknown (known: euclidean_grid); using euclidean_grid", method.c_str());
+    cfg_.tolerance = paramFloat(pnh, "tolerance", cfg_.tolerance);
+    pnh.param("min_points", cfg_.min_points, cfg_.min_points);
+    pnh.param("max_points", cfg_.max_points, cfg_.max_points);
+    const std::string problem = validate(cfg_);
+    if (!problem.empty())
+    {
+      NODELET_ERROR("invalid parameters (%s); falling back to the defaults", problem.c_str());
+      cfg_ = ClusterConfig();
+    }
+    pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
+    angle_step_deg_ = paramFloat(pnh, "box_angle_step_deg", angle_step_deg_);
+    int queue = 10;
+    pnh.param("queue_size", queue, queue);
+    diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
+    pub_objects_ = nh.advertise<DetectedObjectArray>("detections", queue);
+    pub_clusters_ = nh.advertise<ColorCloud>("clusters", queue);
+    pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("detection_markers", queue);
+    sub_ = nh.subscribe<Cloud>("points_roi", queue, &ClusteringNodelet::callback, this);
+  }
+
+  void callback(const CloudConstPtr& cloud)
+  {
+    diagnostics_->tick();
+    const Stopwatch watch;
+    try
+    {
+      cluster(*cloud, cfg_, clusters_);
+      boost::shared_ptr<DetectedObjectArray> objects(new DetectedObjectArray);
+      objects->header = pcl_conversions::fromPCL(cloud->header);
+      std::vector<int> kept;  // index into clusters_ of each published object
+      for (std::size_t c = 0; c < clusters_.size(); ++c)
+      {
+        const FittedBox box = fitBox(*cloud, clusters_[c], angle_step_deg_);
+        DetectedObject obj;
+        obj.label = classify(box, classifier_, obj.label_confidence);
+        if (obj.label == kClassUnknown && !classifier_.keep_unknown)
+          continue;
+        obj.id = next_id_++;
+        toMsg(box, obj);
+        objects->objects.push_back(obj);
+        kept.push_back(static_cast<int>(c));
+      }
+      pub_objects_.publish(objects);
+      diagnostics_->processed(watch.ms());
+      if (pub_clusters_.getNumSubscribers() > 0)
+        publishClusterCloud(*cloud, kept, *objects);
+      if (pub_markers_.getNumSubscribers() > 0)
+        publishMarkers(*objects);
+    }
+    catch (const std::exception& e)
+    {
+      NODELET_ERROR_THROTTLE(1.0, "failed to cluster cloud: %s", e.what());
+      diagnostics_->dropped(e.what());
+    }
+  }
+
+  void publishClusterCloud(const Cloud& cloud, const std::vector<int>& kept, const DetectedObjectArray& objects)
+  {
+    boost::shared_ptr<ColorCloud> colored(new ColorCloud);
+    colored->header = cloud.header;
+    for (std::size_t k = 0; k < kept.size(); ++k)
+    {
+      const std_msgs::ColorRGBA c = colorForId(objects.objects[k].id);
+      for (int i : clusters_[kept[k]])
+      {
+        pcl::PointXYZRGB p;
+        p.x = cloud.points[i].x;
+        p.y = cloud.points[i].y;
+        p.z = cloud.points[i].z;
+        p.r = static_cast<uint8_t>(255 * c.r);
+        p.g = static_cast<uint8_t>(255 * c.g);
+        p.b = static_cast<uint8_t>(255 * c.b);
+        colored->points.push_back(p);
+      }
+    }
+    colored->width = static_cast<uint32_t>(colored->points.size());
+    colored->height = 1;
+    pub_clusters_.publish(boost::shared_ptr<const ColorCloud>(colored));
+  }
+
+  void publishMarkers(const DetectedObjectArray& objects)
+  {
+    visualization_msgs::MarkerArray markers;
+    visualization_msgs::Marker clear;
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    markers.markers.push_back(clear);
+    for (const auto& o : objects.objects)
+    {
+      visualization_msgs::Marker m;
+      m.header = objects.header;
+      m.ns = "detections";
+      m.id = static_cast<int>(o.id % 1000000);
+      m.type = visualization_msgs::Marker::CUBE;
+      m.pose = o.pose;
+      m.scale = o.dimensions;
+      m.color = o.label == kClassUnknown ? colorForId(0, 0.3f) : colorForId(o.label * 7, 0.4f);
+      if (o.label == kClassUnknown)
+        m.color.r = m.color.g = m.color.b = 0.7f;
+      markers.markers.push_back(m);
+    }
+    pub_markers_.publish(markers);
+  }
+
+  ClusterConfig cfg_;
+  ClassifierConfig classifier_;
+  float angle_step_deg_ = 1.0f;
+  uint32_t next_id_ = 1;
+  Clusters clusters_;
+  std::unique_ptr<StageDiagnostics> diagnostics_;
+  ros::Subscriber sub_;
+  ros::Publisher pub_objects_, pub_clusters_, pub_markers_;
+};
+}  // namespace lidar_tracking
+
+PLUGINLIB_EXPORT_CLASS(lidar_tracking::ClusteringNodelet, nodelet::Nodelet)

@@ -1,0 +1,86 @@
+/**
+ * GroundRemovalNodelet: splits each sweep into ground and non-ground clouds.
+ * The ground cloud is only built when somebody listens to it.
+ */
+#include <nodelet/nodelet.h>
+#include <pcl_ros/point_cloud.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+
+#include <memory>
+
+#include "lidar_tracking/core/ground_segmentation.h"
+#include "lidar_tracking/nodelets/param_helpers.h"
+#include "lidar_tracking/nodelets/stage_diagnostics.h"
+
+namespace lidar_tracking
+{
+class GroundRemovalNodelet : public nodelet::Nodelet
+{
+private:
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.param("enabled", enabled_, true);
+    std::string method = "plane_ransac";
+    pnh.param("method", method, method);
+    if (!parseGroundMethod(method, cfg_.method))
+      NODELET_ERROR("method '%s' is unknown (known: plane_ransac); using plane_ransac", method.c_str());
+    cfg_.sensor_height = paramFloat(pnh, "sensor_height", cfg_.sensor_height);
+    cfg_.candidate_height = paramFloat(pnh, "candidate_height", cfg_.candidate_height);
+    cfg_.distance_threshold = paramFloat(pnh, "distance_threshold", cfg_.distance_threshold);
+    pnh.param("iterations", cfg_.iterations, cfg_.iterations);
+    cfg_.max_slope_deg = paramFloat(pnh, "max_slope_deg", cfg_.max_slope_deg);
+    const std::string problem = validate(cfg_);
+    if (!problem.empty())
+    {
+      NODELET_ERROR("invalid parameters (%s); falling back to the defaults", problem.c_str());
+      cfg_ = GroundConfig();
+    }
+    int queue = 10;
+    pnh.param("queue_size", queue, queue);
+    diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
+    pub_ground_ = nh.advertise<Cloud>("points_ground", queue);
+    pub_nonground_ = nh.advertise<Cloud>("points_nonground", queue);
+    sub_ = nh.subscribe<Cloud>("points_filtered", queue, &GroundRemovalNodelet::callback, this);
+  }
+
+  void callback(const CloudConstPtr& cloud)
+  {
+    diagnostics_->tick();
+    const Stopwatch watch;
+    try
+    {
+      if (!enabled_)
+      {
+        // Nothing changes: hand the very same object on.
+        pub_nonground_.publish(cloud);
+        diagnostics_->processed(watch.ms());
+        return;
+      }
+      segmentGround(*cloud, cfg_, mask_);
+      CloudPtr ground(new Cloud), nonground(new Cloud);
+      splitByMask(*cloud, mask_, *ground, *nonground);
+      pub_nonground_.publish(CloudConstPtr(nonground));
+      if (pub_ground_.getNumSubscribers() > 0)
+        pub_ground_.publish(CloudConstPtr(ground));
+      diagnostics_->processed(watch.ms());
+    }
+    catch (const std::exception& e)
+    {
+      NODELET_ERROR_THROTTLE(1.0, "failed to process cloud: %s", e.what());
+      diagnostics_->dropped(e.what());
+    }
+  }
+
+  bool enabled_ = true;
+  GroundConfig cfg_;
+  std::vector<uint8_t> mask_;  // reused between sweeps; only this nodelet's callback touches it
+  std::unique_ptr<StageDiagnostics> diagnostics_;
+  ros::Subscriber sub_;
+  ros::Publisher pub_ground_, pub_nonground_;
+};
+}  // namespace lidar_tracking
+
+PLUGINLIB_EXPORT_CLASS(lidar_tracking::GroundRemovalNodelet, nodelet::Nodelet)

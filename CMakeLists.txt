@@ -92,7 +92,8 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     if(TARGET ${name})
       add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-      target_link_libraries(${name} lidar_tracking_sim lidar_tracking_ros lidar_tracking_core
+      # tests define no main(): gtest_main provides it
+      target_link_libraries(${name} gtest_main lidar_tracking_sim lidar_tracking_ros lidar_tracking_core
         ${catkin_LIBRARIES} ${PCL_LIBRARIES} ${OpenCV_LIBRARIES})
     endif()
   endforeach()

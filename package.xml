@@ -9,7 +9,7 @@
     simulator, dataset readers, an evaluator and a benchmark.
   </description>
   <maintainer email="lidar-tracking@example.com">lidar_tracking developers</maintainer>
-  <license>BSD</license>
+  <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>

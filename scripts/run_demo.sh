@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# make demo: generate the default scenario (unless BAG is given), play it through the pipeline
+# headless and leave tracks.csv, summary.json and the log under the output folder $1.
+set -euo pipefail
+OUT=${1:-output/demo}
+SCENARIO=${SCENARIO:-urban_intersection}
+SEED=${SEED:-1}
+DURATION=${DURATION:-20}
+mkdir -p "$OUT"
+OUT=$(cd "$OUT" && pwd)
+BAG=${BAG:-$OUT/$SCENARIO-$SEED.bag}
+if [ ! -f "$BAG" ]; then
+  echo "demo: generating scenario '$SCENARIO' (seed $SEED, ${DURATION} s) -> $BAG"
+  make_scenario --preset "$SCENARIO" --seed "$SEED" --duration "$DURATION" --out "$BAG"
+fi
+export ROS_MASTER_URI=http://localhost:${DEMO_ROS_PORT:-11411}
+roscore -p "${DEMO_ROS_PORT:-11411}" > "$OUT/roscore.log" 2>&1 &
+core=$!
+trap 'kill $launch $core 2>/dev/null || true; wait 2>/dev/null || true' EXIT
+for _ in $(seq 50); do rosparam list > /dev/null 2>&1 && break; sleep 0.2; done
+roslaunch lidar_tracking demo.launch out_dir:="$OUT" > "$OUT/pipeline.log" 2>&1 &
+launch=$!
+# Show the monitor's per-sweep lines and every warning or error live.
+tail -n +1 -f "$OUT/pipeline.log" --pid=$launch | grep --line-buffered -E "^ *(sweep|[0-9]+ )|summary:|outputs:|WARN|ERROR" &
+for _ in $(seq 100); do grep -q "sweep" "$OUT/pipeline.log" 2>/dev/null && break; sleep 0.2; done
+sleep 2
+echo "demo: playing $BAG"
+rosbag play --clock --quiet "$BAG"
+sleep 3  # let the last sweeps drain through the pipeline
+kill -INT $launch 2>/dev/null || true
+wait $launch 2>/dev/null || true
+sleep 0.5
+echo "demo: outputs in $OUT (tracks.csv, summary.json, pipeline.log)"

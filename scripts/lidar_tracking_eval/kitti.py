@@ -276,6 +276,7 @@ def read_sequence(root, seq="0000", sensor_height=DEFAULT_SENSOR_HEIGHT, start_s
                             boxes=boxes, dont_care=dont_care))
     info = {"dataset": "kitti", "sequence": seq, "root": root, "state_truth": "finite_difference",
             "pose_source": pose_source, "fov_camera": "camera_front", "dont_care_topic": "/ground_truth/dont_care",
-            "sensor_height": sensor_height}
+            "sensor_height": sensor_height, "first_frame": indices[0],
+            "kitti_cam0_from_camera_front": [float(-v) for v in t2]}
     return Sequence(name="kitti_%s" % seq, dataset="kitti", T_base_lidar=T_base_lidar, frames=frames,
                     T_base_camera=T_base_camera, camera=camera, info=info)

@@ -1,0 +1,143 @@
+"""Scoring of one run: CLEAR MOT (py-motmetrics), HOTA (TrackEval), detection, state, ground.
+
+Input objects are dicts in the fixed frame (x, y, yaw, l, w, id, label, ...). GT objects carry
+`care` (inside the evaluated region: range, field of view, at least min_points lidar returns);
+tracks and detections carry `in_region` and `dont_care` (centre inside a KITTI DontCare box).
+Tracks and detections outside the region are not scored; those that match no cared-for GT but
+fall on an ignored GT or a DontCare region are dropped instead of counted as false positives.
+"""
+import contextlib
+import io
+import math
+
+import numpy as np
+
+from .geometry import wrap_angle
+from .matching import Matcher, assign
+
+GROUPS = {"vehicle": (1, 2, 3), "pedestrian": (5,), "cyclist": (4,)}
+TRACK_STATE_TENTATIVE, TRACK_STATE_CONFIRMED, TRACK_STATE_COASTING = 0, 1, 2
+
+
+def _import_libs():
+    with contextlib.redirect_stdout(io.StringIO()):  # trackeval prints a pycocotools note
+        import motmetrics
+        import trackeval
+    return motmetrics, trackeval
+
+
+def filter_frame(gts, hyps, matcher, group=None):
+    """-> (cared GT, kept hypotheses) of one frame for one class group (None: all classes)."""
+    in_group = (lambda o: True) if group is None else (lambda o: o["label"] in group)
+    care = [g for g in gts if g["care"] and in_group(g)]
+    ignore = [g for g in gts if not g["care"] and in_group(g)]
+    hyps = [h for h in hyps if h["in_region"] and in_group(h)]
+    matched = {j for _, j in assign(matcher.cost(care, hyps))}
+    near_ignored = matcher.matchable(ignore, hyps).any(axis=0) if ignore and hyps else np.zeros(len(hyps), bool)
+    kept = [h for j, h in enumerate(hyps) if j in matched or not (near_ignored[j] or h.get("dont_care", False))]
+    return care, kept
+
+
+def mot_metrics(frames_gt, frames_trk, matcher, group=None):
+    """CLEAR MOT + HOTA of one class group over a sequence. None when the group has no GT."""
+    mm, trackeval = _import_libs()
+    acc = mm.MOTAccumulator(auto_id=False)
+    gt_map, trk_map = {}, {}
+    hota_data = {"gt_ids": [], "tracker_ids": [], "similarity_scores": []}
+    n_gt = n_trk = 0
+    for k, (gts, trks) in enumerate(zip(frames_gt, frames_trk)):
+        care, kept = filter_frame(gts, trks or [], matcher, group)
+        acc.update([g["id"] for g in care], [t["id"] for t in kept], matcher.cost(care, kept), frameid=k)
+        gi = np.array([gt_map.setdefault(g["id"], len(gt_map)) for g in care], dtype=int)
+        ti = np.array([trk_map.setdefault(t["id"], len(trk_map)) for t in kept], dtype=int)
+        hota_data["gt_ids"].append(gi)
+        hota_data["tracker_ids"].append(ti)
+        hota_data["similarity_scores"].append(matcher.similarity(care, kept).reshape(len(care), len(kept)))
+        n_gt += len(care)
+        n_trk += len(kept)
+    if n_gt == 0:
+        return None
+    names = ["mota", "motp", "num_switches", "num_fragmentations", "mostly_tracked", "mostly_lost",
+             "num_unique_objects", "num_false_positives", "num_misses", "num_objects", "precision", "recall"]
+    s = mm.metrics.create().compute(acc, metrics=names, name="seq").iloc[0]
+    motp = float(s["motp"]) if not math.isnan(s["motp"]) else None
+    if motp is not None and matcher.mode == "iou":
+        motp = 1.0 - motp  # mean BEV IoU of the matches
+    hota_data.update(num_timesteps=len(frames_gt), num_gt_ids=len(gt_map), num_tracker_ids=len(trk_map),
+                     num_gt_dets=n_gt, num_tracker_dets=n_trk)
+    with contextlib.redirect_stdout(io.StringIO()):
+        h = trackeval.metrics.HOTA().eval_sequence(hota_data)
+    return {"MOTA": float(s["mota"]), "MOTP": motp, "HOTA": float(np.mean(h["HOTA"])),
+            "DetA": float(np.mean(h["DetA"])), "AssA": float(np.mean(h["AssA"])),
+            "IDS": int(s["num_switches"]), "FRAG": int(s["num_fragmentations"]),
+            "MT": int(s["mostly_tracked"]), "ML": int(s["mostly_lost"]), "GT_IDS": int(s["num_unique_objects"]),
+            "FP": int(s["num_false_positives"]), "FN": int(s["num_misses"]), "GT": int(s["num_objects"])}
+
+
+def heading_error_mod_pi(a, b):
+    """Unsigned heading difference ignoring the 180 deg ambiguity, in [0, pi/2]."""
+    return abs(wrap_angle(2.0 * (a - b))) / 2.0
+
+
+def detection_metrics(frames_gt, frames_det, radius=1.0):
+    """Recall / precision of detections within `radius` m of a labelled object, and the median
+    heading error of the matched ones (mod 180 deg: a box's heading is ambiguous)."""
+    m = Matcher("distance", radius)
+    tp = n_gt = n_det = 0
+    heading, samples = [], []
+    for gts, dets in zip(frames_gt, frames_det):
+        if dets is None:
+            dets = []
+        care, kept = filter_frame(gts, dets, m, None)
+        pairs = assign(m.cost(care, kept))
+        tp += len(pairs)
+        n_gt += len(care)
+        n_det += len(kept)
+        for i, j in pairs:
+            g, d = care[i], kept[j]
+            heading.append(heading_error_mod_pi(g["yaw"], d["yaw"]))
+            samples.append((g["range"], math.hypot(g["x"] - d["x"], g["y"] - d["y"])))
+    return {"recall": tp / n_gt if n_gt else None, "precision": tp / n_det if n_det else None,
+            "heading_err_deg_median": math.degrees(float(np.median(heading))) if heading else None,
+            "tp": tp, "gt": n_gt, "detections": n_det}, samples
+
+
+def state_metrics(frames_gt, frames_trk, matcher):
+    """State errors of confirmed tracks matched (per frame) to cared-for GT with a known state."""
+    speed, vel, yaw, yaw_rate, samples = [], [], [], [], []
+    for gts, trks in zip(frames_gt, frames_trk):
+        care = [g for g in gts if g["care"] and g.get("state_valid", True)]
+        conf = [t for t in (trks or []) if t["in_region"] and t.get("state") == TRACK_STATE_CONFIRMED]
+        for i, j in assign(matcher.cost(care, conf)):
+            g, t = care[i], conf[j]
+            speed.append(math.hypot(t["vx"], t["vy"]) - math.hypot(g["vx"], g["vy"]))
+            vel.append(math.hypot(t["vx"] - g["vx"], t["vy"] - g["vy"]))
+            yaw.append(abs(wrap_angle(t["yaw"] - g["yaw"])))
+            if t.get("has_yaw_rate") and g.get("has_yaw_rate", True):
+                yaw_rate.append(t["yaw_rate"] - g["yaw_rate"])
+            samples.append((g["range"], math.hypot(g["x"] - t["x"], g["y"] - t["y"]), vel[-1]))
+
+    def rmse(v):
+        return float(np.sqrt(np.mean(np.square(v)))) if v else None
+    return {"speed_rmse": rmse(speed), "velocity_rmse": rmse(vel),
+            "yaw_err_deg_median": math.degrees(float(np.median(yaw))) if yaw else None,
+            "yaw_rate_rmse": rmse(yaw_rate), "samples": len(vel)}, samples
+
+
+def ground_metrics(counts):
+    """counts: per sweep {'points_ground': (ground, other, unlabelled), 'points_nonground': ...}.
+    Ground = label 1; other labelled points (static, objects) are non-ground; unlabelled skipped."""
+    tp = fp = fn = 0
+    for c in counts:
+        g, ng = c.get("points_ground"), c.get("points_nonground")
+        if g is None or ng is None:
+            continue
+        tp += g[0]
+        fp += g[1]
+        fn += ng[0]
+    if tp + fn == 0:
+        return {"precision": None, "recall": None, "f1": None}
+    p = tp / (tp + fp) if tp + fp else None
+    r = tp / (tp + fn)
+    f1 = 2 * p * r / (p + r) if p and r else None
+    return {"precision": p, "recall": r, "f1": f1}

@@ -1,0 +1,72 @@
+"""Metric plumbing on hand-made sequences with known CLEAR MOT numbers."""
+import math
+
+import pytest
+
+from lidar_tracking_eval import metrics
+from lidar_tracking_eval.matching import Matcher, bev_iou
+
+pytest.importorskip("motmetrics")
+pytest.importorskip("trackeval")
+
+
+def obj(i, x, y, label=1, **kw):
+    o = {"id": i, "label": label, "x": x, "y": y, "z": 0.0, "yaw": 0.0, "l": 4.0, "w": 2.0, "h": 1.5,
+         "care": True, "in_region": True, "dont_care": False, "range": math.hypot(x, y),
+         "vx": 1.0, "vy": 0.0, "state": 1, "has_yaw_rate": False, "yaw_rate": 0.0, "state_valid": True}
+    o.update(kw)
+    return o
+
+
+def test_perfect_tracking():
+    gt = [[obj(1, k, 0), obj(2, k, 10)] for k in range(5)]
+    trk = [[obj(11, k + 0.5, 0), obj(12, k, 10)] for k in range(5)]
+    r = metrics.mot_metrics(gt, trk, Matcher("distance", 2.0), metrics.GROUPS["vehicle"])
+    assert r["MOTA"] == pytest.approx(1.0) and r["IDS"] == 0 and r["MT"] == 2
+    assert r["MOTP"] == pytest.approx(0.25)  # mean of 0.5 and 0 m
+    assert 0.5 < r["HOTA"] <= 1.0
+
+
+def test_id_switch_miss_and_false_positive():
+    # 2 GT x 4 frames = 8; track of GT 1 changes id at frame 2 (1 IDS), GT 2 missed in frame 3
+    # (1 FN), a false positive far away in frame 0 (1 FP): MOTA = 1 - 3/8
+    gt = [[obj(1, k, 0), obj(2, k, 10)] for k in range(4)]
+    trk = [[obj(11 if k < 2 else 13, k, 0)] + ([obj(12, k, 10)] if k != 3 else []) for k in range(4)]
+    trk[0].append(obj(99, 30, 30))
+    r = metrics.mot_metrics(gt, trk, Matcher("distance", 2.0), None)
+    assert (r["IDS"], r["FN"], r["FP"], r["GT"]) == (1, 1, 1, 8)
+    assert r["MOTA"] == pytest.approx(1 - 3 / 8)
+
+
+def test_ignored_regions_and_classes():
+    # track near an ignored GT (out of range / DontCare) is dropped, not counted as FP;
+    # a pedestrian GT and track do not count in the vehicle group
+    gt = [[obj(1, 0, 0), obj(2, 20, 0, care=False), obj(3, 5, 5, label=5)]]
+    trk = [[obj(11, 0, 0), obj(12, 20.5, 0), obj(13, 40, 0, dont_care=True), obj(14, 5, 5, label=5)]]
+    r = metrics.mot_metrics(gt, trk, Matcher("distance", 2.0), metrics.GROUPS["vehicle"])
+    assert (r["FP"], r["FN"], r["GT"]) == (0, 0, 1)
+    assert metrics.mot_metrics(gt, trk, Matcher("distance", 2.0), metrics.GROUPS["cyclist"]) is None
+
+
+def test_bev_iou():
+    a = obj(1, 0, 0)
+    assert bev_iou(a, obj(2, 0, 0)) == pytest.approx(1.0)
+    assert bev_iou(a, obj(2, 2, 0)) == pytest.approx(4 / 12)  # half overlap: 4 / (8 + 8 - 4)
+    assert bev_iou(a, obj(2, 0, 0, yaw=math.pi / 2)) == pytest.approx(4 / 12)  # 2x2 cross
+    r = metrics.mot_metrics([[a]], [[obj(2, 2, 0)]], Matcher("iou", 0.25), None)
+    assert r["MOTA"] == pytest.approx(1.0) and r["MOTP"] == pytest.approx(1 / 3)
+
+
+def test_detection_and_state_and_ground():
+    gt = [[obj(1, 0, 0, yaw=0.1)], [obj(1, 1, 0, yaw=0.1)]]
+    det = [[obj(5, 0.5, 0, yaw=0.1 + math.pi)], [obj(6, 5, 0)]]
+    d, _ = metrics.detection_metrics(gt, det, 1.0)
+    assert d["recall"] == pytest.approx(0.5) and d["precision"] == pytest.approx(0.5)
+    assert d["heading_err_deg_median"] == pytest.approx(0.0, abs=1e-6)  # 180 deg flip ignored
+    trk = [[obj(11, 0, 0, vx=2.0, yaw=0.2)], [obj(11, 1, 0, vx=1.0, vy=1.0, state=0)]]
+    s, _ = metrics.state_metrics(gt, trk, Matcher("distance", 2.0))
+    assert s["speed_rmse"] == pytest.approx(1.0) and s["velocity_rmse"] == pytest.approx(1.0)
+    assert s["yaw_err_deg_median"] == pytest.approx(math.degrees(0.1)) and s["yaw_rate_rmse"] is None
+    g = metrics.ground_metrics([{"points_ground": (90, 10, 5), "points_nonground": (30, 200, 0)}])
+    assert g["precision"] == pytest.approx(0.9) and g["recall"] == pytest.approx(0.75)
+    assert g["f1"] == pytest.approx(2 * 0.9 * 0.75 / 1.65)

@@ -32,3 +32,17 @@ test: build
 
 clean:
 	rm -rf $(WS) $(OUT)
+
+# --- benchmark (issue 4) ---
+# make bench [DATA=<kitti tracking dir>] [SEQ=0000] [PCL_EVERY=10] [BENCH_OUT=<dir>]
+# Our stages vs PCL SACSegmentation + EuclideanClusterExtraction vs scikit-learn DBSCAN on real
+# KITTI sweeps, plus the scaling run (plot in BENCH_OUT); last line of output is one JSON object.
+DATA ?= $(ROOT)/../shared/data/kitti_tracking_0000
+SEQ ?= 0000
+PCL_EVERY ?= 10
+BENCH_OUT ?= $(OUT)/bench
+.PHONY: bench bench-data
+bench-data:
+	@test -d "$(DATA)/velodyne" || { echo "bench: no KITTI data at DATA=$(DATA) (expected $(DATA)/velodyne/$(SEQ)/*.bin); pass DATA=<kitti tracking dir>"; exit 2; }
+bench: bench-data build
+	@$(ENV) python3 scripts/bench.py --data "$(DATA)" --seq $(SEQ) --ws "$(WS)" --out "$(BENCH_OUT)" --pcl-every $(PCL_EVERY)

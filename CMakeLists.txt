@@ -52,7 +52,7 @@ target_link_libraries(lidar_tracking_sim ${OpenCV_LIBRARIES})
 file(GLOB LT_ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
 add_library(lidar_tracking_ros ${LT_ROS_SOURCES})
 add_dependencies(lidar_tracking_ros ${PROJECT_NAME}_generate_messages_cpp)
-target_link_libraries(lidar_tracking_ros lidar_tracking_core ${catkin_LIBRARIES})
+target_link_libraries(lidar_tracking_ros lidar_tracking_sim lidar_tracking_core ${catkin_LIBRARIES})
 
 # --- Thin nodelets, one per stage --------------------------------------------------------------
 file(GLOB LT_NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)

@@ -11,6 +11,9 @@ export PATH := /usr/bin:$(PATH)
 ENV := source $(WS)/devel/setup.bash &&
 
 .PHONY: deps build demo test scenario clean
+SCENARIO ?= urban_intersection
+SEED ?= 1
+DURATION ?= 20
 
 deps:
 	@bash scripts/install_deps.sh
@@ -29,6 +32,13 @@ demo: build
 
 test: build
 	@$(ENV) bash scripts/run_tests.sh "$(WS)"
+
+# make scenario SCENARIO=<preset> SEED=<n> OUT=<bag> [DURATION=<s>] [LIDAR=hdl64|argoverse]
+SCENARIO_BAG = $(if $(filter $(ROOT)/output,$(OUT)),$(OUT)/$(SCENARIO)-$(SEED).bag,$(OUT))
+scenario: build
+	@mkdir -p $(dir $(SCENARIO_BAG))
+	@$(ENV) rosrun lidar_tracking make_scenario --preset $(SCENARIO) --seed $(SEED) --duration $(DURATION) \
+	  --out $(SCENARIO_BAG) $(if $(LIDAR),--lidar $(LIDAR),)
 
 clean:
 	rm -rf $(WS) $(OUT)

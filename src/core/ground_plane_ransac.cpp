@@ -11,6 +11,8 @@ bool parseGroundMethod(const std::string& name, GroundMethod& out)
 {
   if (name == "plane_ransac")
     out = GroundMethod::PlaneRansac;
+  else if (name == "zone_pca")
+    out = GroundMethod::ZonePca;
   else
     return false;
   return true;
@@ -26,6 +28,16 @@ std::string validate(const GroundConfig& cfg)
     return "iterations must be >= 1";
   if (!(cfg.max_slope_deg > 0.0f && cfg.max_slope_deg < 90.0f))
     return "max_slope_deg must be in (0, 90)";
+  if (cfg.zone_edges.size() < 2 || cfg.zone_rings.size() != cfg.zone_edges.size() - 1 ||
+      cfg.zone_sectors.size() != cfg.zone_edges.size() - 1)
+    return "zone_edges needs one more entry than zone_rings and zone_sectors";
+  for (std::size_t z = 0; z + 1 < cfg.zone_edges.size(); ++z)
+    if (!(cfg.zone_edges[z + 1] > cfg.zone_edges[z]) || cfg.zone_rings[z] < 1 || cfg.zone_sectors[z] < 1)
+      return "zone_edges must increase and every zone needs >= 1 ring and sector";
+  if (!(cfg.plane_distance > 0.0f) || cfg.plane_iterations < 1 || cfg.seed_points < 1)
+    return "plane_distance, plane_iterations and seed_points must be > 0";
+  if (!(cfg.min_normal_z > 0.0f && cfg.min_normal_z <= 1.0f))
+    return "min_normal_z must be in (0, 1]";
   return "";
 }
 
@@ -63,6 +75,9 @@ bool refine(const Cloud& cloud, const std::vector<int>& idx, Plane& plane)
   return true;
 }
 }  // namespace
+
+/// Implemented in ground_zone_pca.cpp.
+void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground);
 
 static void segmentPlaneRansac(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground)
 {
@@ -130,6 +145,9 @@ void segmentGround(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint
   {
     case GroundMethod::PlaneRansac:
       segmentPlaneRansac(cloud, cfg, is_ground);
+      break;
+    case GroundMethod::ZonePca:
+      segmentZonePca(cloud, cfg, is_ground);
       break;
   }
 }

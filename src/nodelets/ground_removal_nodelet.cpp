@@ -23,15 +23,31 @@ private:
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     pnh.param("enabled", enabled_, true);
-    std::string method = "plane_ransac";
+    std::string method = "zone_pca";
     pnh.param("method", method, method);
     if (!parseGroundMethod(method, cfg_.method))
-      NODELET_ERROR("method '%s' is unknown (known: plane_ransac); using plane_ransac", method.c_str());
+      NODELET_ERROR("method '%s' is unknown (known: zone_pca, plane_ransac); using zone_pca", method.c_str());
     cfg_.sensor_height = paramFloat(pnh, "sensor_height", cfg_.sensor_height);
     cfg_.candidate_height = paramFloat(pnh, "candidate_height", cfg_.candidate_height);
     cfg_.distance_threshold = paramFloat(pnh, "distance_threshold", cfg_.distance_threshold);
     pnh.param("iterations", cfg_.iterations, cfg_.iterations);
     cfg_.max_slope_deg = paramFloat(pnh, "max_slope_deg", cfg_.max_slope_deg);
+    cfg_.min_range = paramFloat(pnh, "min_range", cfg_.min_range);
+    cfg_.max_range = paramFloat(pnh, "max_range", cfg_.max_range);
+    std::vector<double> edges;
+    if (pnh.getParam("zone_edges", edges))
+      cfg_.zone_edges.assign(edges.begin(), edges.end());
+    pnh.getParam("zone_rings", cfg_.zone_rings);
+    pnh.getParam("zone_sectors", cfg_.zone_sectors);
+    pnh.param("min_bin_points", cfg_.min_bin_points, cfg_.min_bin_points);
+    pnh.param("seed_points", cfg_.seed_points, cfg_.seed_points);
+    cfg_.seed_margin = paramFloat(pnh, "seed_margin", cfg_.seed_margin);
+    cfg_.plane_distance = paramFloat(pnh, "plane_distance", cfg_.plane_distance);
+    pnh.param("plane_iterations", cfg_.plane_iterations, cfg_.plane_iterations);
+    cfg_.min_normal_z = paramFloat(pnh, "min_normal_z", cfg_.min_normal_z);
+    cfg_.max_step = paramFloat(pnh, "max_step", cfg_.max_step);
+    cfg_.max_slope = paramFloat(pnh, "max_slope", cfg_.max_slope);
+    cfg_.max_flatness = paramFloat(pnh, "max_flatness", cfg_.max_flatness);
     const std::string problem = validate(cfg_);
     if (!problem.empty())
     {

@@ -77,6 +77,7 @@ TEST(GroundPlaneRansac, FlatGroundWithObject)
     for (float y = 4; y <= 6; y += 0.1f)
       cloud.points.push_back(pt(10.0f, y, z, 1001));
   GroundConfig cfg;
+  cfg.method = GroundMethod::PlaneRansac;
   std::vector<uint8_t> mask;
   segmentGround(cloud, cfg, mask);
   std::size_t tp = 0, fp = 0, fn = 0;
@@ -99,8 +100,10 @@ TEST(GroundPlaneRansac, TiltedPlaneIsFound)
   for (float x = -15; x <= 15; x += 0.5f)
     for (float y = -15; y <= 15; y += 0.5f)
       cloud.points.push_back(pt(x, y, -1.73f + slope * x * 0.1f));
+  GroundConfig cfg;
+  cfg.method = GroundMethod::PlaneRansac;
   std::vector<uint8_t> mask;
-  segmentGround(cloud, GroundConfig(), mask);
+  segmentGround(cloud, cfg, mask);
   std::size_t ground = 0;
   for (auto m : mask)
     ground += m;
@@ -239,4 +242,107 @@ TEST(DrivableArea, GridLookupMarginAndTransform)
   ASSERT_EQ(out.size(), 1u);
   EXPECT_FLOAT_EQ(out.points[0].x, -2.5f);
   EXPECT_FALSE(area.set(10, 10, 1.0f, origin, std::vector<int8_t>(5), 0.0f, 50, error));
+}
+
+// ---- zone_pca ground segmentation on synthetic terrains with exact labels ----------------
+namespace
+{
+/// A spinning-lidar-like ring pattern over a terrain z = h(x, y) (sensor frame, z up).
+template <typename Height>
+void addTerrain(Cloud& c, Height h, float max_range = 40.0f)
+{
+  for (float r = 3.0f; r < max_range; r *= 1.03f)
+    for (float a = 0.0f; a < 6.2831f; a += 0.01f)
+    {
+      const float x = r * std::cos(a), y = r * std::sin(a);
+      c.points.push_back(pt(x, y, h(x, y), kLabelGround));
+    }
+}
+
+/// An upright box object standing on the terrain: its side points above `z0 + 0.05`.
+void addObject(Cloud& c, float cx, float cy, float z0, float height, uint32_t label)
+{
+  for (float z = z0 + 0.05f; z < z0 + height; z += 0.1f)
+    for (float t = -1.0f; t <= 1.0f; t += 0.1f)
+    {
+      c.points.push_back(pt(cx - 1.0f, cy + t, z, label));
+      c.points.push_back(pt(cx + t, cy - 1.0f, z, label));
+    }
+}
+
+struct Score
+{
+  std::size_t tp = 0, fp = 0, fn = 0, object_points_high = 0, object_high_kept = 0;
+  double f1() const { return 2.0 * tp / std::max<double>(1.0, 2.0 * tp + fp + fn); }
+};
+
+Score score(const Cloud& c, const std::vector<uint8_t>& mask, const std::function<float(float, float)>& h)
+{
+  Score s;
+  for (std::size_t i = 0; i < c.size(); ++i)
+  {
+    const bool truth = c.points[i].label == kLabelGround;
+    s.tp += truth && mask[i];
+    s.fp += !truth && mask[i];
+    s.fn += truth && !mask[i];
+    if (!truth && c.points[i].z > h(c.points[i].x, c.points[i].y) + 0.3f)
+    {
+      ++s.object_points_high;
+      s.object_high_kept += !mask[i];
+    }
+  }
+  return s;
+}
+
+Score runZones(const std::function<float(float, float)>& h, GroundMethod method = GroundMethod::ZonePca)
+{
+  Cloud c;
+  addTerrain(c, h);
+  const float obj[4][2] = { { 8, 3 }, { -12, -6 }, { 20, 10 }, { 30, -5 } };
+  for (const auto& o : obj)
+    addObject(c, o[0], o[1], h(o[0], o[1]), 1.5f, 1001);
+  addObject(c, 6, -4, h(6, -4), 0.5f, 1002);  // a low object (a child, a bollard)
+  GroundConfig cfg;
+  cfg.method = method;
+  std::vector<uint8_t> mask;
+  segmentGround(c, cfg, mask);
+  return score(c, mask, h);
+}
+}  // namespace
+
+TEST(GroundZonePca, FlatGround)
+{
+  const Score s = runZones([](float, float) { return -1.73f; });
+  EXPECT_GT(s.f1(), 0.99);
+  EXPECT_EQ(s.object_high_kept, s.object_points_high);
+}
+
+TEST(GroundZonePca, TiltedGround)
+{
+  const Score s = runZones([](float x, float) { return -1.73f + 0.08f * x; });
+  EXPECT_GT(s.f1(), 0.98);
+  EXPECT_GE(s.object_high_kept, s.object_points_high * 99 / 100);
+}
+
+TEST(GroundZonePca, SteppedCurbIsGround)
+{
+  // Road crowned at 2 %, 15 cm curbs at |y| = 5 m, sidewalks behind.
+  const auto h = [](float, float y) {
+    const float road = -1.73f - 0.02f * std::min(std::fabs(y), 5.0f);
+    return std::fabs(y) < 5.0f ? road : road + 0.15f;
+  };
+  const Score s = runZones(h);
+  EXPECT_GT(s.f1(), 0.97);
+  EXPECT_GE(s.object_high_kept, s.object_points_high * 99 / 100);
+}
+
+TEST(GroundZonePca, RampWhereOnePlaneFails)
+{
+  // Flat for x < 10, then a 12 % ramp up: one plane cannot hold both.
+  const auto h = [](float x, float) { return -1.73f + (x > 10.0f ? 0.12f * (x - 10.0f) : 0.0f); };
+  const Score zones = runZones(h);
+  const Score plane = runZones(h, GroundMethod::PlaneRansac);
+  EXPECT_GT(zones.f1(), 0.97);
+  EXPECT_GE(zones.object_high_kept, zones.object_points_high * 99 / 100);
+  EXPECT_LT(plane.f1(), zones.f1() - 0.05) << "plane_ransac should visibly fail on the ramp";
 }

@@ -14,15 +14,16 @@ namespace lidar_tracking
 {
 enum class GroundMethod
 {
-  PlaneRansac  ///< the original design: one RANSAC plane through the low points
+  PlaneRansac,  ///< the original design: one RANSAC plane through the low points
+  ZonePca       ///< local planes over concentric zones of rings and sectors (default)
 };
 
-/// Parses "plane_ransac"; returns false for an unknown name.
+/// Parses "plane_ransac" or "zone_pca"; returns false for an unknown name.
 bool parseGroundMethod(const std::string& name, GroundMethod& out);
 
 struct GroundConfig
 {
-  GroundMethod method = GroundMethod::PlaneRansac;
+  GroundMethod method = GroundMethod::ZonePca;
   float sensor_height = 1.73f;        ///< sensor above the ground under it (m)
   // plane_ransac
   float candidate_height = 1.5f;      ///< only points lower than this above the ground are fitted (m)
@@ -30,6 +31,24 @@ struct GroundConfig
   int iterations = 100;               ///< RANSAC hypotheses
   float max_slope_deg = 15.0f;        ///< reject planes tilted more than this from horizontal
   uint32_t seed = 1;                  ///< RANSAC random seed (deterministic output)
+
+  // zone_pca: the sweep is cut into concentric zones, each into rings and sectors; every bin
+  // gets a plane fitted by PCA to its lowest points, accepted when it is upright, flat enough
+  // and continuous in height with the ground already found closer to the sensor.
+  float min_range = 2.0f;                                   ///< points closer are left non-ground
+  float max_range = 120.0f;                                 ///< points farther are left non-ground
+  std::vector<float> zone_edges{ 2.0f, 9.0f, 22.0f, 45.0f, 120.0f };  ///< zone boundaries (m)
+  std::vector<int> zone_rings{ 3, 5, 5, 4 };                ///< rings per zone
+  std::vector<int> zone_sectors{ 24, 48, 72, 48 };          ///< sectors per zone
+  int min_bin_points = 5;              ///< bins with fewer points borrow the neighbouring ground
+  int seed_points = 20;                ///< lowest points averaged for the seed height
+  float seed_margin = 0.3f;            ///< seeds: points up to this above the lowest-points mean (m)
+  float plane_distance = 0.15f;        ///< points within this of a bin's plane are ground (m)
+  int plane_iterations = 3;            ///< PCA refits per bin
+  float min_normal_z = 0.85f;          ///< uprightness: plane normal's z component (about 32 deg)
+  float max_step = 0.35f;              ///< height jump allowed between neighbouring ground bins (m)
+  float max_slope = 0.25f;             ///< ground rise per metre allowed across missing bins
+  float max_flatness = 0.01f;          ///< smallest eigenvalue (m^2) above which a bin is rough
 };
 
 /// Returns the first problem with @p cfg as a sentence, or an empty string when it is valid.

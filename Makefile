@@ -8,7 +8,9 @@ OUT ?= $(ROOT)/output
 JOBS ?= 2
 # Debian's ROS Python lives under /usr/bin/python3; a pyenv python first on PATH breaks catkin.
 export PATH := /usr/bin:$(PATH)
-ENV := source $(WS)/devel/setup.bash &&
+# The package's tools go on PATH directly: rosrun would also find the copies that helper
+# workspaces inside the source tree hold.
+ENV := source $(WS)/devel/setup.bash && export PATH=$(WS)/devel/lib/lidar_tracking:$$PATH &&
 
 .PHONY: deps build demo test scenario clean
 SCENARIO ?= urban_intersection
@@ -37,7 +39,7 @@ test: build
 SCENARIO_BAG = $(if $(filter $(ROOT)/output,$(OUT)),$(OUT)/$(SCENARIO)-$(SEED).bag,$(OUT))
 scenario: build
 	@mkdir -p $(dir $(SCENARIO_BAG))
-	@$(ENV) rosrun lidar_tracking make_scenario --preset $(SCENARIO) --seed $(SEED) --duration $(DURATION) \
+	@$(ENV) make_scenario --preset $(SCENARIO) --seed $(SEED) --duration $(DURATION) \
 	  --out $(SCENARIO_BAG) $(if $(LIDAR),--lidar $(LIDAR),)
 
 clean:
@@ -56,3 +58,24 @@ bench-data:
 	@test -d "$(DATA)/velodyne" || { echo "bench: no KITTI data at DATA=$(DATA) (expected $(DATA)/velodyne/$(SEQ)/*.bin); pass DATA=<kitti tracking dir>"; exit 2; }
 bench: bench-data build
 	@$(ENV) python3 scripts/bench.py --data "$(DATA)" --seq $(SEQ) --ws "$(WS)" --out "$(BENCH_OUT)" --pcl-every $(PCL_EVERY)
+
+# --- evaluation (issue 4) ---
+# make eval BAG=<bag>            run the pipeline on a bag in lockstep and score it
+# make eval KITTI=<dir> [SEQ=0000] convert a KITTI tracking sequence first
+# make eval-venv                 the venv with motmetrics / trackeval (scripts/setup_venv.sh)
+# make test-python               pytest of the readers and the metric plumbing
+SEQ ?= 0000
+EVAL_PY := $(ROOT)/.venv/bin/python
+.PHONY: eval eval-venv test-python
+eval-venv:
+	@bash scripts/setup_venv.sh
+eval: build eval-venv
+	@if [ -n "$(KITTI)" ]; then \
+	  $(ENV) $(EVAL_PY) scripts/evaluate.py --kitti "$(KITTI)" --seq $(SEQ) --out "$(OUT)/eval/kitti_$(SEQ)"; \
+	elif [ -n "$(BAG)" ]; then \
+	  $(ENV) $(EVAL_PY) scripts/evaluate.py --bag "$(BAG)" --out "$(OUT)/eval/$$(basename "$(BAG)" .bag)"; \
+	else echo "usage: make eval BAG=<bag> | make eval KITTI=<dir> [SEQ=0000]"; exit 2; fi
+test-python: build eval-venv
+	@mkdir -p $(WS)/build/test_results/lidar_tracking
+	@$(ENV) $(EVAL_PY) -m pytest -q test/python --junitxml=$(WS)/build/test_results/lidar_tracking/pytest.xml
+# --- end evaluation (issue 4) ---

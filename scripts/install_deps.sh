@@ -16,6 +16,7 @@ PKGS=(
   python3-pandas python3-venv python3-matplotlib python3-sklearn python3-yaml
   libdiagnostic-updater-dev python3-diagnostic-msgs libnav-msgs-dev libdiagnostic-msgs-dev
   ros-message-generation ros-message-runtime python3-genmsg python3-gencpp rosbash
+  python3-pytest
 )
 
 missing=()

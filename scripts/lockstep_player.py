@@ -51,6 +51,12 @@ def header_stamp(raw):
     return secs, nsecs
 
 
+def stamp_key(secs, nsecs):
+    """Stamp in whole microseconds: PCL clouds carry microsecond stamps, so the pipeline's
+    outputs can be up to 999 ns earlier than the sweep that produced them."""
+    return (secs * 1000000000 + nsecs) // 1000
+
+
 def label_counts(msg):
     """(ground-labelled, other-labelled, unlabelled) points of a cloud with a uint32 'label'."""
     f = {fl.name: fl for fl in msg.fields}
@@ -88,7 +94,7 @@ class Player:
     def run(self):
         a = self.a
         rospy.init_node("lockstep_player", anonymous=False, disable_signals=True)
-        key = lambda m: (m.header.stamp.secs, m.header.stamp.nsecs)  # noqa: E731
+        key = lambda m: stamp_key(m.header.stamp.secs, m.header.stamp.nsecs)  # noqa: E731
         rospy.Subscriber(self.ns + "/tracks", TrackedObjectArray, self._cb(self.tracks, key), queue_size=100)
         rospy.Subscriber(self.ns + "/detections", DetectedObjectArray, self._cb(self.dets, key), queue_size=100)
         for c in CLOUD_TOPICS:
@@ -153,6 +159,7 @@ class Player:
                 continue
             secs, nsecs = header_stamp(raw[1])
             stamp = secs + nsecs * 1e-9
+            skey = stamp_key(secs, nsecs)
             while tf_i < len(tf_msgs) and tf_msgs[tf_i][0] <= stamp + a.tf_lead:
                 tf_pub.publish(self.tf_class(tf_msgs[tf_i][1][1]))
                 tf_i += 1
@@ -162,10 +169,10 @@ class Player:
             frames_in += 1
             want = self.tracks if sync_tracks else self.dets
             with self.cv:
-                ok = self.cv.wait_for(lambda: (secs, nsecs) in want, timeout=a.timeout)
+                ok = self.cv.wait_for(lambda: skey in want, timeout=a.timeout)
                 if ok:  # the other outputs of this sweep are published before the tracks
-                    self.cv.wait_for(lambda: (secs, nsecs) in self.dets and all(
-                        (secs, nsecs) in self.clouds[c] for c in CLOUD_TOPICS), timeout=a.side_timeout)
+                    self.cv.wait_for(lambda: skey in self.dets and all(
+                        skey in self.clouds[c] for c in CLOUD_TOPICS), timeout=a.side_timeout)
             if not ok:
                 missing.append(stamp)
                 rospy.logwarn("lockstep_player: no output for sweep %.3f within %.1f s", stamp, a.timeout)
@@ -186,25 +193,29 @@ class Player:
     def _cloud_cb(self, store, msg):
         c = label_counts(msg)
         with self.cv:
-            store[(msg.header.stamp.secs, msg.header.stamp.nsecs)] = c
+            store[stamp_key(msg.header.stamp.secs, msg.header.stamp.nsecs)] = c
             self.cv.notify_all()
 
     def write(self, report, gt):
         tmp = self.a.out + ".partial"
         with rosbag.Bag(tmp, "w") as out:
             for k in sorted(self.tracks):
-                out.write(self.ns + "/tracks", self.tracks[k], rospy.Time(*k))
+                out.write(self.ns + "/tracks", self.tracks[k], us_time(k))
             for k in sorted(self.dets):
-                out.write(self.ns + "/detections", self.dets[k], rospy.Time(*k))
+                out.write(self.ns + "/detections", self.dets[k], us_time(k))
             stamps = sorted(set(self.clouds[CLOUD_TOPICS[0]]) | set(self.clouds[CLOUD_TOPICS[1]]))
             for k in stamps:
                 counts = {c: self.clouds[c].get(k) for c in CLOUD_TOPICS}
-                out.write("/eval/label_counts", String(data=json.dumps(counts)), rospy.Time(*k))
+                out.write("/eval/label_counts", String(data=json.dumps(counts)), us_time(k))
             for t, m in gt:
                 out.write("/ground_truth/objects", m, t)
-            t0 = rospy.Time(*min(self.tracks)) if self.tracks else rospy.Time(1)
+            t0 = us_time(min(self.tracks)) if self.tracks else rospy.Time(1)
             out.write("/eval/player_report", String(data=json.dumps(report)), t0)
         os.replace(tmp, self.a.out)
+
+
+def us_time(key):
+    return rospy.Time(key // 1000000, (key % 1000000) * 1000)
 
 
 def main():

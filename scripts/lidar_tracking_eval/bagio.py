@@ -26,6 +26,12 @@ def latched(topic, msg):
             "message_definition": msg._full_text, "callerid": "/dataset_to_bag", "latching": "1"}
 
 
+def ros_time(sec):
+    """Stamp rounded to whole microseconds (PCL keeps microseconds only)."""
+    us = int(round(sec * 1e6))
+    return rospy.Time(us // 1000000, (us % 1000000) * 1000)
+
+
 def _tf(stamp, parent, child, T):
     m = TransformStamped()
     m.header.stamp = stamp
@@ -79,7 +85,7 @@ def write_sequence(seq, out_path, progress=True):
     tmp = out_path + ".partial"
     stamps = [fr.stamp for fr in seq.frames]
     objs = finite_difference_states(boxes_in_odom(seq), stamps)
-    t0 = rospy.Time.from_sec(stamps[0])
+    t0 = ros_time(stamps[0])
     bar = Progress(len(seq.frames), "converting %s" % seq.name, enabled=None if progress else False)
     try:
         with rosbag.Bag(tmp, "w") as bag:
@@ -91,7 +97,7 @@ def write_sequence(seq, out_path, progress=True):
             info_msg = String(data=json.dumps(seq.info, sort_keys=True))
             bag.write("/ground_truth/info", info_msg, t0, connection_header=latched("/ground_truth/info", info_msg))
             for k, fr in enumerate(seq.frames):
-                st = rospy.Time.from_sec(fr.stamp)
+                st = ros_time(fr.stamp)
                 tf = TFMessage()
                 tf.transforms.append(_tf(st, "map", "odom", np.eye(4)))
                 tf.transforms.append(_tf(st, "odom", "base_link", fr.T_odom_base))

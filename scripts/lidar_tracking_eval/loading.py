@@ -92,6 +92,7 @@ class Run:
                 import struct
                 _, s, ns = struct.unpack_from("<III", raw[1], 0)
                 stamps.append((s, ns))
+        keys = [_us(s, ns) for s, ns in stamps]
         trk, det, counts = {}, {}, {}
         self.report = {}
         with rosbag.Bag(output_bag) as b:
@@ -101,7 +102,7 @@ class Run:
                 elif topic.endswith("/detections"):
                     det[_key(m.header.stamp)] = m
                 elif topic == "/eval/label_counts":
-                    counts[(t.secs, t.nsecs)] = json.loads(m.data)
+                    counts[_us(t.secs, t.nsecs)] = json.loads(m.data)
                 elif topic == "/eval/player_report":
                     self.report = json.loads(m.data)
         self.dataset = self.info.get("dataset", "simulator")
@@ -113,7 +114,7 @@ class Run:
         self.frames_gt, self.frames_trk, self.frames_det, self.label_counts = [], [], [], []
         self.ego = []
         T_bl = self.tf.static.get("lidar", np.eye(4))
-        for key, t in zip(stamps, self.stamps):
+        for key, t in zip(keys, self.stamps):
             T_ob = self.tf.odom_base(t)
             self.ego.append(T_ob)
             T_ol = T_ob @ T_bl
@@ -171,4 +172,9 @@ class Run:
 
 
 def _key(stamp):
-    return (stamp.secs, stamp.nsecs)
+    return _us(stamp.secs, stamp.nsecs)
+
+
+def _us(secs, nsecs):
+    """Microsecond key (the pipeline's clouds carry PCL's microsecond stamps)."""
+    return (secs * 1000000000 + nsecs) // 1000

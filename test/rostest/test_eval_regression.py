@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Metric regression of the whole pipeline on the shared KITTI split and the default scenario.
+
+Thresholds are the values measured on the commit that set them minus a small margin. Raise them
+when the pipeline improves; never lower one without saying why in the commit message.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+ROOT = os.path.realpath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", ".."))
+SHARED_KITTI = os.path.join(ROOT, "..", "shared", "data", "kitti_tracking_0000")
+VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
+
+# measured 2025-12 (foundation: plane RANSAC, Euclidean clustering; tracker not yet in the
+# launch graph, so tracking metrics are null and not asserted yet), minus a margin
+SCENARIO_MIN = {"detection.recall": 0.75, "detection.precision": 0.15, "ground.f1": 0.95, "ground.precision": 0.93,
+                "ground.recall": 0.97}
+SCENARIO_MAX = {"detection.heading_err_deg_median": 3.0}
+KITTI_MIN = {"detection.recall": 0.48, "detection.precision": 0.03}
+KITTI_MAX = {"detection.heading_err_deg_median": 8.0}
+# Asserted once the pipeline publishes tracks (fill in from the first measured run).
+SCENARIO_TRACKING_MIN = {}
+KITTI_TRACKING_MIN = {}
+
+
+def make_scenario_exe():
+    """The built make_scenario of the sourced workspace (rosrun is ambiguous when other
+    workspaces sit inside the package folder)."""
+    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
+        exe = os.path.join(prefix, "lib", "lidar_tracking", "make_scenario")
+        if prefix and os.access(exe, os.X_OK):
+            return exe
+    raise AssertionError("make_scenario not found under CMAKE_PREFIX_PATH: source the workspace")
+
+
+def get(d, dotted):
+    for k in dotted.split("."):
+        d = d[k]
+    return d
+
+
+def evaluate(args, out):
+    if not os.path.exists(VENV_PY):
+        subprocess.check_call(["bash", os.path.join(ROOT, "scripts", "setup_venv.sh")])
+    p = subprocess.run([VENV_PY, os.path.join(ROOT, "scripts", "evaluate.py"), "--out", out] + args,
+                       stdout=subprocess.PIPE, text=True)
+    print(p.stdout)
+    assert p.returncode == 0, "evaluate.py exited %d" % p.returncode
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+class EvalRegression(unittest.TestCase):
+    def check(self, r, mins, maxs, tracking_mins):
+        self.assertGreater(r["frames_in"] or 0, 0)
+        for k, v in mins.items():
+            self.assertIsNotNone(get(r, k), k)
+            self.assertGreaterEqual(get(r, k), v, k)
+        for k, v in maxs.items():
+            self.assertIsNotNone(get(r, k), k)
+            self.assertLessEqual(get(r, k), v, k)
+        if r["frames_out"]:  # the pipeline tracks: nothing may be dropped
+            self.assertEqual(r["frames_out"], r["frames_in"])
+            for k, v in tracking_mins.items():
+                self.assertGreaterEqual(get(r, k), v, k)
+
+    def test_default_scenario(self):
+        tmp = tempfile.mkdtemp(prefix="eval_scenario_")
+        bag = os.path.join(tmp, "urban_intersection-1.bag")
+        subprocess.check_call([make_scenario_exe(), "--preset", "urban_intersection",
+                               "--seed", "1", "--duration", "20", "--no-camera", "--out", bag])
+        r = evaluate(["--bag", bag], os.path.join(tmp, "eval"))
+        self.check(r, SCENARIO_MIN, SCENARIO_MAX, SCENARIO_TRACKING_MIN)
+        # same bag -> same numbers (re-scoring the recorded run)
+        r2 = evaluate(["--bag", bag, "--score-only", os.path.join(tmp, "eval", "pipeline_output.bag")],
+                      os.path.join(tmp, "rescore"))
+        self.assertEqual(r, r2)
+
+    def test_kitti_split(self):
+        if not os.path.isdir(SHARED_KITTI):
+            self.skipTest("%s absent: KITTI regression skipped" % SHARED_KITTI)
+        tmp = tempfile.mkdtemp(prefix="eval_kitti_")
+        r = evaluate(["--kitti", SHARED_KITTI, "--seq", "0000"], tmp)
+        self.check(r, KITTI_MIN, KITTI_MAX, KITTI_TRACKING_MIN)
+
+
+if __name__ == "__main__":
+    import rostest
+    rostest.rosrun("lidar_tracking", "eval_regression", EvalRegression, sys.argv)

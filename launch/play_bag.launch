@@ -24,8 +24,10 @@
     <arg name="motion_model" value="$(arg motion_model)"/>
   </include>
 
-  <node pkg="rosbag" type="play" name="rosbag_play" required="$(arg required)" output="screen"
-        args="--clock --quiet --rate=$(arg rate) --start=$(arg start) $(eval '--loop' if loop else '') --delay=2 $(arg bag)"/>
+  <node pkg="rosbag" type="play" name="rosbag_play" required="$(arg required)" output="screen" unless="$(arg loop)"
+        args="--clock --quiet --rate=$(arg rate) --start=$(arg start) --delay=2 $(arg bag)"/>
+  <node pkg="rosbag" type="play" name="rosbag_play" required="$(arg required)" output="screen" if="$(arg loop)"
+        args="--clock --quiet --loop --rate=$(arg rate) --start=$(arg start) --delay=2 $(arg bag)"/>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lidar_tracking)/rviz/lidar_tracking.rviz"/>
 </launch>

@@ -11,7 +11,7 @@ OUT=$(cd "$OUT" && pwd)
 BAG=${BAG:-$OUT/$SCENARIO-$SEED.bag}
 if [ ! -f "$BAG" ]; then
   echo "demo: generating scenario '$SCENARIO' (seed $SEED, ${DURATION} s) -> $BAG"
-  rosrun lidar_tracking make_scenario --preset "$SCENARIO" --seed "$SEED" --duration "$DURATION" --out "$BAG"
+  make_scenario --preset "$SCENARIO" --seed "$SEED" --duration "$DURATION" --out "$BAG"
 fi
 export ROS_MASTER_URI=http://localhost:${DEMO_ROS_PORT:-11411}
 roscore -p "${DEMO_ROS_PORT:-11411}" > "$OUT/roscore.log" 2>&1 &

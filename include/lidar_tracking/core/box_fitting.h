@@ -9,21 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "lidar_tracking/object_class.h"
 #include "lidar_tracking/point_types.h"
 
 namespace lidar_tracking
 {
-/// Class labels, same values as the DetectedObject / TrackedObject CLASS_* constants.
-enum ObjectClass : uint8_t
-{
-  kClassUnknown = 0,
-  kClassCar = 1,
-  kClassTruck = 2,
-  kClassBus = 3,
-  kClassCyclist = 4,
-  kClassPedestrian = 5
-};
-
 /// An oriented box fitted to one cluster.
 struct FittedBox
 {

@@ -8,19 +8,12 @@
 
 #include <cstdint>
 
+#include "lidar_tracking/object_class.h"
+
 namespace lidar_tracking
 {
-/// @brief Class labels shared with DetectedObject / TrackedObject messages.
-enum TrackClass : uint8_t
-{
-  kClassUnknown = 0,
-  kClassCar = 1,
-  kClassTruck = 2,
-  kClassBus = 3,
-  kClassCyclist = 4,
-  kClassPedestrian = 5,
-  kNumTrackClasses = 6
-};
+/// Number of class labels (see object_class.h), for per-class tables.
+constexpr int kNumTrackClasses = kNumObjectClasses;
 
 /// @brief Track states shared with the TrackedObject message.
 enum TrackState : uint8_t

@@ -156,17 +156,16 @@ def main():
     ours, sub, pcl = cpp["ours"], cpp["ours_on_pcl_sweeps"], cpp["pcl_baseline"]
     med = lambda d: d["median"]  # noqa: E731
     p95 = lambda d: d["p95"]  # noqa: E731
-    track_ok = cpp["tracker_available"]
     result = {
         "points_per_sweep": int(round(med(cpp["points_per_sweep"]))),
         "ours": {
             "prefilter_ms": med(ours["prefilter_ms"]), "ground_ms": med(ours["ground_ms"]),
             "cluster_ms": med(ours["cluster_ms"]), "boxes_ms": med(ours["boxes_ms"]),
-            "track_ms": med(ours["track_ms"]) if track_ok else None, "total_ms": med(ours["total_ms"]),
+            "track_ms": med(ours["track_ms"]), "total_ms": med(ours["total_ms"]),
             "front_end_ms": med(ours["front_end_ms"]),
             "prefilter_p95_ms": p95(ours["prefilter_ms"]), "ground_p95_ms": p95(ours["ground_ms"]),
             "cluster_p95_ms": p95(ours["cluster_ms"]), "boxes_p95_ms": p95(ours["boxes_ms"]),
-            "track_p95_ms": p95(ours["track_ms"]) if track_ok else None, "total_p95_ms": p95(ours["total_ms"]),
+            "track_p95_ms": p95(ours["track_ms"]), "total_p95_ms": p95(ours["total_ms"]),
             "ground_plane_ransac_ms": med(ours["ground_plane_ransac_ms"]),
         },
         "pcl_baseline": {
@@ -183,8 +182,8 @@ def main():
         "speedup_cluster_vs_sklearn": ratio(sk["cluster_ms"], med(ours["cluster_ms"])) if sk else None,
         "ari_vs_pcl": min(cpp["ari_vs_pcl"]) if cpp["ari_vs_pcl"] else None,
         "ari_vs_pcl_mean": float(np.mean(cpp["ari_vs_pcl"])) if cpp["ari_vs_pcl"] else None,
-        "tracker_100_objects_ms": med(cpp["tracker_micro"]["update_ms"]) if track_ok else None,
-        "tracker_100_objects_p95_ms": p95(cpp["tracker_micro"]["update_ms"]) if track_ok else None,
+        "tracker_100_objects_ms": med(cpp["tracker_micro"]["update_ms"]),
+        "tracker_100_objects_p95_ms": p95(cpp["tracker_micro"]["update_ms"]),
         "sweeps": cpp["sweeps"],
         "repeat": cpp["repeat"],
         "load_avg_1min": round(load, 2),

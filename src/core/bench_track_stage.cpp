@@ -1,22 +1,18 @@
-// Only the tracker's headers here: see track_stage.h for why this is its own translation unit.
+// The tracking stage and the tracker micro-benchmark of `make bench`.
 #include "lidar_tracking/bench/track_stage.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 
-#if __has_include("lidar_tracking/tracking/multi_object_tracker.h")
 #include "lidar_tracking/tracking/multi_object_tracker.h"
-#define LT_BENCH_HAVE_TRACKER 1
-#endif
 
 namespace lidar_tracking
 {
 namespace bench
 {
-#ifdef LT_BENCH_HAVE_TRACKER
-bool trackerAvailable() { return true; }
-
 struct TrackStage::Impl
 {
   MultiObjectTracker tracker{ TrackerConfig{} };
@@ -47,64 +43,61 @@ std::size_t TrackStage::update(double stamp_sec, const std::vector<BoxForTrackin
 
 std::size_t TrackStage::numTracks() const { return impl_->tracker.numTracks(); }
 
-TrackerMicroResult trackerMicroBenchmark(int objects, int warmup, int sweeps, uint32_t seed)
+TrackerMicroResult trackerMicroBenchmark(int objects, int warmup, int sweeps, uint32_t seed, int runs)
 {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> speed(-12.0, 12.0);
-  std::normal_distribution<double> noise(0.0, 0.1);
-  struct Truth
-  {
-    Eigen::Vector2d p, v;
-  };
-  // A square grid 10 m apart: objects close enough to share gates now and then, far enough that
-  // association stays meaningful. Speeds mostly along x, like traffic on parallel lanes.
-  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(objects))));
-  std::vector<Truth> truth(objects);
-  for (int i = 0; i < objects; ++i)
-  {
-    truth[i].p = Eigen::Vector2d(10.0 * (i % side), 10.0 * (i / side));
-    truth[i].v = Eigen::Vector2d(speed(rng), 0.1 * speed(rng));
-  }
-  MultiObjectTracker tracker{ TrackerConfig{} };
-  std::vector<Detection> dets(objects);
   TrackerMicroResult result;
-  const double dt = 0.1;
-  for (int k = 0; k < warmup + sweeps; ++k)
+  result.update_ms.assign(static_cast<std::size_t>(sweeps), std::numeric_limits<double>::infinity());
+  // Every run replays the same seeded sequence, so sweep k is the same work in each run and the
+  // fastest of the runs per sweep filters out other processes' interference.
+  for (int run = 0; run < runs; ++run)
   {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> speed(-12.0, 12.0);
+    std::normal_distribution<double> noise(0.0, 0.1);
+    struct Truth
+    {
+      Eigen::Vector2d p, v;
+    };
+    // A square grid 10 m apart: objects close enough to share gates now and then, far enough
+    // that association stays meaningful. Speeds mostly along x, like traffic on parallel lanes.
+    const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(objects))));
+    std::vector<Truth> truth(objects);
     for (int i = 0; i < objects; ++i)
     {
-      truth[i].p += truth[i].v * dt;
-      Detection& d = dets[i];
-      d.center = Eigen::Vector3d(truth[i].p.x() + noise(rng), truth[i].p.y() + noise(rng), -0.9);
-      d.dimensions = Eigen::Vector3d(4.5, 1.8, 1.6);
-      d.yaw = std::atan2(truth[i].v.y(), truth[i].v.x()) + 0.5 * noise(rng);
-      d.label = kClassCar;
-      d.confidence = 0.9f;
-      d.num_points = 200;
+      truth[i].p = Eigen::Vector2d(10.0 * (i % side), 10.0 * (i / side));
+      truth[i].v = Eigen::Vector2d(speed(rng), 0.1 * speed(rng));
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::size_t reported = tracker.update(k * dt, dets).size();
-    const auto t1 = std::chrono::steady_clock::now();
-    if (k >= warmup)
+    MultiObjectTracker tracker{ TrackerConfig{} };
+    std::vector<Detection> dets(objects);
+    const double dt = 0.1;
+    double tracks = 0, reported_sum = 0;
+    for (int k = 0; k < warmup + sweeps; ++k)
     {
-      result.update_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      result.mean_tracks += static_cast<double>(tracker.numTracks()) / sweeps;
-      result.mean_reported += static_cast<double>(reported) / sweeps;
+      for (int i = 0; i < objects; ++i)
+      {
+        truth[i].p += truth[i].v * dt;
+        Detection& d = dets[i];
+        d.center = Eigen::Vector3d(truth[i].p.x() + noise(rng), truth[i].p.y() + noise(rng), -0.9);
+        d.dimensions = Eigen::Vector3d(4.5, 1.8, 1.6);
+        d.yaw = std::atan2(truth[i].v.y(), truth[i].v.x()) + 0.5 * noise(rng);
+        d.label = kClassCar;
+        d.confidence = 0.9f;
+        d.num_points = 200;
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::size_t reported = tracker.update(k * dt, dets).size();
+      const auto t1 = std::chrono::steady_clock::now();
+      if (k < warmup)
+        continue;
+      double& best = result.update_ms[static_cast<std::size_t>(k - warmup)];
+      best = std::min(best, std::chrono::duration<double, std::milli>(t1 - t0).count());
+      tracks += static_cast<double>(tracker.numTracks()) / sweeps;
+      reported_sum += static_cast<double>(reported) / sweeps;
     }
+    result.mean_tracks = tracks;
+    result.mean_reported = reported_sum;
   }
   return result;
 }
-#else
-// Until the tracker core is merged: the stage reports nothing and the bench prints null.
-bool trackerAvailable() { return false; }
-struct TrackStage::Impl
-{
-};
-TrackStage::TrackStage() : impl_(new Impl) {}
-TrackStage::~TrackStage() = default;
-std::size_t TrackStage::update(double, const std::vector<BoxForTracking>&) { return 0; }
-std::size_t TrackStage::numTracks() const { return 0; }
-TrackerMicroResult trackerMicroBenchmark(int, int, int, uint32_t) { return {}; }
-#endif
 }  // namespace bench
 }  // namespace lidar_tracking

@@ -467,7 +467,6 @@ int main(int argc, char** argv)
   const std::size_t n = sweeps.size();
   std::printf("bench_pipeline: %zu sweeps from %s, fastest of %d runs per sweep, one thread\n", n, dir.c_str(),
               opt.repeat);
-  std::printf("  tracker core: %s\n", bn::trackerAvailable() ? "yes" : "NOT BUILT IN (track stage times nothing)");
 
   // Warm-up (caches, allocator, page faults): untimed passes before any measurement.
   {
@@ -481,21 +480,18 @@ int main(int argc, char** argv)
   }
 
   std::vector<double> raw_pts, filtered_pts, nonground_pts, n_boxes;
-  std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_track, t_total, t_front, t_ransac;
+  std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac;
   std::vector<double> s_total, s_cluster, s_ground;  // ours on the PCL subset
   std::vector<double> p_ground, p_cluster, p_total, ari;
   std::vector<double> clusters_ours, clusters_pcl, pcl_nonground;
   std::vector<std::size_t> pcl_sweeps;
   std::ostringstream exports;
   int exported = 0;
-  bn::TrackStage tracker;
+  std::vector<std::vector<bn::BoxForTracking>> boxes_per_sweep(n);
   for (std::size_t i = 0; i < n; ++i)
   {
     FrontEndOutput fe;
     const StageTimes st = timeFrontEnd(sweeps[i], cfg, opt.repeat, fe);
-    const auto t0 = Clock::now();
-    tracker.update(static_cast<double>(i) * 0.1, fe.boxes);
-    const double track_ms = msSince(t0, Clock::now());
     raw_pts.push_back(static_cast<double>(sweeps[i].points.size()));
     filtered_pts.push_back(static_cast<double>(fe.filtered.points.size()));
     nonground_pts.push_back(static_cast<double>(fe.nonground.points.size()));
@@ -504,9 +500,8 @@ int main(int argc, char** argv)
     t_ground.push_back(st.ground);
     t_cluster.push_back(st.cluster);
     t_boxes.push_back(st.boxes);
-    t_track.push_back(track_ms);
     t_front.push_back(st.frontEnd());
-    t_total.push_back(st.frontEnd() + track_ms);
+    boxes_per_sweep[i] = fe.boxes;
     t_ransac.push_back(timeGroundRansac(fe.filtered, cfg, opt.repeat));
 
     if (i % static_cast<std::size_t>(opt.pcl_every) != 0)
@@ -521,7 +516,6 @@ int main(int argc, char** argv)
     p_cluster.push_back(pc);
     p_total.push_back(pg + pc);
     pcl_nonground.push_back(static_cast<double>(pcl_ng));
-    s_total.push_back(st.frontEnd() + track_ms);
     s_cluster.push_back(st.cluster);
     s_ground.push_back(st.ground);
     const std::size_t m = fe.nonground.points.size();
@@ -557,8 +551,27 @@ int main(int argc, char** argv)
     }
   }
 
+  // Track stage: the tracker is stateful, so instead of repeating one update it replays the whole
+  // sequence of boxes `repeat` times with a fresh tracker (identical work each pass) and each sweep
+  // keeps its fastest update.
+  std::vector<double> t_track(n, std::numeric_limits<double>::infinity());
+  for (int r = 0; r < opt.repeat; ++r)
+  {
+    bn::TrackStage tracker;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const auto t0 = Clock::now();
+      tracker.update(static_cast<double>(i) * 0.1, boxes_per_sweep[i]);
+      t_track[i] = std::min(t_track[i], msSince(t0, Clock::now()));
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    t_total.push_back(t_front[i] + t_track[i]);
+  for (const std::size_t i : pcl_sweeps)
+    s_total.push_back(t_total[i]);
+
   // Tracker micro-benchmark: 100 synthetic objects per sweep (issue 7: <= 1 ms per update).
-  const bn::TrackerMicroResult micro = bn::trackerMicroBenchmark(opt.tracker_objects, 30, 300, 7);
+  const bn::TrackerMicroResult micro = bn::trackerMicroBenchmark(opt.tracker_objects, 30, 300, 7, opt.repeat);
 
   // Scaling run.
   std::vector<ScalingRow> scaling;
@@ -635,7 +648,7 @@ int main(int argc, char** argv)
 
   std::ofstream js(out_dir / "bench_cpp.json");
   js << "{\n  \"sweep_dir\": \"" << dir << "\", \"sweeps\": " << n << ", \"repeat\": " << opt.repeat
-     << ", \"pcl_every\": " << opt.pcl_every << ", \"tracker_available\": " << (bn::trackerAvailable() ? "true" : "false")
+     << ", \"pcl_every\": " << opt.pcl_every
      << ",\n  \"points_per_sweep\": " << summaryJson(raw_pts) << ",\n  \"points_after_prefilter\": "
      << summaryJson(filtered_pts) << ",\n  \"nonground_points\": " << summaryJson(nonground_pts)
      << ",\n  \"boxes_per_sweep\": " << summaryJson(n_boxes) << ",\n  \"ours\": {\"prefilter_ms\": " << summaryJson(t_pre)

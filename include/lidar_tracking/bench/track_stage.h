@@ -1,8 +1,7 @@
 /**
  * @file track_stage.h
- * @brief The tracking stage as `make bench` times it, behind an interface that needs none of
- *        the tracker's headers (they define class enumerators that box_fitting.h also defines,
- *        so the two cannot share a translation unit).
+ * @brief The tracking stage as `make bench` times it (boxes in, MultiObjectTracker::update),
+ *        and a synthetic tracker micro-benchmark.
  */
 #pragma once
 
@@ -16,9 +15,6 @@ namespace lidar_tracking
 {
 namespace bench
 {
-/// False while the package is built without the tracker core (the track stage then times nothing).
-bool trackerAvailable();
-
 /// One classified box, as the clustering stage hands it to the tracker.
 struct BoxForTracking
 {
@@ -53,7 +49,7 @@ private:
 /// Result of trackerMicroBenchmark().
 struct TrackerMicroResult
 {
-  std::vector<double> update_ms;  ///< one per timed sweep
+  std::vector<double> update_ms;  ///< one per timed sweep, the fastest of the runs
   double mean_tracks = 0;         ///< tracks held on average over the timed sweeps
   double mean_reported = 0;       ///< tracks reported (confirmed + coasting) on average
 };
@@ -61,8 +57,9 @@ struct TrackerMicroResult
 /**
  * @brief update() with @p objects synthetic cars per sweep at 10 Hz: constant-velocity objects
  * on a grid with centre noise, every one detected every sweep. The first @p warmup sweeps (track
- * birth and confirmation) are run but not timed; then @p sweeps updates are timed.
+ * birth and confirmation) are run but not timed; then @p sweeps updates are timed. The whole
+ * sequence is replayed @p runs times (identical work each time) and each sweep keeps its fastest.
  */
-TrackerMicroResult trackerMicroBenchmark(int objects, int warmup, int sweeps, uint32_t seed);
+TrackerMicroResult trackerMicroBenchmark(int objects, int warmup, int sweeps, uint32_t seed, int runs = 3);
 }  // namespace bench
 }  // namespace lidar_tracking

@@ -5,6 +5,7 @@ Thresholds are the values measured on the commit that set them minus a small mar
 when the pipeline improves; never lower one without saying why in the commit message.
 """
 import json
+import shutil
 import os
 import subprocess
 import sys
@@ -15,16 +16,16 @@ ROOT = os.path.realpath(os.path.join(os.path.dirname(os.path.realpath(__file__))
 SHARED_KITTI = os.path.join(ROOT, "..", "shared", "data", "kitti_tracking_0000")
 VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 
-# measured 2025-12 (foundation: plane RANSAC, Euclidean clustering; tracker not yet in the
-# launch graph, so tracking metrics are null and not asserted yet), minus a margin
-SCENARIO_MIN = {"detection.recall": 0.75, "detection.precision": 0.15, "ground.f1": 0.95, "ground.precision": 0.93,
-                "ground.recall": 0.97}
-SCENARIO_MAX = {"detection.heading_err_deg_median": 3.0}
-KITTI_MIN = {"detection.recall": 0.48, "detection.precision": 0.03}
-KITTI_MAX = {"detection.heading_err_deg_median": 8.0}
-# Asserted once the pipeline publishes tracks (fill in from the first measured run).
-SCENARIO_TRACKING_MIN = {}
-KITTI_TRACKING_MIN = {}
+# Measured on main 466a5e7 (zone_pca ground, Euclidean clustering, CV Kalman tracker) with the
+# default options (BEV centre distance 2 m, range 50 m), minus a margin. "MIN": value >= threshold,
+# "MAX": value <= threshold (errors).
+SCENARIO_MIN = {"detection.recall": 0.76, "detection.precision": 0.15, "ground.f1": 0.96,
+                "ground.precision": 0.94, "ground.recall": 0.97,
+                "tracking.vehicle.MOTA": 0.15, "tracking.vehicle.HOTA": 0.31}
+SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.85, "state.velocity_rmse": 0.9}
+KITTI_MIN = {"detection.recall": 0.83, "detection.precision": 0.035, "tracking.vehicle.MOTA": -0.6,
+             "tracking.vehicle.HOTA": 0.26, "tracking.cyclist.HOTA": 0.26}
+KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.8, "state.velocity_rmse": 1.1}
 
 
 def make_scenario_exe():
@@ -54,7 +55,7 @@ def evaluate(args, out):
 
 
 class EvalRegression(unittest.TestCase):
-    def check(self, r, mins, maxs, tracking_mins):
+    def check(self, r, mins, maxs):
         self.assertGreater(r["frames_in"] or 0, 0)
         for k, v in mins.items():
             self.assertIsNotNone(get(r, k), k)
@@ -62,18 +63,16 @@ class EvalRegression(unittest.TestCase):
         for k, v in maxs.items():
             self.assertIsNotNone(get(r, k), k)
             self.assertLessEqual(get(r, k), v, k)
-        if r["frames_out"]:  # the pipeline tracks: nothing may be dropped
-            self.assertEqual(r["frames_out"], r["frames_in"])
-            for k, v in tracking_mins.items():
-                self.assertGreaterEqual(get(r, k), v, k)
+        self.assertEqual(r["frames_out"], r["frames_in"], "every sweep in must give one tracks message out")
 
     def test_default_scenario(self):
         tmp = tempfile.mkdtemp(prefix="eval_scenario_")
+        self.addCleanup(shutil.rmtree, tmp, True)
         bag = os.path.join(tmp, "urban_intersection-1.bag")
         subprocess.check_call([make_scenario_exe(), "--preset", "urban_intersection",
                                "--seed", "1", "--duration", "20", "--no-camera", "--out", bag])
         r = evaluate(["--bag", bag], os.path.join(tmp, "eval"))
-        self.check(r, SCENARIO_MIN, SCENARIO_MAX, SCENARIO_TRACKING_MIN)
+        self.check(r, SCENARIO_MIN, SCENARIO_MAX)
         # same bag -> same numbers (re-scoring the recorded run)
         r2 = evaluate(["--bag", bag, "--score-only", os.path.join(tmp, "eval", "pipeline_output.bag")],
                       os.path.join(tmp, "rescore"))
@@ -83,8 +82,9 @@ class EvalRegression(unittest.TestCase):
         if not os.path.isdir(SHARED_KITTI):
             self.skipTest("%s absent: KITTI regression skipped" % SHARED_KITTI)
         tmp = tempfile.mkdtemp(prefix="eval_kitti_")
+        self.addCleanup(shutil.rmtree, tmp, True)
         r = evaluate(["--kitti", SHARED_KITTI, "--seq", "0000"], tmp)
-        self.check(r, KITTI_MIN, KITTI_MAX, KITTI_TRACKING_MIN)
+        self.check(r, KITTI_MIN, KITTI_MAX)
 
 
 if __name__ == "__main__":

@@ -52,12 +52,15 @@ target_link_libraries(lidar_tracking_sim ${OpenCV_LIBRARIES})
 file(GLOB LT_ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
 add_library(lidar_tracking_ros ${LT_ROS_SOURCES})
 add_dependencies(lidar_tracking_ros ${PROJECT_NAME}_generate_messages_cpp)
-target_link_libraries(lidar_tracking_ros lidar_tracking_core ${catkin_LIBRARIES})
+target_link_libraries(lidar_tracking_ros lidar_tracking_sim lidar_tracking_core ${catkin_LIBRARIES})
 
 # --- Thin nodelets, one per stage --------------------------------------------------------------
 file(GLOB LT_NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(lidar_tracking_nodelets ${LT_NODELET_SOURCES})
-add_dependencies(lidar_tracking_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+add_dependencies(lidar_tracking_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+if(LT_CFG_FILES)
+  add_dependencies(lidar_tracking_nodelets ${PROJECT_NAME}_gencfg)
+endif()
 target_link_libraries(lidar_tracking_nodelets lidar_tracking_ros lidar_tracking_core ${catkin_LIBRARIES})
 
 # --- Command-line tools: every src/tools/<name>.cpp is an executable <name> -----------------
@@ -89,7 +92,8 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     if(TARGET ${name})
       add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-      target_link_libraries(${name} lidar_tracking_sim lidar_tracking_ros lidar_tracking_core
+      # tests define no main(): gtest_main provides it
+      target_link_libraries(${name} gtest_main lidar_tracking_sim lidar_tracking_ros lidar_tracking_core
         ${catkin_LIBRARIES} ${PCL_LIBRARIES} ${OpenCV_LIBRARIES})
     endif()
   endforeach()

@@ -1,0 +1,102 @@
+/**
+ * GroundRemovalNodelet: splits each sweep into ground and non-ground clouds.
+ * The ground cloud is only built when somebody listens to it.
+ */
+#include <nodelet/nodelet.h>
+#include <pcl_ros/point_cloud.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+
+#include <memory>
+
+#include "lidar_tracking/core/ground_segmentation.h"
+#include "lidar_tracking/nodelets/param_helpers.h"
+#include "lidar_tracking/nodelets/stage_diagnostics.h"
+
+namespace lidar_tracking
+{
+class GroundRemovalNodelet : public nodelet::Nodelet
+{
+private:
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.param("enabled", enabled_, true);
+    std::string method = "zone_pca";
+    pnh.param("method", method, method);
+    if (!parseGroundMethod(method, cfg_.method))
+      NODELET_ERROR("method '%s' is unknown (known: zone_pca, plane_ransac); using zone_pca", method.c_str());
+    cfg_.sensor_height = paramFloat(pnh, "sensor_height", cfg_.sensor_height);
+    cfg_.candidate_height = paramFloat(pnh, "candidate_height", cfg_.candidate_height);
+    cfg_.distance_threshold = paramFloat(pnh, "distance_threshold", cfg_.distance_threshold);
+    pnh.param("iterations", cfg_.iterations, cfg_.iterations);
+    cfg_.max_slope_deg = paramFloat(pnh, "max_slope_deg", cfg_.max_slope_deg);
+    cfg_.min_range = paramFloat(pnh, "min_range", cfg_.min_range);
+    cfg_.max_range = paramFloat(pnh, "max_range", cfg_.max_range);
+    std::vector<double> edges;
+    if (pnh.getParam("zone_edges", edges))
+      cfg_.zone_edges.assign(edges.begin(), edges.end());
+    pnh.getParam("zone_rings", cfg_.zone_rings);
+    pnh.getParam("zone_sectors", cfg_.zone_sectors);
+    pnh.param("min_bin_points", cfg_.min_bin_points, cfg_.min_bin_points);
+    pnh.param("seed_points", cfg_.seed_points, cfg_.seed_points);
+    cfg_.seed_margin = paramFloat(pnh, "seed_margin", cfg_.seed_margin);
+    cfg_.plane_distance = paramFloat(pnh, "plane_distance", cfg_.plane_distance);
+    pnh.param("plane_iterations", cfg_.plane_iterations, cfg_.plane_iterations);
+    cfg_.min_normal_z = paramFloat(pnh, "min_normal_z", cfg_.min_normal_z);
+    cfg_.max_step = paramFloat(pnh, "max_step", cfg_.max_step);
+    cfg_.max_slope = paramFloat(pnh, "max_slope", cfg_.max_slope);
+    cfg_.max_flatness = paramFloat(pnh, "max_flatness", cfg_.max_flatness);
+    const std::string problem = validate(cfg_);
+    if (!problem.empty())
+    {
+      NODELET_ERROR("invalid parameters (%s); falling back to the defaults", problem.c_str());
+      cfg_ = GroundConfig();
+    }
+    int queue = 10;
+    pnh.param("queue_size", queue, queue);
+    diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
+    pub_ground_ = nh.advertise<Cloud>("points_ground", queue);
+    pub_nonground_ = nh.advertise<Cloud>("points_nonground", queue);
+    sub_ = nh.subscribe<Cloud>("points_filtered", queue, &GroundRemovalNodelet::callback, this);
+  }
+
+  void callback(const CloudConstPtr& cloud)
+  {
+    diagnostics_->tick();
+    const Stopwatch watch;
+    try
+    {
+      if (!enabled_)
+      {
+        // Nothing changes: hand the very same object on.
+        pub_nonground_.publish(cloud);
+        diagnostics_->processed(watch.ms());
+        return;
+      }
+      segmentGround(*cloud, cfg_, mask_);
+      CloudPtr ground(new Cloud), nonground(new Cloud);
+      splitByMask(*cloud, mask_, *ground, *nonground);
+      pub_nonground_.publish(CloudConstPtr(nonground));
+      if (pub_ground_.getNumSubscribers() > 0)
+        pub_ground_.publish(CloudConstPtr(ground));
+      diagnostics_->processed(watch.ms());
+    }
+    catch (const std::exception& e)
+    {
+      NODELET_ERROR_THROTTLE(1.0, "failed to process cloud: %s", e.what());
+      diagnostics_->dropped(e.what());
+    }
+  }
+
+  bool enabled_ = true;
+  GroundConfig cfg_;
+  std::vector<uint8_t> mask_;  // reused between sweeps; only this nodelet's callback touches it
+  std::unique_ptr<StageDiagnostics> diagnostics_;
+  ros::Subscriber sub_;
+  ros::Publisher pub_ground_, pub_nonground_;
+};
+}  // namespace lidar_tracking
+
+PLUGINLIB_EXPORT_CLASS(lidar_tracking::GroundRemovalNodelet, nodelet::Nodelet)

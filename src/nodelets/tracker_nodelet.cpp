@@ -1,0 +1,329 @@
+/**
+ * TrackerNodelet: turns per-sweep detections into tracks over ground. Detections are moved into
+ * the fixed frame through tf2 at the sweep's own stamp (a tf2 MessageFilter waits for the
+ * transform; a sweep whose transform never comes is dropped and counted), so the tracks'
+ * velocities are over ground and the ego's own motion is compensated.
+ */
+#include <geometry_msgs/TransformStamped.h>
+#include <message_filters/subscriber.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/message_filter.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <deque>
+#include <map>
+#include <memory>
+
+#include "lidar_tracking/DetectedObjectArray.h"
+#include "lidar_tracking/TrackedObjectArray.h"
+#include "lidar_tracking/nodelets/param_helpers.h"
+#include "lidar_tracking/nodelets/stage_diagnostics.h"
+#include "lidar_tracking/ros/object_conversion.h"
+#include "lidar_tracking/tracking/multi_object_tracker.h"
+
+namespace lidar_tracking
+{
+class TrackerNodelet : public nodelet::Nodelet
+{
+private:
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    fixed_frame_ = paramFrame(pnh, "fixed_frame", "odom");
+    base_frame_ = paramFrame(pnh, "base_frame", "base_link");
+    TrackerConfig cfg;
+    std::string model = "cv";
+    pnh.param("motion_model", model, model);
+    if (!parseModel(model, cfg.model))
+      NODELET_ERROR("motion_model '%s' is unknown (static, cv, ca, ctrv); using cv", model.c_str());
+    pnh.param("confirm_hits", cfg.confirm_hits, cfg.confirm_hits);
+    pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
+    pnh.param("gate_chi2", cfg.gate_chi2, cfg.gate_chi2);
+    pnh.param("max_gate_distance", cfg.max_gate_distance, cfg.max_gate_distance);
+    pnh.param("max_dt", cfg.max_dt, cfg.max_dt);
+    pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
+    if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0))
+    {
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gates > 0); using defaults");
+      cfg = TrackerConfig();
+    }
+    tracker_ = std::make_unique<MultiObjectTracker>(cfg);
+    pnh.param("trail_length", trail_length_, 20);
+    int queue = 20;
+    pnh.param("queue_size", queue, queue);
+
+    diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
+    pub_tracks_ = nh.advertise<TrackedObjectArray>("tracks", queue);
+    pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("track_markers", queue);
+    if (fixed_frame_.empty())
+    {
+      NODELET_WARN("fixed_frame is empty: tracking in the sensor frame, ego motion is NOT compensated");
+      plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,
+                                                     [this](const DetectedObjectArrayConstPtr& m) { process(m, nullptr); });
+      return;
+    }
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    sub_.subscribe(nh, "detections", queue);
+    filter_ = std::make_unique<tf2_ros::MessageFilter<DetectedObjectArray>>(sub_, *tf_buffer_, fixed_frame_,
+                                                                            static_cast<uint32_t>(queue), nh);
+    filter_->registerCallback([this](const DetectedObjectArrayConstPtr& m) { withTransform(m); });
+    filter_->registerFailureCallback(
+        [this](const DetectedObjectArrayConstPtr& m, tf2_ros::filter_failure_reasons::FilterFailureReason) {
+          diagnostics_->tick();
+          diagnostics_->dropped("no transform");
+          NODELET_WARN_THROTTLE(2.0, "no transform %s -> %s at %.3f: sweep dropped", m->header.frame_id.c_str(),
+                                fixed_frame_.c_str(), m->header.stamp.toSec());
+        });
+  }
+
+  static bool parseModel(const std::string& name, MotionModel& out)
+  {
+    if (name == "static")
+      out = MotionModel::Static;
+    else if (name == "cv")
+      out = MotionModel::ConstantVelocity;
+    else if (name == "ca")
+      out = MotionModel::ConstantAcceleration;
+    else if (name == "ctrv")
+      out = MotionModel::CTRV;
+    else
+      return false;
+    return true;
+  }
+
+  void withTransform(const DetectedObjectArrayConstPtr& msg)
+  {
+    try
+    {
+      const auto tf = tf_buffer_->lookupTransform(fixed_frame_, msg->header.frame_id, msg->header.stamp);
+      const Eigen::Isometry3d sensor_to_fixed = tf2::transformToEigen(tf);
+      process(msg, &sensor_to_fixed);
+    }
+    catch (const std::exception& e)
+    {
+      diagnostics_->tick();
+      diagnostics_->dropped(e.what());
+      NODELET_WARN_THROTTLE(2.0, "sweep dropped: %s", e.what());
+    }
+  }
+
+  /// Ego velocity (linear, in the fixed frame) and yaw rate from two base-frame poses 0.1 s apart.
+  bool egoMotion(const ros::Time& stamp, Eigen::Vector3d& position, Eigen::Vector3d& velocity, double& yaw_rate) const
+  {
+    if (!tf_buffer_ || base_frame_.empty())
+      return false;
+    try
+    {
+      const ros::Duration dt(0.1);
+      const ros::Time earlier = stamp - dt;
+      const auto now_tf = tf_buffer_->lookupTransform(fixed_frame_, base_frame_, stamp);
+      const auto then_tf = tf_buffer_->lookupTransform(fixed_frame_, base_frame_, earlier);
+      const Eigen::Isometry3d a = tf2::transformToEigen(then_tf), b = tf2::transformToEigen(now_tf);
+      position = b.translation();
+      velocity = (b.translation() - a.translation()) / dt.toSec();
+      const Eigen::Vector3d xa = a.linear().col(0), xb = b.linear().col(0);
+      yaw_rate = std::remainder(std::atan2(xb.y(), xb.x()) - std::atan2(xa.y(), xa.x()), 2 * M_PI) / dt.toSec();
+      return true;
+    }
+    catch (const tf2::TransformException&)
+    {
+      return false;
+    }
+  }
+
+  void process(const DetectedObjectArrayConstPtr& msg, const Eigen::Isometry3d* sensor_to_fixed)
+  {
+    diagnostics_->tick();
+    const Stopwatch watch;
+    std::vector<Detection> detections;
+    detections.reserve(msg->objects.size());
+    for (const auto& o : msg->objects)
+    {
+      Detection d;
+      Eigen::Vector3d c(o.pose.position.x, o.pose.position.y, o.pose.position.z);
+      double yaw = quaternionToYaw(o.pose.orientation);
+      if (sensor_to_fixed)
+      {
+        c = *sensor_to_fixed * c;
+        const Eigen::Vector3d heading = sensor_to_fixed->linear() * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0);
+        yaw = std::atan2(heading.y(), heading.x());
+      }
+      d.center = c;
+      d.dimensions = Eigen::Vector3d(o.dimensions.x, o.dimensions.y, o.dimensions.z);
+      d.yaw = yaw;
+      d.label = o.label;
+      d.confidence = o.label_confidence;
+      d.num_points = o.num_points;
+      detections.push_back(d);
+    }
+    const double stamp = msg->header.stamp.toSec();
+    // With the sensor's position the tracker knows which side of a box is the visible one.
+    const std::vector<TrackOutput> tracks = sensor_to_fixed ? tracker_->update(stamp, detections, sensor_to_fixed->translation())
+                                                            : tracker_->update(stamp, detections);
+    if (tracker_->lastUpdateWasReset())
+    {
+      NODELET_WARN("stamp %.3f is older than the previous sweep (looping bag?): tracker reset", stamp);
+      trails_.clear();
+    }
+
+    Eigen::Vector3d ego_position = Eigen::Vector3d::Zero(), ego_velocity = Eigen::Vector3d::Zero();
+    double ego_yaw_rate = 0.0;
+    const bool have_ego = sensor_to_fixed && egoMotion(msg->header.stamp, ego_position, ego_velocity, ego_yaw_rate);
+
+    boost::shared_ptr<TrackedObjectArray> out(new TrackedObjectArray);
+    out->header.stamp = msg->header.stamp;
+    out->header.frame_id = sensor_to_fixed ? fixed_frame_ : msg->header.frame_id;
+    out->objects.reserve(tracks.size());
+    for (const auto& t : tracks)
+    {
+      TrackedObject o;
+      o.id = t.id;
+      o.label = t.label;
+      o.label_confidence = t.label_confidence;
+      o.state = t.state;
+      o.pose.position.x = t.center.x();
+      o.pose.position.y = t.center.y();
+      o.pose.position.z = t.center.z();
+      o.pose.orientation = yawToQuaternion(t.yaw);
+      o.yaw = t.yaw;
+      o.dimensions.x = t.dimensions.x();
+      o.dimensions.y = t.dimensions.y();
+      o.dimensions.z = t.dimensions.z();
+      o.velocity.x = t.velocity.x();
+      o.velocity.y = t.velocity.y();
+      o.velocity.z = t.velocity.z();
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+        {
+          o.position_covariance[3 * r + c] = t.position_covariance(r, c);
+          o.velocity_covariance[3 * r + c] = t.velocity_covariance(r, c);
+        }
+      Eigen::Vector3d rel = t.velocity;
+      if (have_ego)
+      {
+        // The ego's velocity at the object's position: v + omega x r.
+        const Eigen::Vector3d r = t.center - ego_position;
+        rel -= ego_velocity + Eigen::Vector3d(-ego_yaw_rate * r.y(), ego_yaw_rate * r.x(), 0.0);
+      }
+      o.velocity_relative.x = rel.x();
+      o.velocity_relative.y = rel.y();
+      o.velocity_relative.z = rel.z();
+      o.has_yaw_rate = t.has_yaw_rate;
+      o.yaw_rate = t.yaw_rate;
+      o.yaw_rate_variance = t.yaw_rate_variance;
+      o.has_acceleration = t.has_acceleration;
+      o.acceleration.x = t.acceleration.x();
+      o.acceleration.y = t.acceleration.y();
+      o.acceleration.z = t.acceleration.z();
+      o.age = t.age;
+      o.hits = t.hits;
+      o.consecutive_misses = t.consecutive_misses;
+      out->objects.push_back(o);
+    }
+    pub_tracks_.publish(out);
+    diagnostics_->processed(watch.ms());
+    updateTrails(*out);
+    if (pub_markers_.getNumSubscribers() > 0)
+      publishMarkers(*out);
+  }
+
+  void updateTrails(const TrackedObjectArray& tracks)
+  {
+    std::map<uint32_t, std::deque<geometry_msgs::Point>> kept;
+    for (const auto& t : tracks.objects)
+    {
+      auto& trail = kept[t.id];
+      const auto it = trails_.find(t.id);
+      if (it != trails_.end())
+        trail.swap(it->second);
+      trail.push_back(t.pose.position);
+      while (static_cast<int>(trail.size()) > trail_length_)
+        trail.pop_front();
+    }
+    trails_.swap(kept);
+  }
+
+  void publishMarkers(const TrackedObjectArray& tracks)
+  {
+    visualization_msgs::MarkerArray markers;
+    visualization_msgs::Marker clear;
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    markers.markers.push_back(clear);
+    for (const auto& t : tracks.objects)
+    {
+      const int id = static_cast<int>(t.id % 1000000);
+      visualization_msgs::Marker box;
+      box.header = tracks.header;
+      box.ns = "boxes";
+      box.id = id;
+      box.type = visualization_msgs::Marker::CUBE;
+      box.pose = t.pose;
+      box.scale = t.dimensions;
+      box.color = colorForId(t.id, t.state == TrackedObject::STATE_CONFIRMED ? 0.5f : 0.25f);
+      markers.markers.push_back(box);
+
+      visualization_msgs::Marker text = box;
+      text.ns = "labels";
+      text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+      text.pose.orientation = yawToQuaternion(0.0);
+      text.pose.position.z += 0.5 * t.dimensions.z + 0.6;
+      text.scale.x = text.scale.y = 0.0;
+      text.scale.z = 0.8;
+      text.color.r = text.color.g = text.color.b = text.color.a = 1.0f;
+      const double speed = std::hypot(t.velocity.x, t.velocity.y);
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "#%u %.1f m/s", t.id, speed);
+      text.text = buf;
+      markers.markers.push_back(text);
+
+      visualization_msgs::Marker arrow = box;
+      arrow.ns = "velocity";
+      arrow.type = visualization_msgs::Marker::ARROW;
+      arrow.pose = geometry_msgs::Pose();
+      arrow.pose.orientation.w = 1.0;
+      arrow.scale.x = 0.2;
+      arrow.scale.y = 0.4;
+      arrow.scale.z = 0.4;
+      arrow.color.a = 1.0f;
+      geometry_msgs::Point from = t.pose.position, to = t.pose.position;
+      to.x += t.velocity.x;
+      to.y += t.velocity.y;
+      arrow.points = { from, to };
+      markers.markers.push_back(arrow);
+
+      const auto trail = trails_.find(t.id);
+      if (trail != trails_.end() && trail->second.size() > 1)
+      {
+        visualization_msgs::Marker line = arrow;
+        line.ns = "trails";
+        line.type = visualization_msgs::Marker::LINE_STRIP;
+        line.scale.x = 0.1;
+        line.color = colorForId(t.id, 0.8f);
+        line.points.assign(trail->second.begin(), trail->second.end());
+        markers.markers.push_back(line);
+      }
+    }
+    pub_markers_.publish(markers);
+  }
+
+  std::string fixed_frame_, base_frame_;
+  int trail_length_ = 20;
+  std::unique_ptr<MultiObjectTracker> tracker_;
+  std::map<uint32_t, std::deque<geometry_msgs::Point>> trails_;
+  std::unique_ptr<StageDiagnostics> diagnostics_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  message_filters::Subscriber<DetectedObjectArray> sub_;
+  std::unique_ptr<tf2_ros::MessageFilter<DetectedObjectArray>> filter_;
+  ros::Subscriber plain_sub_;
+  ros::Publisher pub_tracks_, pub_markers_;
+};
+}  // namespace lidar_tracking
+
+PLUGINLIB_EXPORT_CLASS(lidar_tracking::TrackerNodelet, nodelet::Nodelet)

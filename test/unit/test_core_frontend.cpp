@@ -1,0 +1,348 @@
+// Core front-end algorithms without ROS: pre-filter, plane RANSAC ground removal, clustering
+// (against brute-force single linkage) and oriented box fitting.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <random>
+
+#include "lidar_tracking/core/box_fitting.h"
+#include "lidar_tracking/core/clustering.h"
+#include "lidar_tracking/core/drivable_area.h"
+#include "lidar_tracking/core/ground_segmentation.h"
+#include "lidar_tracking/core/prefilter.h"
+
+using namespace lidar_tracking;
+
+namespace
+{
+PointXYZIRL pt(float x, float y, float z, uint32_t label = 0)
+{
+  PointXYZIRL p;
+  p.x = x;
+  p.y = y;
+  p.z = z;
+  p.intensity = 0;
+  p.ring = 0;
+  p.label = label;
+  return p;
+}
+}  // namespace
+
+TEST(Prefilter, RangeEgoAndNan)
+{
+  Cloud in;
+  in.points = { pt(0.5f, 0, 0), pt(5, 0, -1), pt(200, 0, 0), pt(-1.0f, 0.5f, -0.5f), pt(NAN, 1, 1), pt(10, 10, 0) };
+  PrefilterConfig cfg;
+  cfg.min_range = 1.0f;
+  cfg.max_range = 100.0f;
+  Cloud out;
+  prefilter(in, cfg, out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_FLOAT_EQ(out.points[0].x, 5.0f);
+  EXPECT_FLOAT_EQ(out.points[1].x, 10.0f);
+}
+
+TEST(Prefilter, UniformAndVoxelThinning)
+{
+  Cloud in;
+  for (int i = 0; i < 100; ++i)
+    in.points.push_back(pt(5.0f + 0.01f * i, 3.0f, 0.0f));
+  PrefilterConfig cfg;
+  cfg.thinning = Thinning::Uniform;
+  cfg.uniform_n = 10;
+  Cloud out;
+  prefilter(in, cfg, out);
+  EXPECT_EQ(out.size(), 10u);
+  cfg.thinning = Thinning::Voxel;
+  cfg.voxel_size = 0.1f;
+  prefilter(in, cfg, out);
+  EXPECT_GE(out.size(), 10u);
+  EXPECT_LE(out.size(), 11u);
+  EXPECT_FALSE(validate(cfg).size());
+  cfg.voxel_size = 0.0f;
+  EXPECT_FALSE(validate(cfg).empty());
+}
+
+TEST(GroundPlaneRansac, FlatGroundWithObject)
+{
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.02f);
+  Cloud cloud;
+  for (float x = -20; x <= 20; x += 0.5f)
+    for (float y = -20; y <= 20; y += 0.5f)
+      cloud.points.push_back(pt(x, y, -1.73f + noise(rng), kLabelGround));
+  for (float z = -1.4f; z <= 0.0f; z += 0.1f)
+    for (float y = 4; y <= 6; y += 0.1f)
+      cloud.points.push_back(pt(10.0f, y, z, 1001));
+  GroundConfig cfg;
+  cfg.method = GroundMethod::PlaneRansac;
+  std::vector<uint8_t> mask;
+  segmentGround(cloud, cfg, mask);
+  std::size_t tp = 0, fp = 0, fn = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+  {
+    const bool truth = cloud.points[i].label == kLabelGround;
+    tp += truth && mask[i];
+    fp += !truth && mask[i];
+    fn += truth && !mask[i];
+  }
+  EXPECT_EQ(fp, 0u);
+  EXPECT_LT(fn, 10u);
+  EXPECT_GT(tp, 6000u);
+}
+
+TEST(GroundPlaneRansac, TiltedPlaneIsFound)
+{
+  Cloud cloud;
+  const float slope = std::tan(8.0f * static_cast<float>(M_PI) / 180.0f);
+  for (float x = -15; x <= 15; x += 0.5f)
+    for (float y = -15; y <= 15; y += 0.5f)
+      cloud.points.push_back(pt(x, y, -1.73f + slope * x * 0.1f));
+  GroundConfig cfg;
+  cfg.method = GroundMethod::PlaneRansac;
+  std::vector<uint8_t> mask;
+  segmentGround(cloud, cfg, mask);
+  std::size_t ground = 0;
+  for (auto m : mask)
+    ground += m;
+  EXPECT_GT(ground, cloud.size() * 95 / 100);
+}
+
+// Brute-force single linkage: the reference the grid clustering must reproduce exactly.
+static std::vector<int> bruteForceLabels(const Cloud& c, float tol)
+{
+  std::vector<int> label(c.size(), -1);
+  int next = 0;
+  for (std::size_t s = 0; s < c.size(); ++s)
+  {
+    if (label[s] >= 0)
+      continue;
+    std::vector<std::size_t> stack{ s };
+    label[s] = next;
+    while (!stack.empty())
+    {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      for (std::size_t j = 0; j < c.size(); ++j)
+        if (label[j] < 0 && (c.points[i].getVector3fMap() - c.points[j].getVector3fMap()).norm() <= tol)
+        {
+          label[j] = next;
+          stack.push_back(j);
+        }
+    }
+    ++next;
+  }
+  return label;
+}
+
+TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
+{
+  for (uint32_t seed = 0; seed < 10; ++seed)
+  {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-5.0f, 5.0f);
+    Cloud c;
+    for (int i = 0; i < 400; ++i)
+      c.points.push_back(pt(u(rng), u(rng), 0.3f * u(rng)));
+    ClusterConfig cfg;
+    cfg.tolerance = 0.6f;
+    cfg.min_points = 1;
+    Clusters clusters;
+    cluster(c, cfg, clusters);
+    const std::vector<int> ref = bruteForceLabels(c, cfg.tolerance);
+    std::vector<int> got(c.size(), -1);
+    for (std::size_t k = 0; k < clusters.size(); ++k)
+      for (int i : clusters[k])
+        got[i] = static_cast<int>(k);
+    // Equal up to relabelling: a bijection between the two labelings.
+    std::map<int, int> a2b, b2a;
+    for (std::size_t i = 0; i < c.size(); ++i)
+    {
+      ASSERT_GE(got[i], 0);
+      auto ia = a2b.emplace(ref[i], got[i]);
+      auto ib = b2a.emplace(got[i], ref[i]);
+      ASSERT_EQ(ia.first->second, got[i]) << "seed " << seed;
+      ASSERT_EQ(ib.first->second, ref[i]) << "seed " << seed;
+    }
+  }
+}
+
+TEST(EuclideanGridClustering, SizeLimits)
+{
+  Cloud c;
+  for (int i = 0; i < 20; ++i)
+    c.points.push_back(pt(0.1f * i, 0, 0));
+  for (int i = 0; i < 3; ++i)
+    c.points.push_back(pt(50.0f + 0.1f * i, 0, 0));
+  ClusterConfig cfg;
+  cfg.min_points = 5;
+  Clusters clusters;
+  cluster(c, cfg, clusters);
+  ASSERT_EQ(clusters.size(), 1u);
+  EXPECT_EQ(clusters[0].size(), 20u);
+  cfg.max_points = 10;
+  cluster(c, cfg, clusters);
+  EXPECT_TRUE(clusters.empty());
+}
+
+TEST(BoxFitting, LShapeGivesHeadingAndSize)
+{
+  // Near faces (an L) of a 4.6 x 1.9 car rotated by 30 deg, centre at (10, 4).
+  const float yaw = 30.0f * static_cast<float>(M_PI) / 180.0f, c = std::cos(yaw), s = std::sin(yaw);
+  Cloud cloud;
+  std::vector<int> idx;
+  auto add = [&](float u, float v) {
+    for (float z = 0.2f; z < 1.5f; z += 0.3f)
+    {
+      cloud.points.push_back(pt(10 + c * u - s * v, 4 + s * u + c * v, z));
+      idx.push_back(static_cast<int>(cloud.size()) - 1);
+    }
+  };
+  for (float u = -2.3f; u <= 2.3f; u += 0.1f)
+    add(u, -0.95f);
+  for (float v = -0.95f; v <= 0.95f; v += 0.1f)
+    add(-2.3f, v);
+  const FittedBox box = fitBox(cloud, idx);
+  EXPECT_NEAR(std::remainder(box.yaw - yaw, static_cast<float>(M_PI)), 0.0f, 0.03f);
+  EXPECT_NEAR(box.dimensions.x(), 4.6f, 0.1f);
+  EXPECT_NEAR(box.dimensions.y(), 1.9f, 0.15f);
+  EXPECT_NEAR(box.center.x(), 10.0f, 0.15f);
+  EXPECT_NEAR(box.center.y(), 4.0f, 0.15f);
+  float conf = 0;
+  EXPECT_EQ(classify(box, ClassifierConfig(), conf), kClassCar);
+  EXPECT_GE(box.footprint.size(), 3u);
+}
+
+TEST(DrivableArea, GridLookupMarginAndTransform)
+{
+  // 10 x 10 cells of 1 m, origin at (-5, -5); only column x = 5 (world x in [0, 1)) drivable.
+  std::vector<int8_t> cells(100, 100);
+  for (int y = 0; y < 10; ++y)
+    cells[y * 10 + 5] = 0;
+  DrivableArea area;
+  std::string error;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+  origin.translation() = Eigen::Vector3d(-5, -5, 0);
+  ASSERT_TRUE(area.set(10, 10, 1.0f, origin, cells, 0.0f, 50, error)) << error;
+  EXPECT_TRUE(area.drivable(0.5, 2.0));
+  EXPECT_FALSE(area.drivable(1.5, 2.0));
+  EXPECT_FALSE(area.drivable(100, 0));
+  ASSERT_TRUE(area.set(10, 10, 1.0f, origin, cells, 1.0f, 50, error));
+  EXPECT_TRUE(area.drivable(1.5, 2.0));
+  EXPECT_FALSE(area.drivable(2.5, 2.0));
+  // A sensor 3 m to the right of the map origin: its point (-2.5, 0) lands on x = 0.5.
+  Eigen::Isometry3d sensor = Eigen::Isometry3d::Identity();
+  sensor.translation() = Eigen::Vector3d(3, 0, 0);
+  Cloud in, out;
+  in.points = { pt(-2.5f, 0, 0), pt(0, 0, 0) };
+  ASSERT_TRUE(area.set(10, 10, 1.0f, origin, cells, 0.0f, 50, error));
+  area.filter(in, sensor, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_FLOAT_EQ(out.points[0].x, -2.5f);
+  EXPECT_FALSE(area.set(10, 10, 1.0f, origin, std::vector<int8_t>(5), 0.0f, 50, error));
+}
+
+// ---- zone_pca ground segmentation on synthetic terrains with exact labels ----------------
+namespace
+{
+/// A spinning-lidar-like ring pattern over a terrain z = h(x, y) (sensor frame, z up).
+template <typename Height>
+void addTerrain(Cloud& c, Height h, float max_range = 40.0f)
+{
+  for (float r = 3.0f; r < max_range; r *= 1.03f)
+    for (float a = 0.0f; a < 6.2831f; a += 0.01f)
+    {
+      const float x = r * std::cos(a), y = r * std::sin(a);
+      c.points.push_back(pt(x, y, h(x, y), kLabelGround));
+    }
+}
+
+/// An upright box object standing on the terrain: its side points above `z0 + 0.05`.
+void addObject(Cloud& c, float cx, float cy, float z0, float height, uint32_t label)
+{
+  for (float z = z0 + 0.05f; z < z0 + height; z += 0.1f)
+    for (float t = -1.0f; t <= 1.0f; t += 0.1f)
+    {
+      c.points.push_back(pt(cx - 1.0f, cy + t, z, label));
+      c.points.push_back(pt(cx + t, cy - 1.0f, z, label));
+    }
+}
+
+struct Score
+{
+  std::size_t tp = 0, fp = 0, fn = 0, object_points_high = 0, object_high_kept = 0;
+  double f1() const { return 2.0 * tp / std::max<double>(1.0, 2.0 * tp + fp + fn); }
+};
+
+Score score(const Cloud& c, const std::vector<uint8_t>& mask, const std::function<float(float, float)>& h)
+{
+  Score s;
+  for (std::size_t i = 0; i < c.size(); ++i)
+  {
+    const bool truth = c.points[i].label == kLabelGround;
+    s.tp += truth && mask[i];
+    s.fp += !truth && mask[i];
+    s.fn += truth && !mask[i];
+    if (!truth && c.points[i].z > h(c.points[i].x, c.points[i].y) + 0.3f)
+    {
+      ++s.object_points_high;
+      s.object_high_kept += !mask[i];
+    }
+  }
+  return s;
+}
+
+Score runZones(const std::function<float(float, float)>& h, GroundMethod method = GroundMethod::ZonePca)
+{
+  Cloud c;
+  addTerrain(c, h);
+  const float obj[4][2] = { { 8, 3 }, { -12, -6 }, { 20, 10 }, { 30, -5 } };
+  for (const auto& o : obj)
+    addObject(c, o[0], o[1], h(o[0], o[1]), 1.5f, 1001);
+  addObject(c, 6, -4, h(6, -4), 0.5f, 1002);  // a low object (a child, a bollard)
+  GroundConfig cfg;
+  cfg.method = method;
+  std::vector<uint8_t> mask;
+  segmentGround(c, cfg, mask);
+  return score(c, mask, h);
+}
+}  // namespace
+
+TEST(GroundZonePca, FlatGround)
+{
+  const Score s = runZones([](float, float) { return -1.73f; });
+  EXPECT_GT(s.f1(), 0.99);
+  EXPECT_EQ(s.object_high_kept, s.object_points_high);
+}
+
+TEST(GroundZonePca, TiltedGround)
+{
+  const Score s = runZones([](float x, float) { return -1.73f + 0.08f * x; });
+  EXPECT_GT(s.f1(), 0.98);
+  EXPECT_GE(s.object_high_kept, s.object_points_high * 99 / 100);
+}
+
+TEST(GroundZonePca, SteppedCurbIsGround)
+{
+  // Road crowned at 2 %, 15 cm curbs at |y| = 5 m, sidewalks behind.
+  const auto h = [](float, float y) {
+    const float road = -1.73f - 0.02f * std::min(std::fabs(y), 5.0f);
+    return std::fabs(y) < 5.0f ? road : road + 0.15f;
+  };
+  const Score s = runZones(h);
+  EXPECT_GT(s.f1(), 0.97);
+  EXPECT_GE(s.object_high_kept, s.object_points_high * 99 / 100);
+}
+
+TEST(GroundZonePca, RampWhereOnePlaneFails)
+{
+  // Flat for x < 10, then a 12 % ramp up: one plane cannot hold both.
+  const auto h = [](float x, float) { return -1.73f + (x > 10.0f ? 0.12f * (x - 10.0f) : 0.0f); };
+  const Score zones = runZones(h);
+  const Score plane = runZones(h, GroundMethod::PlaneRansac);
+  EXPECT_GT(zones.f1(), 0.97);
+  EXPECT_GE(zones.object_high_kept, zones.object_points_high * 99 / 100);
+  EXPECT_LT(plane.f1(), zones.f1() - 0.05) << "plane_ransac should visibly fail on the ramp";
+}

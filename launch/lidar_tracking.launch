@@ -12,7 +12,7 @@
   <arg name="enable_roi" default="false" doc="off by default: only useful when the data come with a map"/>
   <arg name="sensor_height" default="1.73" doc="lidar height above the ground under it (m)"/>
   <arg name="ground_method" default="zone_pca" doc="zone_pca (local planes, default) or plane_ransac (the original single plane)"/>
-  <arg name="motion_model" default="cv" doc="static | cv | ca | ctrv"/>
+  <arg name="motion_model" default="imm" doc="static | cv | ca | ctrv | imm (static + CTRV mix)"/>
   <arg name="num_worker_threads" default="4"/>
 
   <group ns="$(arg ns)">

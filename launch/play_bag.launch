@@ -10,7 +10,7 @@
   <arg name="base_frame" default="base_link"/>
   <arg name="enable_roi" default="false"/>
   <arg name="sensor_height" default="1.73"/>
-  <arg name="motion_model" default="cv"/>
+  <arg name="motion_model" default="imm"/>
   <arg name="required" default="false" doc="true: shut everything down when the bag ends"/>
 
   <param name="use_sim_time" value="true"/>

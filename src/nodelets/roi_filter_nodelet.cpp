@@ -1,25 +1,23 @@
 /**
  * RoiFilterNodelet: drops points outside the drivable area. The map arrives as a latched
  * nav_msgs/OccupancyGrid; points are moved into the map's frame through tf2 at the sweep's own
- * stamp (a tf2 MessageFilter waits for late transforms). Without a map, or when the transform
+ * stamp (a sweep waits up to tf_timeout seconds for a late transform). Without a map, or when the transform
  * never comes, the sweep passes through untouched (or is dropped, by parameter).
  */
-#include <message_filters/subscriber.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nodelet/nodelet.h>
 #include <pcl_ros/point_cloud.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <tf2_eigen/tf2_eigen.h>
-#include <tf2_ros/message_filter.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <memory>
-#include <mutex>
 
 #include "lidar_tracking/core/drivable_area.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
+#include "lidar_tracking/nodelets/transform_wait_queue.h"
 
 namespace lidar_tracking
 {
@@ -36,6 +34,8 @@ private:
     pnh.param("drop_without_map", drop_without_map_, false);
     int queue = 10;
     pnh.param("queue_size", queue, queue);
+    double tf_timeout = 0.5;
+    pnh.param("tf_timeout", tf_timeout, tf_timeout);
 
     diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
     pub_ = nh.advertise<Cloud>("points_roi", queue);
@@ -47,10 +47,21 @@ private:
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     map_sub_ = nh.subscribe("drivable_area", 1, &RoiFilterNodelet::mapCallback, this);
-    cloud_sub_.subscribe(nh, "points_nonground", queue);
-    // The map frame is known only once the map arrives; until then clouds bypass the filter.
-    plain_sub_ = nh.subscribe<Cloud>("points_nonground", queue, &RoiFilterNodelet::withoutMap, this);
-    queue_size_ = static_cast<uint32_t>(queue);
+    waiting_ = std::make_unique<TransformWaitQueue<CloudConstPtr>>(
+        nh, *tf_buffer_, tf_timeout, static_cast<std::size_t>(queue),
+        [](const CloudConstPtr& c) { return pcl_conversions::fromPCL(c->header.stamp); },
+        [](const CloudConstPtr& c) { return c->header.frame_id; },
+        [this](const CloudConstPtr& c, const ros::Time& at) { withTransform(c, at); },
+        [this](const CloudConstPtr& c, const std::string& why) { transformFailed(c, why); });
+    plain_sub_ = nh.subscribe<Cloud>("points_nonground", queue, &RoiFilterNodelet::cloudCallback, this);
+  }
+
+  void cloudCallback(const CloudConstPtr& cloud)
+  {
+    if (!area_)
+      withoutMap(cloud);
+    else
+      waiting_->add(cloud);
   }
 
   void mapCallback(const nav_msgs::OccupancyGridConstPtr& grid)
@@ -65,24 +76,13 @@ private:
       NODELET_ERROR("ignoring drivable-area map: %s", error.c_str());
       return;
     }
-    std::lock_guard<std::mutex> lock(mutex_);
     area_ = area;
     std::string frame = grid->header.frame_id;
     if (!frame.empty() && frame[0] == '/')
       frame.erase(0, 1);
-    if (!filter_ || frame != map_frame_)
-    {
-      map_frame_ = frame;
-      filter_ = std::make_unique<tf2_ros::MessageFilter<Cloud>>(cloud_sub_, *tf_buffer_, map_frame_, queue_size_,
-                                                                getNodeHandle());
-      filter_->setTolerance(ros::Duration(0.0));
-      filter_->registerCallback(&RoiFilterNodelet::withTransform, this);
-      filter_->registerFailureCallback(
-          [this](const CloudConstPtr& c, tf2_ros::filter_failure_reasons::FilterFailureReason r) { transformFailed(c, r); });
-      plain_sub_.shutdown();
-    }
+    waiting_->setTargetFrame(frame);
     NODELET_INFO("drivable-area map: %ux%u cells of %.2f m in frame '%s'", grid->info.width, grid->info.height,
-                 grid->info.resolution, map_frame_.c_str());
+                 grid->info.resolution, waiting_->targetFrame().c_str());
   }
 
   void passThrough(const CloudConstPtr& cloud)
@@ -106,35 +106,31 @@ private:
     diagnostics_->processed(0.0);
   }
 
-  void transformFailed(const CloudConstPtr& cloud, tf2_ros::filter_failure_reasons::FilterFailureReason reason)
+  void transformFailed(const CloudConstPtr& cloud, const std::string& why)
   {
     diagnostics_->tick();
     if (drop_without_map_)
     {
-      NODELET_WARN_THROTTLE(5.0, "no transform %s -> %s at %.3f: dropping the sweep", cloud->header.frame_id.c_str(),
-                            map_frame_.c_str(), pcl_conversions::fromPCL(cloud->header.stamp).toSec());
+      NODELET_WARN_THROTTLE(5.0, "no transform %s -> %s at %.3f: dropping the sweep (%s)", cloud->header.frame_id.c_str(),
+                            waiting_->targetFrame().c_str(), pcl_conversions::fromPCL(cloud->header.stamp).toSec(), why.c_str());
       diagnostics_->dropped("no transform");
       return;
     }
-    NODELET_WARN_THROTTLE(5.0, "no transform %s -> %s at %.3f: passing the sweep through unfiltered",
-                          cloud->header.frame_id.c_str(), map_frame_.c_str(),
-                          pcl_conversions::fromPCL(cloud->header.stamp).toSec());
+    NODELET_WARN_THROTTLE(5.0, "no transform %s -> %s at %.3f: passing the sweep through unfiltered (%s)",
+                          cloud->header.frame_id.c_str(), waiting_->targetFrame().c_str(),
+                          pcl_conversions::fromPCL(cloud->header.stamp).toSec(), why.c_str());
     pub_.publish(cloud);
+    diagnostics_->processed(0.0);
   }
 
-  void withTransform(const CloudConstPtr& cloud)
+  void withTransform(const CloudConstPtr& cloud, const ros::Time& lookup_stamp)
   {
     diagnostics_->tick();
     const Stopwatch watch;
     try
     {
-      std::shared_ptr<const DrivableArea> area;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        area = area_;
-      }
-      const auto tf = tf_buffer_->lookupTransform(map_frame_, cloud->header.frame_id,
-                                                  pcl_conversions::fromPCL(cloud->header.stamp));
+      const std::shared_ptr<const DrivableArea> area = area_;
+      const auto tf = tf_buffer_->lookupTransform(waiting_->targetFrame(), cloud->header.frame_id, lookup_stamp);
       CloudPtr out(new Cloud);
       area->filter(*cloud, tf2::transformToEigen(tf), *out);
       pub_.publish(CloudConstPtr(out));
@@ -151,17 +147,13 @@ private:
   float margin_ = 1.0f;
   int free_threshold_ = 50;
   bool drop_without_map_ = false;
-  uint32_t queue_size_ = 10;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  message_filters::Subscriber<Cloud> cloud_sub_;
-  std::unique_ptr<tf2_ros::MessageFilter<Cloud>> filter_;
+  std::unique_ptr<TransformWaitQueue<CloudConstPtr>> waiting_;
   ros::Subscriber map_sub_, plain_sub_;
   ros::Publisher pub_;
-  std::mutex mutex_;
-  std::shared_ptr<const DrivableArea> area_;
-  std::string map_frame_;
+  std::shared_ptr<const DrivableArea> area_;  // map and clouds arrive on this nodelet's one queue
 };
 }  // namespace lidar_tracking
 

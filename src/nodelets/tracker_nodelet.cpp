@@ -1,16 +1,14 @@
 /**
  * TrackerNodelet: turns per-sweep detections into tracks over ground. Detections are moved into
- * the fixed frame through tf2 at the sweep's own stamp (a tf2 MessageFilter waits for the
- * transform; a sweep whose transform never comes is dropped and counted), so the tracks'
+ * the fixed frame through tf2 at the sweep's own stamp (a sweep waits up to tf_timeout seconds
+ * for its transform; one whose transform never comes is dropped and counted), so the tracks'
  * velocities are over ground and the ego's own motion is compensated.
  */
 #include <geometry_msgs/TransformStamped.h>
-#include <message_filters/subscriber.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <tf2_eigen/tf2_eigen.h>
-#include <tf2_ros/message_filter.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -22,6 +20,7 @@
 #include "lidar_tracking/TrackedObjectArray.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
+#include "lidar_tracking/nodelets/transform_wait_queue.h"
 #include "lidar_tracking/ros/object_conversion.h"
 #include "lidar_tracking/tracking/multi_object_tracker.h"
 
@@ -37,10 +36,10 @@ private:
     fixed_frame_ = paramFrame(pnh, "fixed_frame", "odom");
     base_frame_ = paramFrame(pnh, "base_frame", "base_link");
     TrackerConfig cfg;
-    std::string model = "cv";
+    std::string model = "imm";
     pnh.param("motion_model", model, model);
     if (!parseModel(model, cfg.model))
-      NODELET_ERROR("motion_model '%s' is unknown (static, cv, ca, ctrv); using cv", model.c_str());
+      NODELET_ERROR("motion_model '%s' is unknown (static, cv, ca, ctrv, imm); using imm", model.c_str());
     pnh.param("confirm_hits", cfg.confirm_hits, cfg.confirm_hits);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
     pnh.param("gate_chi2", cfg.gate_chi2, cfg.gate_chi2);
@@ -64,22 +63,27 @@ private:
     {
       NODELET_WARN("fixed_frame is empty: tracking in the sensor frame, ego motion is NOT compensated");
       plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,
-                                                     [this](const DetectedObjectArrayConstPtr& m) { process(m, nullptr); });
+                                                     [this](const DetectedObjectArrayConstPtr& m) { process(m, nullptr, m->header.stamp); });
       return;
     }
+    double tf_timeout = 0.5;
+    pnh.param("tf_timeout", tf_timeout, tf_timeout);
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
-    sub_.subscribe(nh, "detections", queue);
-    filter_ = std::make_unique<tf2_ros::MessageFilter<DetectedObjectArray>>(sub_, *tf_buffer_, fixed_frame_,
-                                                                            static_cast<uint32_t>(queue), nh);
-    filter_->registerCallback([this](const DetectedObjectArrayConstPtr& m) { withTransform(m); });
-    filter_->registerFailureCallback(
-        [this](const DetectedObjectArrayConstPtr& m, tf2_ros::filter_failure_reasons::FilterFailureReason) {
+    waiting_ = std::make_unique<TransformWaitQueue<DetectedObjectArrayConstPtr>>(
+        nh, *tf_buffer_, tf_timeout, static_cast<std::size_t>(queue),
+        [](const DetectedObjectArrayConstPtr& m) { return m->header.stamp; },
+        [](const DetectedObjectArrayConstPtr& m) { return m->header.frame_id; },
+        [this](const DetectedObjectArrayConstPtr& m, const ros::Time& at) { withTransform(m, at); },
+        [this](const DetectedObjectArrayConstPtr& m, const std::string& why) {
           diagnostics_->tick();
           diagnostics_->dropped("no transform");
-          NODELET_WARN_THROTTLE(2.0, "no transform %s -> %s at %.3f: sweep dropped", m->header.frame_id.c_str(),
-                                fixed_frame_.c_str(), m->header.stamp.toSec());
+          NODELET_WARN_THROTTLE(2.0, "no transform %s -> %s at %.3f: sweep dropped (%s)", m->header.frame_id.c_str(),
+                                fixed_frame_.c_str(), m->header.stamp.toSec(), why.c_str());
         });
+    waiting_->setTargetFrame(fixed_frame_);
+    plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,
+                                                   [this](const DetectedObjectArrayConstPtr& m) { waiting_->add(m); });
   }
 
   static bool parseModel(const std::string& name, MotionModel& out)
@@ -92,18 +96,20 @@ private:
       out = MotionModel::ConstantAcceleration;
     else if (name == "ctrv")
       out = MotionModel::CTRV;
+    else if (name == "imm")
+      out = MotionModel::IMM;
     else
       return false;
     return true;
   }
 
-  void withTransform(const DetectedObjectArrayConstPtr& msg)
+  void withTransform(const DetectedObjectArrayConstPtr& msg, const ros::Time& lookup_stamp)
   {
     try
     {
-      const auto tf = tf_buffer_->lookupTransform(fixed_frame_, msg->header.frame_id, msg->header.stamp);
+      const auto tf = tf_buffer_->lookupTransform(fixed_frame_, msg->header.frame_id, lookup_stamp);
       const Eigen::Isometry3d sensor_to_fixed = tf2::transformToEigen(tf);
-      process(msg, &sensor_to_fixed);
+      process(msg, &sensor_to_fixed, lookup_stamp);
     }
     catch (const std::exception& e)
     {
@@ -137,7 +143,8 @@ private:
     }
   }
 
-  void process(const DetectedObjectArrayConstPtr& msg, const Eigen::Isometry3d* sensor_to_fixed)
+  void process(const DetectedObjectArrayConstPtr& msg, const Eigen::Isometry3d* sensor_to_fixed,
+               const ros::Time& lookup_stamp)
   {
     diagnostics_->tick();
     const Stopwatch watch;
@@ -174,7 +181,7 @@ private:
 
     Eigen::Vector3d ego_position = Eigen::Vector3d::Zero(), ego_velocity = Eigen::Vector3d::Zero();
     double ego_yaw_rate = 0.0;
-    const bool have_ego = sensor_to_fixed && egoMotion(msg->header.stamp, ego_position, ego_velocity, ego_yaw_rate);
+    const bool have_ego = sensor_to_fixed && egoMotion(lookup_stamp, ego_position, ego_velocity, ego_yaw_rate);
 
     boost::shared_ptr<TrackedObjectArray> out(new TrackedObjectArray);
     out->header.stamp = msg->header.stamp;
@@ -319,8 +326,7 @@ private:
   std::unique_ptr<StageDiagnostics> diagnostics_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  message_filters::Subscriber<DetectedObjectArray> sub_;
-  std::unique_ptr<tf2_ros::MessageFilter<DetectedObjectArray>> filter_;
+  std::unique_ptr<TransformWaitQueue<DetectedObjectArrayConstPtr>> waiting_;
   ros::Subscriber plain_sub_;
   ros::Publisher pub_tracks_, pub_markers_;
 };

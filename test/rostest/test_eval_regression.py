@@ -16,16 +16,23 @@ ROOT = os.path.realpath(os.path.join(os.path.dirname(os.path.realpath(__file__))
 SHARED_KITTI = os.path.join(ROOT, "..", "shared", "data", "kitti_tracking_0000")
 VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 
-# Measured on main 466a5e7 (zone_pca ground, Euclidean clustering, CV Kalman tracker) with the
-# default options (BEV centre distance 2 m, range 50 m), minus a margin. "MIN": value >= threshold,
-# "MAX": value <= threshold (errors).
+# Measured with the default options (BEV centre distance 2 m, range 50 m), minus a margin.
+# "MIN": value >= threshold, "MAX": value <= threshold (errors).
+# History: first measured on main 466a5e7 (zone_pca ground, Euclidean clustering, CV tracker).
+# Re-measured after the IMM tracker became the default: HOTA, IDS, speed and heading errors
+# improved on both data sets and their thresholds were raised; vehicle MOTA fell (scenario
+# 0.219 -> 0.155, KITTI -0.43 -> -0.76) because more static clutter clusters (walls, poles,
+# hedges, still published as CLASS_UNKNOWN) survive as confirmed tracks; the clustering issue's
+# classification is what removes those false positives.
 SCENARIO_MIN = {"detection.recall": 0.76, "detection.precision": 0.15, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.15, "tracking.vehicle.HOTA": 0.31}
-SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.85, "state.velocity_rmse": 0.9}
-KITTI_MIN = {"detection.recall": 0.83, "detection.precision": 0.035, "tracking.vehicle.MOTA": -0.6,
-             "tracking.vehicle.HOTA": 0.26, "tracking.cyclist.HOTA": 0.26}
-KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.8, "state.velocity_rmse": 1.1}
+                "tracking.vehicle.MOTA": 0.13, "tracking.vehicle.HOTA": 0.37}
+SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.7, "state.velocity_rmse": 0.75,
+                "state.yaw_rate_rmse": 0.2}
+KITTI_MIN = {"detection.recall": 0.83, "detection.precision": 0.035, "tracking.vehicle.MOTA": -0.85,
+             "tracking.vehicle.HOTA": 0.32, "tracking.cyclist.HOTA": 0.26}
+KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.85,
+             "state.yaw_rate_rmse": 0.2, "tracking.vehicle.IDS": 2}
 
 
 def make_scenario_exe():

@@ -25,6 +25,7 @@ class Monitor:
         self.rows = []
         self.sweeps_in = 0
         self.latencies = []
+        self.pending = {}
         self.track_ids = set()
         self.csv = open(os.path.join(self.out_dir, 'tracks.csv'), 'w')
         self.csv.write('stamp,id,label,state,x,y,z,yaw,length,width,height,vx,vy,yaw_rate,hits,age\n')
@@ -45,7 +46,10 @@ class Monitor:
         self.sweeps_in += 1
 
     def on_detections(self, msg):
-        self.clusters[self.key(msg.header.stamp)] = len(msg.objects)
+        k = self.key(msg.header.stamp)
+        self.clusters[k] = len(msg.objects)
+        if k in self.pending:  # the tracks overtook their detections on the way here
+            self.report(k, *self.pending.pop(k))
 
     def on_tracks(self, msg):
         k = self.key(msg.header.stamp)
@@ -53,11 +57,20 @@ class Monitor:
         ms = (now - self.arrival[k]) * 1000.0 if k in self.arrival else float('nan')
         if ms == ms:
             self.latencies.append(ms)
+        if k in self.clusters:
+            self.report(k, msg, ms)
+        else:
+            self.pending[k] = (msg, ms)
+        self.write_csv(msg)
+
+    def report(self, k, msg, ms):
         confirmed = [o for o in msg.objects if o.state == o.STATE_CONFIRMED]
         self.track_ids.update(o.id for o in confirmed)
         self.rows.append(len(confirmed))
         print('%6d %10.2f %9d %8d %9d %8.1f' % (len(self.rows), msg.header.stamp.to_sec(), self.points.get(k, -1),
-                                                 self.clusters.get(k, -1), len(confirmed), ms), flush=True)
+                                                 self.clusters.pop(k), len(confirmed), ms), flush=True)
+
+    def write_csv(self, msg):
         for o in msg.objects:
             self.csv.write('%.6f,%d,%d,%d,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%.2f\n' % (
                 msg.header.stamp.to_sec(), o.id, o.label, o.state, o.pose.position.x, o.pose.position.y,
@@ -65,6 +78,8 @@ class Monitor:
                 o.velocity.y, o.yaw_rate, o.hits, o.age))
 
     def summary(self):
+        for k in sorted(self.pending):
+            self.report(k, *self.pending[k])
         self.csv.close()
         lat = sorted(self.latencies)
         s = {

@@ -25,7 +25,7 @@ tail -n +1 -f "$OUT/pipeline.log" --pid=$launch | grep --line-buffered -E "^ *(s
 for _ in $(seq 100); do grep -q "sweep" "$OUT/pipeline.log" 2>/dev/null && break; sleep 0.2; done
 sleep 2
 echo "demo: playing $BAG"
-rosbag play --clock --quiet "$BAG"
+rosbag play --clock --quiet "$BAG" > "$OUT/rosbag_play.log" 2>&1
 sleep 3  # let the last sweeps drain through the pipeline
 kill -INT $launch 2>/dev/null || true
 wait $launch 2>/dev/null || true

@@ -4,6 +4,28 @@
 
 namespace lidar_tracking
 {
+namespace
+{
+/// out[i] = 1 where in has a 1 within r cells of i; `stride` steps along a row or a column.
+void dilateLine(const uint8_t* in, uint8_t* out, int n, int stride, int r)
+{
+  int last = -r - 1;  // index of the last set cell seen from the left
+  for (int i = 0; i < n; ++i)
+  {
+    if (in[i * stride])
+      last = i;
+    out[i * stride] = i - last <= r;
+  }
+  last = n + r;  // from the right
+  for (int i = n - 1; i >= 0; --i)
+  {
+    if (in[i * stride])
+      last = i;
+    out[i * stride] |= last - i <= r;
+  }
+}
+}  // namespace
+
 bool DrivableArea::set(uint32_t width, uint32_t height, float resolution, const Eigen::Isometry3d& origin,
                        const std::vector<int8_t>& cells, float margin_m, int free_threshold, std::string& error)
 {
@@ -30,45 +52,16 @@ bool DrivableArea::set(uint32_t width, uint32_t height, float resolution, const 
   mask_.assign(cells.size(), 0);
   for (std::size_t i = 0; i < cells.size(); ++i)
     mask_[i] = cells[i] >= 0 && cells[i] <= free_threshold;
-  // Dilate by the margin with a square structuring element of the margin's radius.
+  // Dilate by the margin with a square structuring element of the margin's radius: a 1-D
+  // dilation along the rows, then along the columns of the result.
   const int r = static_cast<int>(std::ceil(std::max(0.0f, margin_m) / resolution));
   if (r > 0)
   {
-    std::vector<uint8_t> rows(mask_.size(), 0);
+    std::vector<uint8_t> rows(mask_.size());
     for (uint32_t y = 0; y < height; ++y)
-    {
-      int last = -1000000;
-      for (int x = 0; x < static_cast<int>(width); ++x)
-        if (mask_[y * width + x])
-          last = x;
-        else if (x - last <= r)
-          rows[y * width + x] = 1;
-      last = 1000000;
-      for (int x = static_cast<int>(width) - 1; x >= 0; --x)
-        if (mask_[y * width + x])
-          last = x;
-        else if (last - x <= r)
-          rows[y * width + x] = 1;
-    }
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      rows[i] |= mask_[i];
-    std::vector<uint8_t> out(rows);
+      dilateLine(&mask_[y * width], &rows[y * width], static_cast<int>(width), 1, r);
     for (uint32_t x = 0; x < width; ++x)
-    {
-      int last = -1000000;
-      for (int y = 0; y < static_cast<int>(height); ++y)
-        if (rows[y * width + x])
-          last = y;
-        else if (y - last <= r)
-          out[y * width + x] = 1;
-      last = 1000000;
-      for (int y = static_cast<int>(height) - 1; y >= 0; --y)
-        if (rows[y * width + x])
-          last = y;
-        else if (last - y <= r)
-          out[y * width + x] = 1;
-    }
-    mask_.swap(out);
+      dilateLine(&rows[x], &mask_[x], static_cast<int>(height), static_cast<int>(width), r);
   }
   return true;
 }

@@ -60,15 +60,18 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
   box.centroid = sum / static_cast<float>(indices.size());
   box.min_z = min_z;
   box.footprint = convexHull(bev);
-  // The extreme points of the hull carry the rectangle; fitting on the hull is exact for the
-  // extent and keeps the search cheap for big clusters, but the closeness score needs all points.
-  const float step = std::max(0.1f, angle_step_deg) * static_cast<float>(M_PI) / 180.0f;
-  float best_score = -1.0f, best_theta = 0.0f;
-  for (float theta = 0.0f; theta < static_cast<float>(M_PI_2) - 1e-6f; theta += step)
-  {
+  // The extreme points of the hull carry the rectangle's extent, so the extent at each heading
+  // is taken over the hull only. The closeness score needs the points themselves, but a strided
+  // subsample of a few hundred judges a wall of thousands just as well. The heading is searched
+  // coarse (3 deg) to fine (angle_step_deg around the best coarse one): the score is smooth
+  // at that scale and periodic in 90 deg.
+  constexpr std::size_t kMaxScorePoints = 256;
+  const std::size_t stride = std::max<std::size_t>(1, bev.size() / kMaxScorePoints);
+  const std::vector<Eigen::Vector2f>& extent_pts = box.footprint.size() >= 3 ? box.footprint : bev;
+  const auto closeness = [&](float theta) {
     const float c = std::cos(theta), s = std::sin(theta);
     float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
-    for (const auto& q : box.footprint.size() >= 3 ? box.footprint : bev)
+    for (const auto& q : extent_pts)
     {
       const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
       min1 = std::min(min1, a);
@@ -77,17 +80,31 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
       max2 = std::max(max2, b);
     }
     float score = 0.0f;
-    for (const auto& q : bev)
+    for (std::size_t k = 0; k < bev.size(); k += stride)
     {
+      const auto& q = bev[k];
       const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
       const float d1 = std::min(max1 - a, a - min1), d2 = std::min(max2 - b, b - min2);
       score += 1.0f / std::max(std::min(d1, d2), 0.05f);
     }
+    return score;
+  };
+  const float deg = static_cast<float>(M_PI) / 180.0f;
+  const float coarse = 3.0f * deg, fine = std::max(0.1f, angle_step_deg) * deg;
+  float best_score = -1.0f, best_theta = 0.0f;
+  for (float theta = 0.0f; theta < static_cast<float>(M_PI_2) - 1e-6f; theta += coarse)
+  {
+    const float score = closeness(theta);
     if (score > best_score)
-    {
-      best_score = score;
-      best_theta = theta;
-    }
+      best_score = score, best_theta = theta;
+  }
+  const float centre = best_theta;
+  for (float offset = -coarse + fine; offset < coarse - 1e-6f; offset += fine)
+  {
+    const float theta = std::fmod(centre + offset + static_cast<float>(M_PI_2), static_cast<float>(M_PI_2));
+    const float score = closeness(theta);
+    if (score > best_score)
+      best_score = score, best_theta = theta;
   }
   const float c = std::cos(best_theta), s = std::sin(best_theta);
   float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;

@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <numeric>
-#include <unordered_map>
 
 namespace lidar_tracking
 {
@@ -56,80 +55,159 @@ CellKey packCell(int64_t x, int64_t y, int64_t z)
          static_cast<uint64_t>(z + (1 << 20));
 }
 
+/// Cell key -> cell index, open addressing with linear probing: several times faster than
+/// std::unordered_map for the millions of neighbour look-ups of one sweep.
+class CellTable
+{
+public:
+  explicit CellTable(std::size_t expected)
+  {
+    std::size_t capacity = 16;
+    while (capacity < 2 * expected)
+      capacity <<= 1;
+    keys_.assign(capacity, kEmpty);
+    values_.resize(capacity);
+    mask_ = capacity - 1;
+  }
+
+  /// The index stored for @p key, inserting @p value first when the key is new.
+  int insert(CellKey key, int value)
+  {
+    for (std::size_t slot = hash(key) & mask_;; slot = (slot + 1) & mask_)
+    {
+      if (keys_[slot] == key)
+        return values_[slot];
+      if (keys_[slot] == kEmpty)
+      {
+        keys_[slot] = key;
+        values_[slot] = value;
+        return value;
+      }
+    }
+  }
+
+  /// The index stored for @p key, or -1.
+  int find(CellKey key) const
+  {
+    for (std::size_t slot = hash(key) & mask_;; slot = (slot + 1) & mask_)
+    {
+      if (keys_[slot] == key)
+        return values_[slot];
+      if (keys_[slot] == kEmpty)
+        return -1;
+    }
+  }
+
+private:
+  static constexpr CellKey kEmpty = ~CellKey(0);  // packCell uses 63 bits, never all ones
+  static std::size_t hash(CellKey k)
+  {
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdULL;
+    k ^= k >> 33;
+    return static_cast<std::size_t>(k);
+  }
+  std::vector<CellKey> keys_;
+  std::vector<int> values_;
+  std::size_t mask_ = 0;
+};
+
 /**
  * Cells have side tolerance / sqrt(3), so any two points of one cell are within the tolerance
  * and belong together; two cells are joined when any pair of their points is. A point's
- * neighbours within the tolerance lie at most 2 cells away along each axis.
+ * neighbours within the tolerance lie at most 2 cells away along each axis, and each unordered
+ * pair of cells is examined once (the half of the 5x5x5 stencil after the cell itself).
  */
 void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
 {
   const std::size_t n = cloud.points.size();
-  const float cell = cfg.tolerance / std::sqrt(3.0f);
-  const float inv = 1.0f / cell;
+  const float inv = std::sqrt(3.0f) / cfg.tolerance;
   const float tol2 = cfg.tolerance * cfg.tolerance;
 
-  std::vector<std::array<int64_t, 3>> coord(n);
-  std::unordered_map<CellKey, int> cell_index;
-  cell_index.reserve(n);
-  std::vector<std::vector<int>> cell_points;
+  // Cell of every point; cells numbered in order of first appearance.
+  CellTable table(n);
   std::vector<int> point_cell(n);
+  std::vector<std::array<int32_t, 3>> cell_coord;
+  cell_coord.reserve(n / 2 + 1);
   for (std::size_t i = 0; i < n; ++i)
   {
     const auto& p = cloud.points[i];
-    coord[i] = { static_cast<int64_t>(std::floor(p.x * inv)), static_cast<int64_t>(std::floor(p.y * inv)),
-                 static_cast<int64_t>(std::floor(p.z * inv)) };
-    const auto it = cell_index.emplace(packCell(coord[i][0], coord[i][1], coord[i][2]), static_cast<int>(cell_points.size()));
-    if (it.second)
-      cell_points.emplace_back();
-    cell_points[it.first->second].push_back(static_cast<int>(i));
-    point_cell[i] = it.first->second;
+    const std::array<int32_t, 3> c{ static_cast<int32_t>(std::floor(p.x * inv)), static_cast<int32_t>(std::floor(p.y * inv)),
+                                    static_cast<int32_t>(std::floor(p.z * inv)) };
+    const int idx = table.insert(packCell(c[0], c[1], c[2]), static_cast<int>(cell_coord.size()));
+    if (idx == static_cast<int>(cell_coord.size()))
+      cell_coord.push_back(c);
+    point_cell[i] = idx;
   }
-
-  DisjointSet sets(cell_points.size());
-  for (std::size_t c = 0; c < cell_points.size(); ++c)
+  // Points grouped by cell (counting sort), coordinates copied alongside for cache locality.
+  const std::size_t cells = cell_coord.size();
+  std::vector<int> start(cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    ++start[point_cell[i] + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<float> xyz(3 * n);
   {
-    const auto& base = coord[cell_points[c][0]];
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const int k = fill[point_cell[i]]++;
+      xyz[3 * k] = cloud.points[i].x;
+      xyz[3 * k + 1] = cloud.points[i].y;
+      xyz[3 * k + 2] = cloud.points[i].z;
+    }
+  }
+  static constexpr int kHalfStencil = 62;
+  std::array<std::array<int, 3>, kHalfStencil> stencil;
+  {
+    int k = 0;
     for (int dx = -2; dx <= 2; ++dx)
       for (int dy = -2; dy <= 2; ++dy)
         for (int dz = -2; dz <= 2; ++dz)
-        {
-          const auto it = cell_index.find(packCell(base[0] + dx, base[1] + dy, base[2] + dz));
-          if (it == cell_index.end() || it->second <= static_cast<int>(c))
-            continue;  // each unordered pair once
-          const int other = it->second;
-          if (sets.find(other) == sets.find(static_cast<int>(c)))
-            continue;
-          bool linked = false;
-          for (int i : cell_points[c])
-          {
-            for (int j : cell_points[other])
-            {
-              const auto& a = cloud.points[i];
-              const auto& b = cloud.points[j];
-              const float ddx = a.x - b.x, ddy = a.y - b.y, ddz = a.z - b.z;
-              if (ddx * ddx + ddy * ddy + ddz * ddz <= tol2)
-              {
-                linked = true;
-                break;
-              }
-            }
-            if (linked)
-              break;
-          }
-          if (linked)
-            sets.unite(static_cast<int>(c), other);
-        }
+          if (dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0))))
+            stencil[k++] = { dx, dy, dz };
   }
 
-  std::unordered_map<int, int> root_to_cluster;
+  DisjointSet sets(cells);
+  for (std::size_t c = 0; c < cells; ++c)
+  {
+    const auto& base = cell_coord[c];
+    for (const auto& d : stencil)
+    {
+      const int other = table.find(packCell(base[0] + d[0], base[1] + d[1], base[2] + d[2]));
+      if (other < 0 || sets.find(other) == sets.find(static_cast<int>(c)))
+        continue;
+      bool linked = false;
+      for (int i = start[c]; i < start[c + 1] && !linked; ++i)
+      {
+        const float* a = &xyz[3 * i];
+        for (int j = start[other]; j < start[other + 1]; ++j)
+        {
+          const float* b = &xyz[3 * j];
+          const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+          if (dx * dx + dy * dy + dz * dz <= tol2)
+          {
+            linked = true;
+            break;
+          }
+        }
+      }
+      if (linked)
+        sets.unite(static_cast<int>(c), other);
+    }
+  }
+
+  // Clusters in order of their smallest point index.
+  std::vector<int> root_to_cluster(cells, -1);
   Clusters all;
   for (std::size_t i = 0; i < n; ++i)
   {
     const int root = sets.find(point_cell[i]);
-    const auto it = root_to_cluster.emplace(root, static_cast<int>(all.size()));
-    if (it.second)
+    if (root_to_cluster[root] < 0)
+    {
+      root_to_cluster[root] = static_cast<int>(all.size());
       all.emplace_back();
-    all[it.first->second].push_back(static_cast<int>(i));
+    }
+    all[root_to_cluster[root]].push_back(static_cast<int>(i));
   }
   out.clear();
   for (auto& c : all)

@@ -85,33 +85,47 @@ struct PlaneFit
   float flatness = 0;  // smallest eigenvalue of the scatter (m^2)
 };
 
-template <typename Pred>
-bool fitPlane(const Cloud& cloud, const std::vector<int>& idx, Pred use, PlaneFit& fit)
+/// One bin's points, stored contiguously (structure of arrays) for the repeated plane passes.
+struct BinView
 {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+  const float* x;
+  const float* y;
+  const float* z;
+  int n;
+};
+
+/// PCA plane through the points of @p bin for which use(x, y, z) holds. Sums are taken
+/// relative to the bin's first point, so float accumulation keeps its precision far out.
+template <typename Pred>
+bool fitPlane(const BinView& bin, Pred use, PlaneFit& fit)
+{
+  const float ox = bin.x[0], oy = bin.y[0], oz = bin.z[0];
+  float sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
   int n = 0;
-  for (int i : idx)
+  for (int k = 0; k < bin.n; ++k)
   {
-    const auto& p = cloud.points[i];
-    if (!use(p))
+    if (!use(bin.x[k], bin.y[k], bin.z[k]))
       continue;
-    const Eigen::Vector3d q(p.x, p.y, p.z);
-    sum += q;
-    sq += q * q.transpose();
+    const float x = bin.x[k] - ox, y = bin.y[k] - oy, z = bin.z[k] - oz;
+    sx += x, sy += y, sz += z;
+    sxx += x * x, sxy += x * y, sxz += x * z, syy += y * y, syz += y * z, szz += z * z;
     ++n;
   }
   if (n < 3)
     return false;
-  const Eigen::Vector3d mean = sum / n;
-  const Eigen::Matrix3d cov = sq / n - mean * mean.transpose();
+  const double inv = 1.0 / n;
+  const Eigen::Vector3d m(sx * inv, sy * inv, sz * inv);
+  Eigen::Matrix3d cov;
+  cov << sxx * inv - m.x() * m.x(), sxy * inv - m.x() * m.y(), sxz * inv - m.x() * m.z(),  //
+      sxy * inv - m.x() * m.y(), syy * inv - m.y() * m.y(), syz * inv - m.y() * m.z(),     //
+      sxz * inv - m.x() * m.z(), syz * inv - m.y() * m.z(), szz * inv - m.z() * m.z();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(cov);
   Eigen::Vector3d normal = es.eigenvectors().col(0);
   if (normal.z() < 0)
     normal = -normal;
   fit.normal = normal.cast<float>();
-  fit.mean = mean.cast<float>();
+  fit.mean = Eigen::Vector3f(static_cast<float>(m.x()) + ox, static_cast<float>(m.y()) + oy, static_cast<float>(m.z()) + oz);
   fit.flatness = static_cast<float>(std::max(0.0, es.eigenvalues()(0)));
   return true;
 }
@@ -148,15 +162,21 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, std::vector<uin
   }
   std::partial_sum(count.begin(), count.end(), count.begin());
   std::vector<int> order(count.back());
+  std::vector<float> bx(order.size()), by(order.size()), bz(order.size());
   {
     std::vector<int> fill(count.begin(), count.end() - 1);
     for (std::size_t i = 0; i < n; ++i)
       if (bin_of[i] >= 0)
-        order[fill[bin_of[i]]++] = static_cast<int>(i);
+      {
+        const int k = fill[bin_of[i]]++;
+        order[k] = static_cast<int>(i);
+        bx[k] = cloud.points[i].x;
+        by[k] = cloud.points[i].y;
+        bz[k] = cloud.points[i].z;
+      }
   }
 
   GroundReference reference(cfg.sensor_height);
-  std::vector<int> idx;
   std::vector<float> zs;
   for (std::size_t z = 0; z < zones; ++z)
   {
@@ -168,25 +188,24 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, std::vector<uin
       for (int s = 0; s < cfg.zone_sectors[z]; ++s)
       {
         const int b = offset[z] + k * cfg.zone_sectors[z] + s;
-        idx.assign(order.begin() + count[b], order.begin() + count[b + 1]);
+        const BinView bin{ bx.data() + count[b], by.data() + count[b], bz.data() + count[b], count[b + 1] - count[b] };
+        const int* idx = order.data() + count[b];
         const float a0 = s * sector_w, a1 = (s + 1) * sector_w;
         float ref_h, ref_r;
         reference.lookup(a0, a1, ref_h, ref_r);
         const float allowance = cfg.max_step + cfg.max_slope * std::max(0.0f, r_mid - ref_r - ring_w);
-        if (idx.empty())
+        if (bin.n == 0)
           continue;
-        if (static_cast<int>(idx.size()) < cfg.min_bin_points)
+        if (bin.n < cfg.min_bin_points)
         {
           // Too few points for a plane: judge them by the ground nearby.
-          for (int i : idx)
-            if (cloud.points[i].z < ref_h + cfg.plane_distance)
-              is_ground[i] = 1;
+          for (int k = 0; k < bin.n; ++k)
+            if (bin.z[k] < ref_h + cfg.plane_distance)
+              is_ground[idx[k]] = 1;
           continue;
         }
         // Seeds: the points near the mean of the lowest few.
-        zs.resize(idx.size());
-        for (std::size_t j = 0; j < idx.size(); ++j)
-          zs[j] = cloud.points[idx[j]].z;
+        zs.assign(bin.z, bin.z + bin.n);
         const std::size_t nlow = std::min<std::size_t>(cfg.seed_points, zs.size());
         std::nth_element(zs.begin(), zs.begin() + (nlow - 1), zs.end());
         float low_mean = 0;
@@ -195,14 +214,13 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, std::vector<uin
         low_mean /= static_cast<float>(nlow);
         const float seed_top = low_mean + cfg.seed_margin;
         PlaneFit fit;
-        bool ok = fitPlane(cloud, idx, [seed_top](const PointXYZIRL& p) { return p.z < seed_top; }, fit);
+        bool ok = fitPlane(bin, [seed_top](float, float, float z) { return z < seed_top; }, fit);
         for (int it = 1; ok && it < cfg.plane_iterations; ++it)
         {
           const PlaneFit prev = fit;
-          ok = fitPlane(cloud, idx,
-                        [&prev, &cfg](const PointXYZIRL& p) {
-                          return std::fabs(prev.normal.dot(p.getVector3fMap() - prev.mean)) < cfg.plane_distance;
-                        },
+          const float d = -prev.normal.dot(prev.mean), nx = prev.normal.x(), ny = prev.normal.y(), nz = prev.normal.z();
+          const float band = cfg.plane_distance;
+          ok = fitPlane(bin, [=](float x, float y, float z) { return std::fabs(nx * x + ny * y + nz * z + d) < band; },
                         fit);
           if (!ok)
             fit = prev, ok = true;
@@ -218,18 +236,19 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, std::vector<uin
         const bool flat = fit.flatness <= cfg.max_flatness;
         if (ok && upright && continuous && flat)
         {
-          for (int i : idx)
-            if (fit.normal.dot(cloud.points[i].getVector3fMap() - fit.mean) < cfg.plane_distance)
-              is_ground[i] = 1;
+          const float d = -fit.normal.dot(fit.mean), nx = fit.normal.x(), ny = fit.normal.y(), nz = fit.normal.z();
+          for (int k = 0; k < bin.n; ++k)
+            if (nx * bin.x[k] + ny * bin.y[k] + nz * bin.z[k] + d < cfg.plane_distance)
+              is_ground[idx[k]] = 1;
           reference.store(a0, a1, h_centre, r_mid);
         }
         else if (r_mid - ref_r < 3.0f * ring_w + cfg.max_step / std::max(cfg.max_slope, 1e-3f))
         {
           // No ground plane here (a wall, a car filling the bin): the ground under it continues
           // the ground found just before, so only points at that height are ground.
-          for (int i : idx)
-            if (cloud.points[i].z < ref_h + cfg.plane_distance)
-              is_ground[i] = 1;
+          for (int k = 0; k < bin.n; ++k)
+            if (bin.z[k] < ref_h + cfg.plane_distance)
+              is_ground[idx[k]] = 1;
         }
       }
     }

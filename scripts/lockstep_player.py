@@ -145,6 +145,10 @@ class Player:
         if not self.topic_has_publisher(self.ns + "/tracks"):
             sync_tracks = False
             rospy.logwarn("lockstep_player: no publisher of %s/tracks; syncing on detections", self.ns)
+        # The tracker's tf listener must hear the very first transforms: a /tf message published
+        # before it connected is lost, and the next one only comes with the next sweep.
+        while tf_pub is not None and time.monotonic() < deadline and tf_pub.get_num_connections() == 0:
+            time.sleep(0.1)
         time.sleep(0.5)  # let the subscriber connections settle
 
         tf_i = 0

@@ -28,8 +28,7 @@ struct FittedBox
 
 /**
  * @brief Search-based rectangle fitting on the bird's-eye points: of the headings in
- * [0, 90) deg (3 deg steps, then `angle_step_deg` around the best) the one whose rectangle
- * hugs the points best (the
+ * [0, 90) deg (step `angle_step_deg`) the one whose rectangle hugs the points best (the
  * closeness criterion: points near two perpendicular edges, as an L-shaped view of a car is)
  * wins; the box spans the points' extent along that heading, z from min to max.
  */

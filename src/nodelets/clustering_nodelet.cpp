@@ -4,6 +4,7 @@
  * sweep, so that every sweep in gives one message out). The coloured cluster cloud and the
  * markers are only built when somebody listens.
  */
+#include <dynamic_reconfigure/server.h>
 #include <nodelet/nodelet.h>
 #include <pcl_conversions/pcl_conversions.h>
 #include <pcl_ros/point_cloud.h>
@@ -13,6 +14,7 @@
 
 #include <memory>
 
+#include "lidar_tracking/ClusteringConfig.h"
 #include "lidar_tracking/DetectedObjectArray.h"
 #include "lidar_tracking/core/box_fitting.h"
 #include "lidar_tracking/core/clustering.h"
@@ -48,11 +50,34 @@ private:
     angle_step_deg_ = paramFloat(pnh, "box_angle_step_deg", angle_step_deg_);
     int queue = 10;
     pnh.param("queue_size", queue, queue);
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ClusteringConfig>>(pnh);
+    reconfigure_->setCallback([this](ClusteringConfig& c, uint32_t) { reconfigure(c); });
     diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
     pub_objects_ = nh.advertise<DetectedObjectArray>("detections", queue);
     pub_clusters_ = nh.advertise<ColorCloud>("clusters", queue);
     pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("detection_markers", queue);
     sub_ = nh.subscribe<Cloud>("points_roi", queue, &ClusteringNodelet::callback, this);
+  }
+
+  /// Applies @p c, or on an invalid combination keeps the current values and reports them back.
+  void reconfigure(ClusteringConfig& c)
+  {
+    ClusterConfig next = cfg_;
+    next.tolerance = static_cast<float>(c.tolerance);
+    next.min_points = c.min_points;
+    next.max_points = c.max_points;
+    const std::string problem = validate(next);
+    if (!problem.empty())
+    {
+      NODELET_ERROR("reconfigure: %s; keeping the current parameters", problem.c_str());
+      c.tolerance = cfg_.tolerance;
+      c.min_points = cfg_.min_points;
+      c.max_points = cfg_.max_points;
+      return;
+    }
+    cfg_ = next;
+    classifier_.keep_unknown = c.keep_unknown;
+    angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
   }
 
   void callback(const CloudConstPtr& cloud)
@@ -143,6 +168,7 @@ private:
   float angle_step_deg_ = 1.0f;
   uint32_t next_id_ = 1;
   Clusters clusters_;
+  std::unique_ptr<dynamic_reconfigure::Server<ClusteringConfig>> reconfigure_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   ros::Subscriber sub_;
   ros::Publisher pub_objects_, pub_clusters_, pub_markers_;

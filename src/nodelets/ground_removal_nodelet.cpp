@@ -2,6 +2,7 @@
  * GroundRemovalNodelet: splits each sweep into ground and non-ground clouds.
  * The ground cloud is only built when somebody listens to it.
  */
+#include <dynamic_reconfigure/server.h>
 #include <nodelet/nodelet.h>
 #include <pcl_ros/point_cloud.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -9,6 +10,7 @@
 
 #include <memory>
 
+#include "lidar_tracking/GroundRemovalConfig.h"
 #include "lidar_tracking/core/ground_segmentation.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
@@ -56,10 +58,40 @@ private:
     }
     int queue = 10;
     pnh.param("queue_size", queue, queue);
+    // Live tuning; the server starts from the parameters just read (or the same defaults).
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<GroundRemovalConfig>>(pnh);
+    reconfigure_->setCallback([this](GroundRemovalConfig& c, uint32_t) { reconfigure(c); });
     diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
     pub_ground_ = nh.advertise<Cloud>("points_ground", queue);
     pub_nonground_ = nh.advertise<Cloud>("points_nonground", queue);
     sub_ = nh.subscribe<Cloud>("points_filtered", queue, &GroundRemovalNodelet::callback, this);
+  }
+
+  void reconfigure(const GroundRemovalConfig& c)
+  {
+    GroundConfig next = cfg_;
+    if (!parseGroundMethod(c.method, next.method))
+    {
+      NODELET_ERROR("reconfigure: method '%s' is unknown; keeping the current parameters", c.method.c_str());
+      return;
+    }
+    next.sensor_height = static_cast<float>(c.sensor_height);
+    next.plane_distance = static_cast<float>(c.plane_distance);
+    next.min_normal_z = static_cast<float>(c.min_normal_z);
+    next.max_step = static_cast<float>(c.max_step);
+    next.max_slope = static_cast<float>(c.max_slope);
+    next.max_flatness = static_cast<float>(c.max_flatness);
+    next.seed_margin = static_cast<float>(c.seed_margin);
+    next.candidate_height = static_cast<float>(c.candidate_height);
+    next.distance_threshold = static_cast<float>(c.distance_threshold);
+    next.iterations = c.iterations;
+    const std::string problem = validate(next);
+    if (!problem.empty())
+    {
+      NODELET_ERROR("reconfigure: %s; keeping the current parameters", problem.c_str());
+      return;
+    }
+    cfg_ = next;
   }
 
   void callback(const CloudConstPtr& cloud)
@@ -93,6 +125,7 @@ private:
   bool enabled_ = true;
   GroundConfig cfg_;
   std::vector<uint8_t> mask_;  // reused between sweeps; only this nodelet's callback touches it
+  std::unique_ptr<dynamic_reconfigure::Server<GroundRemovalConfig>> reconfigure_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   ros::Subscriber sub_;
   ros::Publisher pub_ground_, pub_nonground_;

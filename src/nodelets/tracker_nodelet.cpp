@@ -4,6 +4,7 @@
  * for its transform; one whose transform never comes is dropped and counted), so the tracks'
  * velocities are over ground and the ego's own motion is compensated.
  */
+#include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -17,6 +18,7 @@
 #include <memory>
 
 #include "lidar_tracking/DetectedObjectArray.h"
+#include "lidar_tracking/TrackerNodeletConfig.h"
 #include "lidar_tracking/TrackedObjectArray.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
@@ -52,6 +54,9 @@ private:
       cfg = TrackerConfig();
     }
     tracker_ = std::make_unique<MultiObjectTracker>(cfg);
+    // Live tuning keeps the tracks (MultiObjectTracker::setConfig).
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<TrackerNodeletConfig>>(pnh);
+    reconfigure_->setCallback([this](TrackerNodeletConfig& c, uint32_t) { reconfigure(c); });
     pnh.param("trail_length", trail_length_, 20);
     int queue = 20;
     pnh.param("queue_size", queue, queue);
@@ -84,6 +89,23 @@ private:
     waiting_->setTargetFrame(fixed_frame_);
     plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,
                                                    [this](const DetectedObjectArrayConstPtr& m) { waiting_->add(m); });
+  }
+
+  void reconfigure(const TrackerNodeletConfig& c)
+  {
+    TrackerConfig next = tracker_->config();
+    if (!parseModel(c.motion_model, next.model))
+    {
+      NODELET_ERROR("reconfigure: motion_model '%s' is unknown; keeping the current parameters", c.motion_model.c_str());
+      return;
+    }
+    next.confirm_hits = c.confirm_hits;
+    next.max_misses = c.max_misses;
+    next.gate_chi2 = c.gate_chi2;
+    next.max_gate_distance = c.max_gate_distance;
+    next.max_dt = c.max_dt;
+    next.publish_tentative = c.publish_tentative;
+    tracker_->setConfig(next);
   }
 
   static bool parseModel(const std::string& name, MotionModel& out)
@@ -322,6 +344,7 @@ private:
   std::string fixed_frame_, base_frame_;
   int trail_length_ = 20;
   std::unique_ptr<MultiObjectTracker> tracker_;
+  std::unique_ptr<dynamic_reconfigure::Server<TrackerNodeletConfig>> reconfigure_;
   std::map<uint32_t, std::deque<geometry_msgs::Point>> trails_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;

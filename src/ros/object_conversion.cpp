@@ -42,6 +42,50 @@ void toMsg(const FittedBox& box, DetectedObject& msg)
   }
 }
 
+void toMsg(const TrackOutput& t, TrackedObject& o)
+{
+  o.id = t.id;
+  o.label = t.label;
+  o.label_confidence = t.label_confidence;
+  o.state = t.state;
+  o.pose.position.x = t.center.x();
+  o.pose.position.y = t.center.y();
+  o.pose.position.z = t.center.z();
+  o.pose.orientation = yawToQuaternion(t.yaw);
+  o.yaw = t.yaw;
+  o.dimensions.x = t.dimensions.x();
+  o.dimensions.y = t.dimensions.y();
+  o.dimensions.z = t.dimensions.z();
+  o.velocity.x = t.velocity.x();
+  o.velocity.y = t.velocity.y();
+  o.velocity.z = t.velocity.z();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+    {
+      o.position_covariance[3 * r + c] = t.position_covariance(r, c);
+      o.velocity_covariance[3 * r + c] = t.velocity_covariance(r, c);
+    }
+  o.velocity_relative = o.velocity;
+  o.has_yaw_rate = t.has_yaw_rate;
+  o.yaw_rate = t.yaw_rate;
+  o.yaw_rate_variance = t.yaw_rate_variance;
+  o.has_acceleration = t.has_acceleration;
+  o.acceleration.x = t.acceleration.x();
+  o.acceleration.y = t.acceleration.y();
+  o.acceleration.z = t.acceleration.z();
+  o.age = t.age;
+  o.hits = t.hits;
+  o.consecutive_misses = t.consecutive_misses;
+}
+
+Eigen::Vector3d velocityRelativeToEgo(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+                                      const Eigen::Vector3d& ego_position, const Eigen::Vector3d& ego_velocity,
+                                      double ego_yaw_rate)
+{
+  const Eigen::Vector3d r = position - ego_position;
+  return velocity - (ego_velocity + Eigen::Vector3d(-ego_yaw_rate * r.y(), ego_yaw_rate * r.x(), 0.0));
+}
+
 std_msgs::ColorRGBA colorForId(uint32_t id, float alpha)
 {
   const double h = std::fmod(id * 0.618033988749895, 1.0) * 6.0;

@@ -7,8 +7,12 @@
 #include <geometry_msgs/Quaternion.h>
 #include <std_msgs/ColorRGBA.h>
 
+#include <Eigen/Core>
+
 #include "lidar_tracking/DetectedObject.h"
+#include "lidar_tracking/TrackedObject.h"
 #include "lidar_tracking/core/box_fitting.h"
+#include "lidar_tracking/tracking/tracking_types.h"
 
 namespace lidar_tracking
 {
@@ -19,6 +23,17 @@ double quaternionToYaw(const geometry_msgs::Quaternion& q);
 
 /// Fills the geometry of a DetectedObject from a fitted box.
 void toMsg(const FittedBox& box, DetectedObject& msg);
+
+/// Fills a TrackedObject from a tracker output (all but velocity_relative, which needs the ego).
+void toMsg(const TrackOutput& track, TrackedObject& msg);
+
+/**
+ * @brief Velocity of an object relative to the ego vehicle: its velocity minus the ego's
+ * rigid-body velocity at the object's position (v_ego + yaw_rate x r), all in the fixed frame.
+ */
+Eigen::Vector3d velocityRelativeToEgo(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+                                      const Eigen::Vector3d& ego_position, const Eigen::Vector3d& ego_velocity,
+                                      double ego_yaw_rate);
 
 /// A bright, stable colour for an id (golden-ratio hue steps, so neighbours differ).
 std_msgs::ColorRGBA colorForId(uint32_t id, float alpha = 1.0f);

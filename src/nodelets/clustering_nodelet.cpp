@@ -155,9 +155,9 @@ private:
       m.type = visualization_msgs::Marker::CUBE;
       m.pose = o.pose;
       m.scale = o.dimensions;
-      m.color = o.label == kClassUnknown ? colorForId(0, 0.3f) : colorForId(o.label * 7, 0.4f);
-      if (o.label == kClassUnknown)
-        m.color.r = m.color.g = m.color.b = 0.7f;
+      m.color = colorForId(o.label * 7, 0.4f);
+      if (o.label == kClassUnknown)  // unknown clusters in translucent grey
+        m.color.r = m.color.g = m.color.b = 0.7f, m.color.a = 0.3f;
       markers.markers.push_back(m);
     }
     pub_markers_.publish(markers);

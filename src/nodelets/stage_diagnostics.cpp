@@ -37,12 +37,6 @@ void StageDiagnostics::dropped(const std::string& reason)
   last_drop_reason_ = reason;
 }
 
-uint64_t StageDiagnostics::droppedCount() const
-{
-  std::lock_guard<std::mutex> lock(mutex_);
-  return dropped_;
-}
-
 void StageDiagnostics::produce(diagnostic_updater::DiagnosticStatusWrapper& stat)
 {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -1,8 +1,7 @@
 /**
  * ZeroCopyProbeNodelet (a test tool): proves that clouds between nodelets in one manager travel
  * by pointer. It watches two topics, `upstream` and `downstream`, that a stage connects (the
- * stage passes the very object on when it changes nothing), and it also publishes its own clouds
- * on `probe_out` and checks what comes back on `probe_in`. Each sweep gives one line on
+ * stage passes the very object on when it changes nothing). Each sweep gives one line on
  * `zero_copy_report` (std_msgs/String):
  *   "<topic> stamp=<us> same=<0|1> points=<n> xsum=<sum of x>"
  * so an outside subscriber can check its serialised copy against the in-process object.
@@ -25,39 +24,9 @@ private:
   void onInit() override
   {
     ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle& pnh = getPrivateNodeHandle();
     report_ = nh.advertise<std_msgs::String>("zero_copy_report", 100);
     up_ = nh.subscribe<Cloud>("upstream", 10, [this](const CloudConstPtr& c) { seen_[c->header.stamp] = c; trim(); });
     down_ = nh.subscribe<Cloud>("downstream", 10, [this](const CloudConstPtr& c) { compare("downstream", c); });
-    back_ = nh.subscribe<Cloud>("probe_in", 10, [this](const CloudConstPtr& c) { compare("probe_in", c); });
-    out_ = nh.advertise<Cloud>("probe_out", 10);
-    double rate = 0.0;
-    pnh.param("publish_rate", rate, 0.0);
-    if (rate > 0.0)
-      timer_ = nh.createWallTimer(ros::WallDuration(1.0 / rate), [this](const ros::WallTimerEvent&) { publishOwn(); });
-  }
-
-  void publishOwn()
-  {
-    CloudPtr c(new Cloud);
-    c->header.frame_id = "lidar";
-    c->header.stamp = ++own_stamp_;
-    for (int i = 0; i < 100; ++i)
-    {
-      PointXYZIRL p;
-      p.x = static_cast<float>(i) * 0.1f;
-      p.y = static_cast<float>(own_stamp_ % 7);
-      p.z = 0.5f;
-      p.intensity = 1.0f;
-      p.ring = static_cast<uint16_t>(i % 64);
-      p.label = 1000u + static_cast<uint32_t>(i);
-      c->points.push_back(p);
-    }
-    c->width = 100;
-    c->height = 1;
-    seen_[c->header.stamp] = c;
-    trim();
-    out_.publish(CloudConstPtr(c));
   }
 
   void compare(const char* topic, const CloudConstPtr& c)
@@ -82,10 +51,8 @@ private:
   }
 
   std::map<uint64_t, CloudConstPtr> seen_;
-  uint64_t own_stamp_ = 1000000;
-  ros::Subscriber up_, down_, back_;
-  ros::Publisher out_, report_;
-  ros::WallTimer timer_;
+  ros::Subscriber up_, down_;
+  ros::Publisher report_;
 };
 }  // namespace lidar_tracking
 

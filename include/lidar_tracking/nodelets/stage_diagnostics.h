@@ -28,7 +28,6 @@ public:
   void processed(double ms);
   /// Counts a message that was rejected or could not be processed, with the reason.
   void dropped(const std::string& reason);
-  uint64_t droppedCount() const;
 
 private:
   void produce(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -38,7 +37,7 @@ private:
   double max_freq_ = 1000.0;
   std::unique_ptr<diagnostic_updater::FrequencyStatus> frequency_;
   ros::Timer timer_;
-  mutable std::mutex mutex_;
+  std::mutex mutex_;
   uint64_t received_ = 0, processed_ = 0, dropped_ = 0;
   double last_ms_ = 0.0, max_ms_ = 0.0, sum_ms_ = 0.0;
   std::string last_drop_reason_;

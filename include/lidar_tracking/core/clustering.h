@@ -13,10 +13,12 @@ namespace lidar_tracking
 {
 enum class ClusterMethod
 {
-  EuclideanGrid  ///< exact Euclidean clustering (single linkage at `tolerance`) on a voxel hash
+  EuclideanGrid,  ///< exact Euclidean clustering (single linkage at `tolerance`) on a voxel hash
+  RangeImage,     ///< neighbours on the ring x azimuth image, range-adaptive threshold (needs ring)
+  Dbscan          ///< exact DBSCAN (eps, min_points) with a KD-tree; core, border and noise points
 };
 
-/// Parses "euclidean_grid"; returns false for an unknown name.
+/// Parses "euclidean_grid", "range_image", "dbscan"; returns false for an unknown name.
 bool parseClusterMethod(const std::string& name, ClusterMethod& out);
 
 struct ClusterConfig
@@ -25,6 +27,9 @@ struct ClusterConfig
   float tolerance = 0.5f;    ///< two points closer than this are in the same cluster (m)
   int min_points = 5;        ///< smaller clusters are dropped as noise
   int max_points = 200000;   ///< larger clusters are dropped (walls, hedges of a whole street)
+  // dbscan
+  float dbscan_eps = 0.5f;   ///< neighbourhood radius (m)
+  int dbscan_min_points = 5; ///< a point with at least this many neighbours (itself included) is core
 };
 
 std::string validate(const ClusterConfig& cfg);
@@ -37,4 +42,8 @@ using Clusters = std::vector<std::vector<int>>;
  * result is deterministic for a given cloud.
  */
 void cluster(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out);
+
+/// DBSCAN labels: cluster index >= 0 per point, or kDbscanNoise (src/core/clustering_dbscan.cpp).
+constexpr int kDbscanNoise = -1;
+void dbscanLabels(const Cloud& cloud, float eps, int min_points, std::vector<int>& labels);
 }  // namespace lidar_tracking

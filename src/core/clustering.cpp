@@ -1,5 +1,7 @@
 #include "lidar_tracking/core/clustering.h"
 
+#include "lidar_tracking/core/disjoint_set.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -24,30 +26,13 @@ std::string validate(const ClusterConfig& cfg)
     return "min_points must be >= 1";
   if (cfg.max_points < cfg.min_points)
     return "max_points must be >= min_points";
+  if (!(cfg.range_factor >= 0.0f) || cfg.range_factor > 1.0f)
+    return "range_factor must be in [0, 1]";
   return "";
 }
 
 namespace
 {
-struct DisjointSet
-{
-  std::vector<int> parent;
-  explicit DisjointSet(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a)
-  {
-    while (parent[a] != a)
-      a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(int a, int b)
-  {
-    a = find(a);
-    b = find(b);
-    if (a != b)
-      parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
 using CellKey = uint64_t;
 CellKey packCell(int64_t x, int64_t y, int64_t z)
 {
@@ -114,107 +99,237 @@ private:
 
 /**
  * Cells have side tolerance / sqrt(3), so any two points of one cell are within the tolerance
- * and belong together; two cells are joined when any pair of their points is. A point's
- * neighbours within the tolerance lie at most 2 cells away along each axis, and each unordered
- * pair of cells is examined once (the half of the 5x5x5 stencil after the cell itself).
+ * and belong together; two cells are joined when any pair of their points is. Cells are kept
+ * per vertical column (x-y cell) sorted by z, so a neighbourhood costs one hash look-up per
+ * column instead of one per cell. A point's neighbours within a threshold t lie at most
+ * ceil(t / side) cells away along each axis (2 at the base tolerance, more for far cells when
+ * the threshold grows with range); each unordered pair of cells is examined once. The cells'
+ * bounding boxes settle most pairs without looking at their points: too far apart, or so close
+ * that every pair of points is within the threshold.
  */
 void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
 {
   const std::size_t n = cloud.points.size();
-  const float inv = std::sqrt(3.0f) / cfg.tolerance;
-  const float tol2 = cfg.tolerance * cfg.tolerance;
+  const float side = cfg.tolerance / std::sqrt(3.0f);
+  const float inv = 1.0f / side;
 
-  // Cell of every point; cells numbered in order of first appearance.
-  CellTable table(n);
-  std::vector<int> point_cell(n);
-  std::vector<std::array<int32_t, 3>> cell_coord;
-  cell_coord.reserve(n / 2 + 1);
+  // Column of every point (numbered in order of first appearance) and its z cell.
+  CellTable columns(n);
+  std::vector<int> point_col(n), point_z(n);
+  std::vector<std::array<int32_t, 2>> col_xy;
+  col_xy.reserve(n / 4 + 16);
   for (std::size_t i = 0; i < n; ++i)
   {
     const auto& p = cloud.points[i];
-    const std::array<int32_t, 3> c{ static_cast<int32_t>(std::floor(p.x * inv)), static_cast<int32_t>(std::floor(p.y * inv)),
-                                    static_cast<int32_t>(std::floor(p.z * inv)) };
-    const int idx = table.insert(packCell(c[0], c[1], c[2]), static_cast<int>(cell_coord.size()));
-    if (idx == static_cast<int>(cell_coord.size()))
-      cell_coord.push_back(c);
-    point_cell[i] = idx;
+    const int32_t cx = static_cast<int32_t>(std::floor(p.x * inv)), cy = static_cast<int32_t>(std::floor(p.y * inv));
+    const int idx = columns.insert(packCell(cx, cy, 0), static_cast<int>(col_xy.size()));
+    if (idx == static_cast<int>(col_xy.size()))
+      col_xy.push_back({ cx, cy });
+    point_col[i] = idx;
+    point_z[i] = static_cast<int32_t>(std::floor(p.z * inv));
   }
-  // Points grouped by cell (counting sort), coordinates copied alongside for cache locality.
-  const std::size_t cells = cell_coord.size();
-  std::vector<int> start(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    ++start[point_cell[i] + 1];
-  std::partial_sum(start.begin(), start.end(), start.begin());
-  std::vector<float> xyz(3 * n);
+  // Points sorted by column, then by z cell inside a column: two counting sorts (z first, then a
+  // stable one by column), coordinates copied alongside for cache locality.
+  const std::size_t ncol = col_xy.size();
+  std::vector<int> order(n);
   {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
+    int zmin = 0, zmax = -1;
+    if (n > 0)
     {
-      const int k = fill[point_cell[i]]++;
-      xyz[3 * k] = cloud.points[i].x;
-      xyz[3 * k + 1] = cloud.points[i].y;
-      xyz[3 * k + 2] = cloud.points[i].z;
+      const auto mm = std::minmax_element(point_z.begin(), point_z.end());
+      zmin = *mm.first;
+      zmax = *mm.second;
+    }
+    std::vector<int> by_z(n);
+    if (static_cast<int64_t>(zmax) - zmin < (1 << 20))
+    {
+      std::vector<int> zstart(static_cast<std::size_t>(zmax - zmin) + 2, 0);
+      for (std::size_t i = 0; i < n; ++i)
+        ++zstart[point_z[i] - zmin + 1];
+      std::partial_sum(zstart.begin(), zstart.end(), zstart.begin());
+      for (std::size_t i = 0; i < n; ++i)
+        by_z[zstart[point_z[i] - zmin]++] = static_cast<int>(i);
+    }
+    else  // absurd z extent: a comparison sort instead of a huge histogram
+    {
+      std::iota(by_z.begin(), by_z.end(), 0);
+      std::stable_sort(by_z.begin(), by_z.end(), [&](int a, int b) { return point_z[a] < point_z[b]; });
+    }
+    std::vector<int> fill(ncol + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      ++fill[point_col[i] + 1];
+    std::partial_sum(fill.begin(), fill.end(), fill.begin());
+    for (int i : by_z)
+      order[fill[point_col[i]]++] = i;
+  }
+  std::vector<int> col_start(ncol + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    ++col_start[point_col[i] + 1];
+  std::partial_sum(col_start.begin(), col_start.end(), col_start.begin());
+  std::vector<float> xyz(3 * n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const auto& p = cloud.points[order[k]];
+    xyz[3 * k] = p.x, xyz[3 * k + 1] = p.y, xyz[3 * k + 2] = p.z;
+  }
+  // Cells: runs of equal z inside a column, with their bounding boxes.
+  struct Cell
+  {
+    int begin, end, z;
+    float lo[3], hi[3];
+  };
+  std::vector<Cell> cells;
+  cells.reserve(n / 2 + 1);
+  std::vector<int> col_first_cell(ncol + 1, 0);
+  std::vector<int> point_cell(n);
+  for (std::size_t c = 0; c < ncol; ++c)
+  {
+    col_first_cell[c] = static_cast<int>(cells.size());
+    for (int k = col_start[c]; k < col_start[c + 1]; ++k)
+    {
+      const int z = point_z[order[k]];
+      const float* q = &xyz[3 * k];
+      if (cells.size() == static_cast<std::size_t>(col_first_cell[c]) || cells.back().z != z)
+        cells.push_back({ k, k, z, { q[0], q[1], q[2] }, { q[0], q[1], q[2] } });
+      Cell& cell = cells.back();
+      cell.end = k + 1;
+      for (int a = 0; a < 3; ++a)
+        cell.lo[a] = std::min(cell.lo[a], q[a]), cell.hi[a] = std::max(cell.hi[a], q[a]);
+      point_cell[order[k]] = static_cast<int>(cells.size() - 1);
     }
   }
-  static constexpr int kHalfStencil = 62;
-  std::array<std::array<int, 3>, kHalfStencil> stencil;
-  {
-    int k = 0;
-    for (int dx = -2; dx <= 2; ++dx)
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dz = -2; dz <= 2; ++dz)
-          if (dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0))))
-            stencil[k++] = { dx, dy, dz };
-  }
+  col_first_cell[ncol] = static_cast<int>(cells.size());
 
-  DisjointSet sets(cells);
-  for (std::size_t c = 0; c < cells; ++c)
-  {
-    const auto& base = cell_coord[c];
-    for (const auto& d : stencil)
+  // Threshold of a cell: max(tolerance, range_factor * range of the cell's nearest corner).
+  const auto threshold = [&](const Cell& cell) {
+    if (cfg.range_factor <= 0.0f)
+      return cfg.tolerance;
+    const float x = std::max(0.0f, std::max(cell.lo[0], -cell.hi[0]));
+    const float y = std::max(0.0f, std::max(cell.lo[1], -cell.hi[1]));
+    return std::max(cfg.tolerance, cfg.range_factor * std::sqrt(x * x + y * y));
+  };
+  // Column offsets of the half neighbourhood, by Chebyshev radius: offsets[0 .. half_count[r]).
+  std::vector<std::array<int, 2>> offsets;
+  std::vector<std::size_t> half_count(1, 0);
+  const auto grow = [&](int radius) {
+    while (static_cast<int>(half_count.size()) <= radius)
     {
-      const int other = table.find(packCell(base[0] + d[0], base[1] + d[1], base[2] + d[2]));
-      if (other < 0 || sets.find(other) == sets.find(static_cast<int>(c)))
-        continue;
-      bool linked = false;
-      for (int i = start[c]; i < start[c + 1] && !linked; ++i)
+      const int r = static_cast<int>(half_count.size());
+      for (int dx = -r; dx <= r; ++dx)
+        for (int dy = -r; dy <= r; ++dy)
+          if (std::max(std::abs(dx), std::abs(dy)) == r && (dx > 0 || (dx == 0 && dy > 0)))
+            offsets.push_back({ dx, dy });
+      half_count.push_back(offsets.size());
+    }
+  };
+  grow(2);
+
+  DisjointSet sets(cells.size());
+  const auto linked = [&](const Cell& a, const Cell& b, float t2) {
+    float dmin = 0.0f, dmax = 0.0f;
+    for (int k = 0; k < 3; ++k)
+    {
+      const float gap = std::max(0.0f, std::max(a.lo[k] - b.hi[k], b.lo[k] - a.hi[k]));
+      const float span = std::max(a.hi[k] - b.lo[k], b.hi[k] - a.lo[k]);
+      dmin += gap * gap;
+      dmax += span * span;
+    }
+    if (dmin > t2)
+      return false;
+    if (dmax <= t2)
+      return true;
+    for (int i = a.begin; i < a.end; ++i)
+    {
+      const float* p = &xyz[3 * i];
+      for (int j = b.begin; j < b.end; ++j)
       {
-        const float* a = &xyz[3 * i];
-        for (int j = start[other]; j < start[other + 1]; ++j)
+        const float* q = &xyz[3 * j];
+        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        if (dx * dx + dy * dy + dz * dz <= t2)
+          return true;
+      }
+    }
+    return false;
+  };
+  std::vector<float> cell_threshold(cells.size());
+  std::vector<int> cell_radius(cells.size());
+  for (std::size_t c = 0; c < cells.size(); ++c)
+  {
+    cell_threshold[c] = threshold(cells[c]);
+    cell_radius[c] = std::max(2, static_cast<int>(std::ceil(cell_threshold[c] * inv - 1e-4f)));
+  }
+  std::vector<int> neighbour_cols;  // column index per offset (-1: empty), one column at a time
+  for (std::size_t col = 0; col < ncol; ++col)
+  {
+    const auto& xy = col_xy[col];
+    const int first = col_first_cell[col], last = col_first_cell[col + 1];
+    const int col_radius = *std::max_element(cell_radius.begin() + first, cell_radius.begin() + last);
+    grow(col_radius);
+    neighbour_cols.resize(half_count[col_radius]);
+    for (std::size_t o = 0; o < half_count[col_radius]; ++o)
+      neighbour_cols[o] = columns.find(packCell(xy[0] + offsets[o][0], xy[1] + offsets[o][1], 0));
+    for (int ci = first; ci < last; ++ci)
+    {
+      const Cell& a = cells[ci];
+      const float t_a = cell_threshold[ci];
+      const int radius = cell_radius[ci];
+      // Own column: the cells above.
+      for (int cj = ci + 1; cj < last && cells[cj].z <= a.z + radius; ++cj)
+      {
+        const float t = std::min(t_a, cell_threshold[cj]);
+        if (sets.find(ci) != sets.find(cj) && linked(a, cells[cj], t * t))
+          sets.unite(ci, cj);
+      }
+      for (std::size_t o = 0; o < half_count[radius]; ++o)
+      {
+        const int other = neighbour_cols[o];
+        if (other < 0)
+          continue;
+        for (int cj = col_first_cell[other]; cj < col_first_cell[other + 1]; ++cj)
         {
-          const float* b = &xyz[3 * j];
-          const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-          if (dx * dx + dy * dy + dz * dz <= tol2)
-          {
-            linked = true;
+          const Cell& b = cells[cj];
+          if (b.z < a.z - radius)
+            continue;
+          if (b.z > a.z + radius)
             break;
-          }
+          const float t = std::min(t_a, cell_threshold[cj]);
+          if (sets.find(ci) != sets.find(cj) && linked(a, b, t * t))
+            sets.unite(ci, cj);
         }
       }
-      if (linked)
-        sets.unite(static_cast<int>(c), other);
     }
   }
-
-  // Clusters in order of their smallest point index.
-  std::vector<int> root_to_cluster(cells, -1);
-  Clusters all;
+  std::vector<int> labels(n);
   for (std::size_t i = 0; i < n; ++i)
+    labels[i] = sets.find(point_cell[i]);
+  clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);
+}
+}  // namespace
+
+void clustersFromLabels(const std::vector<int>& labels, int min_points, int max_points, Clusters& out)
+{
+  int max_label = -1;
+  for (int l : labels)
+    max_label = std::max(max_label, l);
+  std::vector<int> label_to_cluster(static_cast<std::size_t>(max_label + 1), -1);
+  Clusters all;
+  for (std::size_t i = 0; i < labels.size(); ++i)
   {
-    const int root = sets.find(point_cell[i]);
-    if (root_to_cluster[root] < 0)
+    const int l = labels[i];
+    if (l < 0)
+      continue;
+    if (label_to_cluster[l] < 0)
     {
-      root_to_cluster[root] = static_cast<int>(all.size());
+      label_to_cluster[l] = static_cast<int>(all.size());
       all.emplace_back();
     }
-    all[root_to_cluster[root]].push_back(static_cast<int>(i));
+    all[label_to_cluster[l]].push_back(static_cast<int>(i));
   }
   out.clear();
   for (auto& c : all)
-    if (static_cast<int>(c.size()) >= cfg.min_points && static_cast<int>(c.size()) <= cfg.max_points)
+    if (static_cast<int>(c.size()) >= min_points && static_cast<int>(c.size()) <= max_points)
       out.push_back(std::move(c));
 }
-}  // namespace
 
 void cluster(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
 {

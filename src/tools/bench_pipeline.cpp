@@ -56,6 +56,7 @@ const char* kUsage =
     "  --scaling-sizes LIST  comma-separated points per sweep (default 10000,...,1000000); none = skip\n"
     "  --scaling-sweeps N    real sweeps resampled per size (default 3)\n"
     "  --pcl-scaling-max N   largest size PCL clustering runs at in the scaling run (default 200000)\n"
+    "  --cluster-method M    our clustering: euclidean_grid (default), dbscan\n"
     "  --tracker-objects N   objects per sweep in the tracker micro-benchmark (default 100)\n"
     "\n"
     "Exit codes: 0 ok, 2 bad arguments or unreadable data.\n";
@@ -68,6 +69,7 @@ double msSince(Clock::time_point t0, Clock::time_point t1)
 struct Options
 {
   std::string data, seq = "0000", out;
+  std::string cluster_method = "euclidean_grid";
   int repeat = 3, pcl_every = 10, export_count = 3, max_sweeps = -1, scaling_sweeps = 3, tracker_objects = 100;
   std::vector<std::size_t> scaling_sizes{ 10000, 20000, 50000, 100000, 200000, 500000, 1000000 };
   std::size_t pcl_scaling_max = 200000;
@@ -422,6 +424,12 @@ int parseArgs(int argc, char** argv, Options& o)
     }
     else if (a == "--tracker-objects")
       ok = parseInt(v, 1, o.tracker_objects);
+    else if (a == "--cluster-method")
+    {
+      o.cluster_method = v;
+      lt::ClusterMethod m;
+      ok = lt::parseClusterMethod(v, m);
+    }
     else
       return usageError("unknown option " + a);
     if (!ok)
@@ -463,7 +471,8 @@ int main(int argc, char** argv)
   const fs::path out_dir(opt.out);
   fs::create_directories(out_dir / "export");
 
-  const Configs cfg;
+  Configs cfg;
+  lt::parseClusterMethod(opt.cluster_method, cfg.cluster.method);
   const std::size_t n = sweeps.size();
   std::printf("bench_pipeline: %zu sweeps from %s, fastest of %d runs per sweep, one thread\n", n, dir.c_str(),
               opt.repeat);

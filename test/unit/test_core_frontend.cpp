@@ -346,3 +346,65 @@ TEST(GroundZonePca, RampWhereOnePlaneFails)
   EXPECT_GE(zones.object_high_kept, zones.object_points_high * 99 / 100);
   EXPECT_LT(plane.f1(), zones.f1() - 0.05) << "plane_ransac should visibly fail on the ramp";
 }
+
+TEST(EuclideanGridClustering, RangeAdaptiveThresholdJoinsSparseFarPoints)
+{
+  // Two pairs 0.7 m apart: one 5 m from the sensor, one 100 m away. With range_factor 0.01 the
+  // threshold is 0.5 m near and 1.0 m far, so only the far pair joins.
+  Cloud c;
+  c.points.push_back(pt(5.0f, 0, 0));
+  c.points.push_back(pt(5.0f, 0.7f, 0));
+  c.points.push_back(pt(100.0f, 0, 0));
+  c.points.push_back(pt(100.0f, 0.7f, 0));
+  ClusterConfig cfg;
+  cfg.min_points = 1;
+  Clusters clusters;
+  cluster(c, cfg, clusters);
+  EXPECT_EQ(clusters.size(), 4u);
+  cfg.range_factor = 0.01f;
+  cluster(c, cfg, clusters);
+  ASSERT_EQ(clusters.size(), 3u);
+  EXPECT_EQ(clusters[2], (std::vector<int>{ 2, 3 }));
+  // A far pair beyond the grown threshold stays apart: 1.2 m at 100 m.
+  c.points[3].y = 1.2f;
+  cluster(c, cfg, clusters);
+  EXPECT_EQ(clusters.size(), 4u);
+  cfg.range_factor = -1.0f;
+  EXPECT_FALSE(validate(cfg).empty());
+}
+
+TEST(EuclideanGridClustering, RangeAdaptiveMatchesBruteForce)
+{
+  // Random far-field clouds against a brute force with the same pair threshold
+  // max(tol, f * min(range of the two cells' nearest corners)) bounded by the point ranges.
+  for (uint32_t seed = 0; seed < 5; ++seed)
+  {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+    Cloud c;
+    for (int i = 0; i < 300; ++i)
+      c.points.push_back(pt(60.0f + u(rng), u(rng), 0.2f * u(rng)));
+    ClusterConfig cfg;
+    cfg.tolerance = 0.3f;
+    cfg.range_factor = 0.01f;  // ~0.6 m at 60 m
+    cfg.min_points = 1;
+    Clusters clusters;
+    cluster(c, cfg, clusters);
+    // Every cluster is connected at the largest threshold in the cloud and no two clusters have
+    // points closer than the smallest one.
+    const float t_max = 0.01f * 63.1f, t_min = 0.01f * 56.0f;
+    std::vector<int> got(c.size(), -1);
+    for (std::size_t k = 0; k < clusters.size(); ++k)
+      for (int i : clusters[k])
+        got[i] = static_cast<int>(k);
+    const std::vector<int> coarse = bruteForceLabels(c, t_max), fine = bruteForceLabels(c, t_min);
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (std::size_t j = i + 1; j < c.size(); ++j)
+      {
+        if (fine[i] == fine[j])
+          EXPECT_EQ(got[i], got[j]) << "seed " << seed;  // joined at the smallest threshold
+        if (coarse[i] != coarse[j])
+          EXPECT_NE(got[i], got[j]) << "seed " << seed;  // apart even at the largest
+      }
+  }
+}

@@ -43,7 +43,26 @@ using Clusters = std::vector<std::vector<int>>;
  */
 void cluster(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out);
 
-/// DBSCAN labels: cluster index >= 0 per point, or kDbscanNoise (src/core/clustering_dbscan.cpp).
+/// Label of a DBSCAN noise point.
 constexpr int kDbscanNoise = -1;
+/**
+ * @brief Exact DBSCAN: a cluster index >= 0 per point, or kDbscanNoise
+ * (src/core/clustering_dbscan.cpp, KD-tree radius searches).
+ *
+ * - The neighbourhood of a point is every point at distance <= @p eps, the point itself included.
+ * - A core point has a neighbourhood of at least @p min_points points; min_points <= 1 makes
+ *   every point core.
+ * - Clusters are the connected components of core points, two core points being connected when
+ *   they are within @p eps.
+ * - A border point (non-core, within @p eps of at least one core point) joins the cluster of the
+ *   FIRST core point of its neighbourhood, i.e. the one with the lowest point index. (Original
+ *   DBSCAN gives it to whichever cluster reaches it first in visiting order; this rule is
+ *   deterministic and independent of visiting order.)
+ * - Every other point is noise, as is any point with a non-finite coordinate.
+ * - Clusters are numbered 0, 1, ... in order of the smallest point index (core or border) of
+ *   each cluster.
+ *
+ * Throws std::invalid_argument when eps is not > 0. An empty cloud gives empty labels.
+ */
 void dbscanLabels(const Cloud& cloud, float eps, int min_points, std::vector<int>& labels);
 }  // namespace lidar_tracking

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 namespace lidar_tracking
 {
@@ -11,6 +12,8 @@ bool parseClusterMethod(const std::string& name, ClusterMethod& out)
 {
   if (name == "euclidean_grid")
     out = ClusterMethod::EuclideanGrid;
+  else if (name == "dbscan")
+    out = ClusterMethod::Dbscan;
   else
     return false;
   return true;
@@ -24,6 +27,10 @@ std::string validate(const ClusterConfig& cfg)
     return "min_points must be >= 1";
   if (cfg.max_points < cfg.min_points)
     return "max_points must be >= min_points";
+  if (!(cfg.dbscan_eps > 0.0f))
+    return "dbscan_eps must be > 0";
+  if (cfg.dbscan_min_points < 1)
+    return "dbscan_min_points must be >= 1";
   return "";
 }
 
@@ -214,6 +221,27 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
     if (static_cast<int>(c.size()) >= cfg.min_points && static_cast<int>(c.size()) <= cfg.max_points)
       out.push_back(std::move(c));
 }
+
+/// DBSCAN labels to clusters (noise dropped; labels already follow the smallest point index),
+/// then the same size filter as the grid method.
+void clusterDbscan(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
+{
+  std::vector<int> labels;
+  dbscanLabels(cloud, cfg.dbscan_eps, cfg.dbscan_min_points, labels);
+  Clusters all;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+  {
+    if (labels[i] == kDbscanNoise)
+      continue;
+    if (labels[i] >= static_cast<int>(all.size()))
+      all.resize(labels[i] + 1);
+    all[labels[i]].push_back(static_cast<int>(i));
+  }
+  out.clear();
+  for (auto& c : all)
+    if (static_cast<int>(c.size()) >= cfg.min_points && static_cast<int>(c.size()) <= cfg.max_points)
+      out.push_back(std::move(c));
+}
 }  // namespace
 
 void cluster(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
@@ -223,6 +251,11 @@ void cluster(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
     case ClusterMethod::EuclideanGrid:
       clusterEuclideanGrid(cloud, cfg, out);
       break;
+    case ClusterMethod::Dbscan:
+      clusterDbscan(cloud, cfg, out);
+      break;
+    default:
+      throw std::logic_error("cluster: method not implemented");
   }
 }
 }  // namespace lidar_tracking

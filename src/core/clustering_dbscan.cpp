@@ -2,11 +2,20 @@
  * @file clustering_dbscan.cpp
  * @brief Exact DBSCAN with a small static KD-tree for the radius searches.
  *
- * Two passes of radius searches over the tree: the first counts each point's neighbourhood
- * (stopping at min_points) to find the core points, the second joins core points that are
- * within eps of each other (disjoint sets) and gives every non-core point the lowest-index core
- * point of its neighbourhood. Labels are then numbered in order of each cluster's smallest
- * point index. See dbscanLabels() in clustering.h for the exact rules.
+ * Pass 1 counts each point's neighbourhood (stopping at min_points) to find the core points.
+ * Pass 2 joins core points within eps of each other (disjoint sets) and gives every non-core
+ * point the lowest-index core point of its neighbourhood. Labels are then numbered in order of
+ * each cluster's smallest point index. See dbscanLabels() in clustering.h for the exact rules.
+ *
+ * The tree keeps a bounding box per node, so a search can skip a node that is out of reach and
+ * take a node that lies entirely within eps as a whole: its size for the count, its smallest
+ * core index for a border point, and for a core point one union with a representative of the
+ * node once the node's core points are known to be one set. Nodes whose box diagonal is within
+ * eps are merged up front (their points are pairwise within eps), a node all of whose core
+ * points already share the querying point's set is skipped, and each core point only looks for
+ * core points at later tree positions (each pair is seen from its earlier end). That keeps
+ * dense lidar near-field neighbourhoods (hundreds of points within eps) from being scanned
+ * point by point.
  */
 #include <algorithm>
 #include <cmath>
@@ -31,138 +40,6 @@ inline float squaredDistance(const float* a, const float* b)
   return dx * dx + dy * dy + dz * dz;
 }
 
-/**
- * Static KD-tree over a fixed set of 3-D points. Points are stored reordered (leaf by leaf) with
- * their original index alongside, so a leaf scan reads contiguous memory.
- *
- * Splits are at the median along the axis of largest extent: the left child holds the points
- * with coordinate <= split, the right child those with coordinate >= split. The far child is
- * skipped only when (split - q)^2 > r^2 computed in float; because float subtraction,
- * multiplication and addition of non-negative terms are monotone, every point of the far child
- * then also has a computed squared distance > r^2, so the search returns exactly the points a
- * brute-force scan with squaredDistance() would.
- */
-class StaticKdTree
-{
-public:
-  static constexpr int kLeafSize = 16;
-
-  /// @p xyz holds 3 floats per point; @p ids the original index of each point.
-  StaticKdTree(std::vector<float> xyz, std::vector<int> ids) : ids_(std::move(ids))
-  {
-    const int n = static_cast<int>(ids_.size());
-    std::vector<int> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    nodes_.reserve(n / kLeafSize * 2 + 2);
-    if (n > 0)
-      build(xyz, order, 0, n);
-    // Reorder coordinates and ids by tree order.
-    xyz_.resize(3 * static_cast<std::size_t>(n));
-    std::vector<int> reordered_ids(n);
-    for (int k = 0; k < n; ++k)
-    {
-      const int src = order[k];
-      xyz_[3 * k] = xyz[3 * src];
-      xyz_[3 * k + 1] = xyz[3 * src + 1];
-      xyz_[3 * k + 2] = xyz[3 * src + 2];
-      reordered_ids[k] = ids_[src];
-    }
-    ids_ = std::move(reordered_ids);
-  }
-
-  /**
-   * Calls @p visit(original_index) for every point with squaredDistance(q, p) <= r2 until it
-   * returns false.
-   */
-  template <typename Visitor>
-  void radiusSearch(const float* q, float r2, Visitor&& visit) const
-  {
-    if (nodes_.empty())
-      return;
-    int stack[128];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0)
-    {
-      const Node& node = nodes_[stack[--top]];
-      if (node.axis < 0)
-      {
-        for (int k = node.begin; k < node.end; ++k)
-          if (squaredDistance(q, &xyz_[3 * k]) <= r2 && !visit(ids_[k]))
-            return;
-        continue;
-      }
-      const float diff = node.split - q[node.axis];  // > 0: q on the left side
-      const bool far_needed = diff * diff <= r2;
-      const int near_child = diff > 0.0f ? node.left : node.right;
-      const int far_child = diff > 0.0f ? node.right : node.left;
-      // diff == 0 is "q on the right"; the left child is then within reach anyway (0 <= r2).
-      if (far_needed)
-        stack[top++] = far_child;
-      stack[top++] = near_child;
-    }
-  }
-
-private:
-  struct Node
-  {
-    int axis = -1;  ///< -1 for a leaf
-    float split = 0.0f;
-    int left = -1, right = -1;
-    int begin = 0, end = 0;  ///< leaf: range of tree-ordered points
-  };
-
-  int build(const std::vector<float>& xyz, std::vector<int>& order, int begin, int end)
-  {
-    const int index = static_cast<int>(nodes_.size());
-    nodes_.emplace_back();
-    if (end - begin <= kLeafSize)
-    {
-      nodes_[index].begin = begin;
-      nodes_[index].end = end;
-      return index;
-    }
-    float lo[3], hi[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      lo[a] = std::numeric_limits<float>::infinity();
-      hi[a] = -std::numeric_limits<float>::infinity();
-    }
-    for (int k = begin; k < end; ++k)
-      for (int a = 0; a < 3; ++a)
-      {
-        lo[a] = std::min(lo[a], xyz[3 * order[k] + a]);
-        hi[a] = std::max(hi[a], xyz[3 * order[k] + a]);
-      }
-    int axis = 0;
-    for (int a = 1; a < 3; ++a)
-      if (hi[a] - lo[a] > hi[axis] - lo[axis])
-        axis = a;
-    if (!(hi[axis] > lo[axis]))  // all points identical: keep them in one (large) leaf
-    {
-      nodes_[index].begin = begin;
-      nodes_[index].end = end;
-      return index;
-    }
-    const int mid = begin + (end - begin) / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                     [&](int a, int b) { return xyz[3 * a + axis] < xyz[3 * b + axis]; });
-    const float split = xyz[3 * order[mid] + axis];
-    const int left = build(xyz, order, begin, mid);
-    const int right = build(xyz, order, mid, end);
-    Node& node = nodes_[index];
-    node.axis = axis;
-    node.split = split;
-    node.left = left;
-    node.right = right;
-    return index;
-  }
-
-  std::vector<Node> nodes_;
-  std::vector<float> xyz_;
-  std::vector<int> ids_;
-};
-
 struct DisjointSet
 {
   std::vector<int> parent;
@@ -181,6 +58,322 @@ struct DisjointSet
       parent[std::max(a, b)] = std::min(a, b);
   }
 };
+
+constexpr int kNoCore = std::numeric_limits<int>::max();
+
+/**
+ * Static KD-tree over the finite points, with the DBSCAN searches built in. Points are stored in
+ * tree order ("positions"): every node covers a contiguous range of positions, and a position's
+ * original cloud index is id_[position].
+ *
+ * Exactness of the box tests: float subtraction, squaring and the addition of non-negative
+ * terms are monotone, so for every point p of a box the computed squaredDistance(q, p) lies
+ * between the box's computed minimum and maximum squared distance (same expression order).
+ * Skipping a box with min > r2 and taking a box with max <= r2 whole therefore gives exactly
+ * the points a brute-force scan with squaredDistance() <= r2 would.
+ */
+class DbscanTree
+{
+public:
+  static constexpr int kLeafSize = 16;
+
+  DbscanTree(const std::vector<float>& xyz, const std::vector<int>& ids)
+  {
+    const int n = static_cast<int>(ids.size());
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    nodes_.reserve(2 * (n / kLeafSize) + 2);
+    if (n > 0)
+      build(xyz, order, 0, n);
+    xyz_.resize(3 * static_cast<std::size_t>(n));
+    id_.resize(n);
+    for (int k = 0; k < n; ++k)
+    {
+      for (int a = 0; a < 3; ++a)
+        xyz_[3 * k + a] = xyz[3 * order[k] + a];
+      id_[k] = ids[order[k]];
+    }
+    core_.assign(n, 0);
+  }
+
+  int size() const { return static_cast<int>(id_.size()); }
+  const float* point(int pos) const { return &xyz_[3 * pos]; }
+  int id(int pos) const { return id_[pos]; }
+  bool core(int pos) const { return core_[pos] != 0; }
+
+  /// Number of points within reach of @p q, counted up to @p limit.
+  int countUpTo(const float* q, float r2, int limit) const
+  {
+    int count = 0;
+    int stack[kStack];
+    int top = 0;
+    if (!nodes_.empty() && minDist2(q, nodes_[0]) <= r2)
+      stack[top++] = 0;
+    while (top > 0 && count < limit)
+    {
+      const Node& node = nodes_[stack[--top]];
+      if (maxDist2(q, node) <= r2)
+        count += node.end - node.begin;
+      else if (node.left < 0)
+      {
+        for (int k = node.begin; k < node.end && count < limit; ++k)
+          if (squaredDistance(q, point(k)) <= r2)
+            ++count;
+      }
+      else
+        pushChildren(q, r2, node, stack, top);
+    }
+    return count;
+  }
+
+  /// Sets the core flags and each node's smallest core original index.
+  void setCore(const std::vector<uint8_t>& core_by_pos)
+  {
+    core_ = core_by_pos;
+    for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i)  // children after parents
+    {
+      Node& node = nodes_[i];
+      node.min_core_id = kNoCore;
+      node.rep = -1;
+      if (node.left < 0)
+      {
+        for (int k = node.begin; k < node.end; ++k)
+          if (core_[k])
+            node.min_core_id = std::min(node.min_core_id, id_[k]);
+      }
+      else
+        node.min_core_id = std::min(nodes_[node.left].min_core_id, nodes_[node.right].min_core_id);
+    }
+  }
+
+  /**
+   * Joins core position @p pos with every core point within reach at a later position (the
+   * earlier ones have already been joined from their own call; joining some of them again is
+   * harmless).
+   */
+  void linkCore(int pos, float r2, DisjointSet& sets)
+  {
+    const float* q = point(pos);
+    int stack[kStack];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0)
+    {
+      const int index = stack[--top];
+      const Node& node = nodes_[index];
+      if (node.end <= pos + 1 || node.min_core_id == kNoCore || minDist2(q, node) > r2)
+        continue;
+      if (node.rep >= 0 && sets.find(node.rep) == sets.find(pos))
+        continue;  // all core points of the node already share pos's set
+      if (maxDist2(q, node) <= r2)
+        sets.unite(pos, mergeNode(index, sets));
+      else if (node.rep >= 0)
+      {
+        // The node's core points are one set already: one core point within reach joins it.
+        for (int k = std::max(node.begin, pos + 1); k < node.end; ++k)
+          if (core_[k] && squaredDistance(q, point(k)) <= r2)
+          {
+            sets.unite(pos, node.rep);
+            break;
+          }
+      }
+      else if (node.left < 0)
+      {
+        for (int k = std::max(node.begin, pos + 1); k < node.end; ++k)
+          if (core_[k] && squaredDistance(q, point(k)) <= r2)
+            sets.unite(pos, k);
+      }
+      else
+      {
+        // Both children already one set with pos: so is the node, mark it (sets only grow).
+        const int root = sets.find(pos);
+        auto joined = [&](const Node& child) {
+          return child.min_core_id == kNoCore || (child.rep >= 0 && sets.find(child.rep) == root);
+        };
+        if (joined(nodes_[node.left]) && joined(nodes_[node.right]))
+        {
+          nodes_[index].rep = pos;
+          continue;
+        }
+        stack[top++] = node.right;
+        stack[top++] = node.left;
+      }
+    }
+  }
+
+  /**
+   * Unites the core points of every node whose box diagonal is within eps: any two of its
+   * points are within eps (same monotonicity argument), so they are one cluster.
+   */
+  void mergeSmallNodes(float r2, DisjointSet& sets)
+  {
+    if (nodes_.empty())
+      return;
+    std::vector<int> stack{ 0 };
+    while (!stack.empty())
+    {
+      const int index = stack.back();
+      stack.pop_back();
+      const Node& node = nodes_[index];
+      if (node.min_core_id == kNoCore)
+        continue;
+      const float d0 = node.hi[0] - node.lo[0], d1 = node.hi[1] - node.lo[1], d2 = node.hi[2] - node.lo[2];
+      if (d0 * d0 + d1 * d1 + d2 * d2 <= r2)
+        mergeNode(index, sets);
+      else if (node.left >= 0)
+      {
+        stack.push_back(node.left);
+        stack.push_back(node.right);
+      }
+    }
+  }
+
+  /// Smallest original index of a core point within reach of @p q, or kNoCore.
+  int lowestCoreWithin(const float* q, float r2) const
+  {
+    int best = kNoCore;
+    int stack[kStack];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0)
+    {
+      const Node& node = nodes_[stack[--top]];
+      if (node.min_core_id >= best || minDist2(q, node) > r2)
+        continue;
+      if (maxDist2(q, node) <= r2)
+        best = node.min_core_id;
+      else if (node.left < 0)
+      {
+        for (int k = node.begin; k < node.end; ++k)
+          if (core_[k] && id_[k] < best && squaredDistance(q, point(k)) <= r2)
+            best = id_[k];
+      }
+      else
+      {
+        // The child with the smaller core index first: it tightens the bound sooner.
+        const bool left_first = nodes_[node.left].min_core_id <= nodes_[node.right].min_core_id;
+        stack[top++] = left_first ? node.right : node.left;
+        stack[top++] = left_first ? node.left : node.right;
+      }
+    }
+    return best;
+  }
+
+private:
+  static constexpr int kStack = 128;  // depth <= log2(n) + 1, at most depth + 1 entries
+
+  struct Node
+  {
+    float lo[3], hi[3];
+    int left = -1, right = -1;  ///< -1: leaf
+    int begin = 0, end = 0;     ///< positions covered
+    int min_core_id = kNoCore;  ///< smallest original index of a core point in the node
+    int rep = -1;               ///< once >= 0: a core position whose set holds all the node's core points
+  };
+
+  /// Pushes the children of @p node within reach of @p q, the nearer one on top.
+  void pushChildren(const float* q, float r2, const Node& node, int* stack, int& top) const
+  {
+    const float dl = minDist2(q, nodes_[node.left]);
+    const float dr = minDist2(q, nodes_[node.right]);
+    const int near_child = dl <= dr ? node.left : node.right;
+    const int far_child = dl <= dr ? node.right : node.left;
+    if (std::max(dl, dr) <= r2)
+      stack[top++] = far_child;
+    if (std::min(dl, dr) <= r2)
+      stack[top++] = near_child;
+  }
+
+  static float minDist2(const float* q, const Node& node)
+  {
+    float d[3];
+    for (int a = 0; a < 3; ++a)
+      d[a] = q[a] < node.lo[a] ? node.lo[a] - q[a] : (q[a] > node.hi[a] ? q[a] - node.hi[a] : 0.0f);
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  }
+
+  static float maxDist2(const float* q, const Node& node)
+  {
+    float d[3];
+    for (int a = 0; a < 3; ++a)
+      d[a] = std::max(q[a] - node.lo[a], node.hi[a] - q[a]);
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  }
+
+  /// Unites all core points of node @p index (which has some) and returns one of them.
+  int mergeNode(int index, DisjointSet& sets)
+  {
+    Node& node = nodes_[index];
+    if (node.rep >= 0)
+      return node.rep;
+    int rep = -1;
+    if (node.left < 0)
+    {
+      for (int k = node.begin; k < node.end; ++k)
+        if (core_[k])
+        {
+          if (rep < 0)
+            rep = k;
+          else
+            sets.unite(rep, k);
+        }
+    }
+    else
+    {
+      for (int child : { node.left, node.right })
+        if (nodes_[child].min_core_id != kNoCore)
+        {
+          const int r = mergeNode(child, sets);
+          if (rep < 0)
+            rep = r;
+          else
+            sets.unite(rep, r);
+        }
+    }
+    nodes_[index].rep = rep;
+    return rep;
+  }
+
+  int build(const std::vector<float>& xyz, std::vector<int>& order, int begin, int end)
+  {
+    const int index = static_cast<int>(nodes_.size());
+    nodes_.emplace_back();
+    Node node;
+    node.begin = begin;
+    node.end = end;
+    for (int a = 0; a < 3; ++a)
+    {
+      node.lo[a] = std::numeric_limits<float>::infinity();
+      node.hi[a] = -std::numeric_limits<float>::infinity();
+    }
+    for (int k = begin; k < end; ++k)
+      for (int a = 0; a < 3; ++a)
+      {
+        node.lo[a] = std::min(node.lo[a], xyz[3 * order[k] + a]);
+        node.hi[a] = std::max(node.hi[a], xyz[3 * order[k] + a]);
+      }
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (node.hi[a] - node.lo[a] > node.hi[axis] - node.lo[axis])
+        axis = a;
+    // Leaf when small, or when all points coincide (nothing to split).
+    if (end - begin > kLeafSize && node.hi[axis] > node.lo[axis])
+    {
+      const int mid = begin + (end - begin) / 2;
+      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                       [&](int a, int b) { return xyz[3 * a + axis] < xyz[3 * b + axis]; });
+      node.left = build(xyz, order, begin, mid);
+      node.right = build(xyz, order, mid, end);
+    }
+    nodes_[index] = node;
+    return index;
+  }
+
+  std::vector<Node> nodes_;
+  std::vector<float> xyz_;
+  std::vector<int> id_;
+  std::vector<uint8_t> core_;
+};
 }  // namespace
 
 void dbscanLabels(const Cloud& cloud, float eps, int min_points, std::vector<int>& labels)
@@ -191,7 +384,7 @@ void dbscanLabels(const Cloud& cloud, float eps, int min_points, std::vector<int
   labels.assign(n, kDbscanNoise);
   if (n == 0)
     return;
-  if (n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+  if (n > static_cast<std::size_t>(std::numeric_limits<int>::max() - 1))
     throw std::invalid_argument("dbscanLabels: too many points");
 
   // Finite points only; the others stay noise.
@@ -209,66 +402,47 @@ void dbscanLabels(const Cloud& cloud, float eps, int min_points, std::vector<int
     xyz.push_back(p.z);
     ids.push_back(static_cast<int>(i));
   }
-  std::vector<float> query(xyz);  // kept in input order for the queries
-  const std::vector<int> finite(ids);
-  const StaticKdTree tree(std::move(xyz), std::move(ids));
+  DbscanTree tree(xyz, ids);
+  const int m = tree.size();
   const float r2 = eps * eps;
-  const int m = static_cast<int>(finite.size());
 
   // Pass 1: core points (neighbourhood, the point itself included, of at least min_points).
-  std::vector<uint8_t> core(n, 0);
-  for (int k = 0; k < m; ++k)
-  {
-    if (min_points <= 1)
-    {
-      core[finite[k]] = 1;
-      continue;
-    }
-    int count = 0;
-    tree.radiusSearch(&query[3 * k], r2, [&](int) { return ++count < min_points; });
-    if (count >= min_points)
-      core[finite[k]] = 1;
-  }
+  std::vector<uint8_t> core(m, 1);
+  if (min_points > 1)
+    for (int k = 0; k < m; ++k)
+      core[k] = tree.countUpTo(tree.point(k), r2, min_points) >= min_points;
+  tree.setCore(core);
 
-  // Pass 2: join core neighbours; border points remember their lowest-index core neighbour.
-  DisjointSet sets(n);
-  std::vector<int> border_core(n, -1);
+  // Pass 2: join core neighbours; border points take their lowest-index core neighbour.
+  std::vector<int> pos_of(n, -1);
+  for (int k = 0; k < m; ++k)
+    pos_of[tree.id(k)] = k;
+  DisjointSet sets(m);
+  tree.mergeSmallNodes(r2, sets);
+  std::vector<int> anchor(n, -1);  // position whose set the point belongs to
   for (int k = 0; k < m; ++k)
   {
-    const int i = finite[k];
-    if (core[i])
+    if (core[k])
     {
-      tree.radiusSearch(&query[3 * k], r2, [&](int j) {
-        if (j > i && core[j])
-          sets.unite(i, j);
-        return true;
-      });
+      tree.linkCore(k, r2, sets);
+      anchor[tree.id(k)] = k;
     }
     else
     {
-      int best = -1;
-      tree.radiusSearch(&query[3 * k], r2, [&](int j) {
-        if (core[j] && (best < 0 || j < best))
-          best = j;
-        return true;
-      });
-      border_core[i] = best;
+      const int best = tree.lowestCoreWithin(tree.point(k), r2);
+      if (best != kNoCore)
+        anchor[tree.id(k)] = pos_of[best];
     }
   }
 
   // Labels in order of each cluster's smallest point index (border points included).
-  std::vector<int> root_label(n, -1);
+  std::vector<int> root_label(m, -1);
   int next = 0;
   for (std::size_t i = 0; i < n; ++i)
   {
-    int anchor = -1;
-    if (core[i])
-      anchor = static_cast<int>(i);
-    else if (border_core[i] >= 0)
-      anchor = border_core[i];
-    if (anchor < 0)
+    if (anchor[i] < 0)
       continue;
-    const int root = sets.find(anchor);
+    const int root = sets.find(anchor[i]);
     if (root_label[root] < 0)
       root_label[root] = next++;
     labels[i] = root_label[root];

@@ -509,6 +509,21 @@ TEST(Dbscan, DISABLED_KittiSweepTiming)
     times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(times.begin(), times.end());
+  // Reference on the same machine and cloud: the grid method at tolerance 0.5.
+  ClusterConfig grid;
+  grid.tolerance = 0.5f;
+  grid.min_points = 1;
+  Clusters grid_clusters;
+  std::vector<double> grid_times;
+  for (int rep = 0; rep < 7; ++rep)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    cluster(cloud, grid, grid_clusters);
+    grid_times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(grid_times.begin(), grid_times.end());
+  std::printf("euclidean_grid (tolerance 0.5) on the same cloud: min %.1f ms, median %.1f ms\n", grid_times.front(),
+              grid_times[grid_times.size() / 2]);
   const int clusters = 1 + *std::max_element(labels.begin(), labels.end());
   const long noise = std::count(labels.begin(), labels.end(), kDbscanNoise);
   std::printf("dbscan KITTI %s: %zu of %zu points (z >= -1.4), eps 0.5, min_points 5: "

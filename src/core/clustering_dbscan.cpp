@@ -80,18 +80,20 @@ public:
   DbscanTree(const std::vector<float>& xyz, const std::vector<int>& ids)
   {
     const int n = static_cast<int>(ids.size());
-    std::vector<int> order(n);
-    std::iota(order.begin(), order.end(), 0);
+    // Built on packed records (no indirection: nth_element then moves contiguous memory).
+    std::vector<Record> records(n);
+    for (int k = 0; k < n; ++k)
+      records[k] = Record{ { xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2] }, ids[k] };
     nodes_.reserve(2 * (n / kLeafSize) + 2);
     if (n > 0)
-      build(xyz, order, 0, n);
+      build(records, 0, n);
     xyz_.resize(3 * static_cast<std::size_t>(n));
     id_.resize(n);
     for (int k = 0; k < n; ++k)
     {
       for (int a = 0; a < 3; ++a)
-        xyz_[3 * k + a] = xyz[3 * order[k] + a];
-      id_[k] = ids[order[k]];
+        xyz_[3 * k + a] = records[k].p[a];
+      id_[k] = records[k].id;
     }
     core_.assign(n, 0);
   }
@@ -334,7 +336,13 @@ private:
     return rep;
   }
 
-  int build(const std::vector<float>& xyz, std::vector<int>& order, int begin, int end)
+  struct Record
+  {
+    float p[3];
+    int id;
+  };
+
+  int build(std::vector<Record>& records, int begin, int end)
   {
     const int index = static_cast<int>(nodes_.size());
     nodes_.emplace_back();
@@ -349,8 +357,8 @@ private:
     for (int k = begin; k < end; ++k)
       for (int a = 0; a < 3; ++a)
       {
-        node.lo[a] = std::min(node.lo[a], xyz[3 * order[k] + a]);
-        node.hi[a] = std::max(node.hi[a], xyz[3 * order[k] + a]);
+        node.lo[a] = std::min(node.lo[a], records[k].p[a]);
+        node.hi[a] = std::max(node.hi[a], records[k].p[a]);
       }
     int axis = 0;
     for (int a = 1; a < 3; ++a)
@@ -360,10 +368,10 @@ private:
     if (end - begin > kLeafSize && node.hi[axis] > node.lo[axis])
     {
       const int mid = begin + (end - begin) / 2;
-      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                       [&](int a, int b) { return xyz[3 * a + axis] < xyz[3 * b + axis]; });
-      node.left = build(xyz, order, begin, mid);
-      node.right = build(xyz, order, mid, end);
+      std::nth_element(records.begin() + begin, records.begin() + mid, records.begin() + end,
+                       [axis](const Record& a, const Record& b) { return a.p[axis] < b.p[axis]; });
+      node.left = build(records, begin, mid);
+      node.right = build(records, mid, end);
     }
     nodes_[index] = node;
     return index;

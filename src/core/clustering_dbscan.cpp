@@ -85,6 +85,7 @@ public:
     for (int k = 0; k < n; ++k)
       records[k] = Record{ { xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2] }, ids[k] };
     nodes_.reserve(2 * (n / kLeafSize) + 2);
+    leaf_of_.assign(n, 0);
     if (n > 0)
       build(records, 0, n);
     xyz_.resize(3 * static_cast<std::size_t>(n));
@@ -103,14 +104,14 @@ public:
   int id(int pos) const { return id_[pos]; }
   bool core(int pos) const { return core_[pos] != 0; }
 
-  /// Number of points within reach of @p q, counted up to @p limit.
-  int countUpTo(const float* q, float r2, int limit) const
+  /// Number of points within reach of position @p pos, counted up to @p limit.
+  int countUpTo(int pos, float r2, int limit) const
   {
+    const float* q = point(pos);
     int count = 0;
     int stack[kStack];
     int top = 0;
-    if (!nodes_.empty() && minDist2(q, nodes_[0]) <= r2)
-      stack[top++] = 0;
+    stack[top++] = startNode(pos, r2);
     while (top > 0 && count < limit)
     {
       const Node& node = nodes_[stack[--top]];
@@ -126,6 +127,31 @@ public:
         pushChildren(q, r2, node, stack, top);
     }
     return count;
+  }
+
+  /**
+   * Marks core every point of a node with at least @p min_points points whose box diagonal is
+   * within eps: its points are pairwise within eps, so each has the whole node as neighbours.
+   */
+  void markDenseSmallNodes(float r2, int min_points, std::vector<uint8_t>& core) const
+  {
+    if (nodes_.empty())
+      return;
+    std::vector<int> stack{ 0 };
+    while (!stack.empty())
+    {
+      const Node& node = nodes_[stack.back()];
+      stack.pop_back();
+      if (node.end - node.begin < min_points)
+        continue;
+      if (diagonal2(node) <= r2)
+        std::fill(core.begin() + node.begin, core.begin() + node.end, 1);
+      else if (node.left >= 0)
+      {
+        stack.push_back(node.left);
+        stack.push_back(node.right);
+      }
+    }
   }
 
   /// Sets the core flags and each node's smallest core original index.
@@ -158,7 +184,7 @@ public:
     const float* q = point(pos);
     int stack[kStack];
     int top = 0;
-    stack[top++] = 0;
+    stack[top++] = startNode(pos, r2);
     while (top > 0)
     {
       const int index = stack[--top];
@@ -219,8 +245,7 @@ public:
       const Node& node = nodes_[index];
       if (node.min_core_id == kNoCore)
         continue;
-      const float d0 = node.hi[0] - node.lo[0], d1 = node.hi[1] - node.lo[1], d2 = node.hi[2] - node.lo[2];
-      if (d0 * d0 + d1 * d1 + d2 * d2 <= r2)
+      if (diagonal2(node) <= r2)
         mergeNode(index, sets);
       else if (node.left >= 0)
       {
@@ -230,13 +255,14 @@ public:
     }
   }
 
-  /// Smallest original index of a core point within reach of @p q, or kNoCore.
-  int lowestCoreWithin(const float* q, float r2) const
+  /// Smallest original index of a core point within reach of position @p pos, or kNoCore.
+  int lowestCoreWithin(int pos, float r2) const
   {
+    const float* q = point(pos);
     int best = kNoCore;
     int stack[kStack];
     int top = 0;
-    stack[top++] = 0;
+    stack[top++] = startNode(pos, r2);
     while (top > 0)
     {
       const Node& node = nodes_[stack[--top]];
@@ -271,7 +297,34 @@ private:
     int begin = 0, end = 0;     ///< positions covered
     int min_core_id = kNoCore;  ///< smallest original index of a core point in the node
     int rep = -1;               ///< once >= 0: a core position whose set holds all the node's core points
+    int parent = -1;
   };
+
+  /**
+   * The smallest subtree around position @p pos holding every point within reach of it: the
+   * leaf of pos, widened while the reach crosses the node's box on some side. Points outside a
+   * node lie beyond its box along some axis (ties included), so when fl(q - lo)^2 > r2 and
+   * fl(hi - q)^2 > r2 on every axis none of them can be within reach (monotonicity again).
+   */
+  int startNode(int pos, float r2) const
+  {
+    const float* q = point(pos);
+    int index = leaf_of_[pos];
+    while (index > 0)
+    {
+      const Node& node = nodes_[index];
+      bool inside = true;
+      for (int a = 0; a < 3 && inside; ++a)
+      {
+        const float below = q[a] - node.lo[a], above = node.hi[a] - q[a];
+        inside = below * below > r2 && above * above > r2;
+      }
+      if (inside)
+        break;
+      index = node.parent;
+    }
+    return index;
+  }
 
   /// Pushes the children of @p node within reach of @p q, the nearer one on top.
   void pushChildren(const float* q, float r2, const Node& node, int* stack, int& top) const
@@ -284,6 +337,13 @@ private:
       stack[top++] = far_child;
     if (std::min(dl, dr) <= r2)
       stack[top++] = near_child;
+  }
+
+  /// Squared box diagonal: no two points of the node have a larger computed squared distance.
+  static float diagonal2(const Node& node)
+  {
+    const float d0 = node.hi[0] - node.lo[0], d1 = node.hi[1] - node.lo[1], d2 = node.hi[2] - node.lo[2];
+    return d0 * d0 + d1 * d1 + d2 * d2;
   }
 
   static float minDist2(const float* q, const Node& node)
@@ -372,7 +432,12 @@ private:
                        [axis](const Record& a, const Record& b) { return a.p[axis] < b.p[axis]; });
       node.left = build(records, begin, mid);
       node.right = build(records, mid, end);
+      nodes_[node.left].parent = index;
+      nodes_[node.right].parent = index;
     }
+    else
+      std::fill(leaf_of_.begin() + begin, leaf_of_.begin() + end, index);
+    node.parent = nodes_[index].parent;
     nodes_[index] = node;
     return index;
   }
@@ -381,6 +446,7 @@ private:
   std::vector<float> xyz_;
   std::vector<int> id_;
   std::vector<uint8_t> core_;
+  std::vector<int> leaf_of_;  ///< leaf node of each position
 };
 }  // namespace
 
@@ -417,8 +483,13 @@ void dbscanLabels(const Cloud& cloud, float eps, int min_points, std::vector<int
   // Pass 1: core points (neighbourhood, the point itself included, of at least min_points).
   std::vector<uint8_t> core(m, 1);
   if (min_points > 1)
+  {
+    std::fill(core.begin(), core.end(), 0);
+    tree.markDenseSmallNodes(r2, min_points, core);
     for (int k = 0; k < m; ++k)
-      core[k] = tree.countUpTo(tree.point(k), r2, min_points) >= min_points;
+      if (!core[k])
+        core[k] = tree.countUpTo(k, r2, min_points) >= min_points;
+  }
   tree.setCore(core);
 
   // Pass 2: join core neighbours; border points take their lowest-index core neighbour.
@@ -437,7 +508,7 @@ void dbscanLabels(const Cloud& cloud, float eps, int min_points, std::vector<int
     }
     else
     {
-      const int best = tree.lowestCoreWithin(tree.point(k), r2);
+      const int best = tree.lowestCoreWithin(k, r2);
       if (best != kNoCore)
         anchor[tree.id(k)] = pos_of[best];
     }

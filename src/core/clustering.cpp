@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 namespace lidar_tracking
 {
@@ -13,6 +14,8 @@ bool parseClusterMethod(const std::string& name, ClusterMethod& out)
 {
   if (name == "euclidean_grid")
     out = ClusterMethod::EuclideanGrid;
+  else if (name == "dbscan")
+    out = ClusterMethod::Dbscan;
   else
     return false;
   return true;
@@ -28,6 +31,10 @@ std::string validate(const ClusterConfig& cfg)
     return "max_points must be >= min_points";
   if (!(cfg.range_factor >= 0.0f) || cfg.range_factor > 1.0f)
     return "range_factor must be in [0, 1]";
+  if (!(cfg.dbscan_eps > 0.0f))
+    return "dbscan_eps must be > 0";
+  if (cfg.dbscan_min_points < 1)
+    return "dbscan_min_points must be >= 1";
   return "";
 }
 
@@ -331,12 +338,23 @@ void clustersFromLabels(const std::vector<int>& labels, int min_points, int max_
       out.push_back(std::move(c));
 }
 
+/// DBSCAN labels to clusters (noise dropped), then the same size filter as the grid method.
+static void clusterDbscan(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
+{
+  std::vector<int> labels;
+  dbscanLabels(cloud, cfg.dbscan_eps, cfg.dbscan_min_points, labels);
+  clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);
+}
+
 void cluster(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
 {
   switch (cfg.method)
   {
     case ClusterMethod::EuclideanGrid:
       clusterEuclideanGrid(cloud, cfg, out);
+      break;
+    case ClusterMethod::Dbscan:
+      clusterDbscan(cloud, cfg, out);
       break;
   }
 }

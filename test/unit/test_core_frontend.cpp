@@ -402,9 +402,13 @@ TEST(EuclideanGridClustering, RangeAdaptiveMatchesBruteForce)
       for (std::size_t j = i + 1; j < c.size(); ++j)
       {
         if (fine[i] == fine[j])
+        {
           EXPECT_EQ(got[i], got[j]) << "seed " << seed;  // joined at the smallest threshold
+        }
         if (coarse[i] != coarse[j])
+        {
           EXPECT_NE(got[i], got[j]) << "seed " << seed;  // apart even at the largest
+        }
       }
   }
 }

@@ -13,6 +13,10 @@
   <arg name="sensor_height" default="1.73" doc="lidar height above the ground under it (m)"/>
   <arg name="ground_method" default="zone_pca" doc="zone_pca (local planes, default) or plane_ransac (the original single plane)"/>
   <arg name="motion_model" default="imm" doc="static | cv | ca | ctrv | imm (static + CTRV mix)"/>
+  <arg name="enable_mask_filter" default="false" doc="keep only points inside camera instance masks (between ROI and clustering)"/>
+  <arg name="mask_source" default="mask" doc="mask (instance-id images) or boxes (2D detections) for the mask filter"/>
+  <arg name="enable_overlay" default="true" doc="camera overlay images (lazy: no work while nobody watches them)"/>
+  <arg name="overlay_cloud" default="points_filtered" doc="pipeline cloud drawn on the overlays"/>
   <arg name="num_worker_threads" default="4"/>
 
   <group ns="$(arg ns)">
@@ -36,12 +40,27 @@
       <param name="enabled" value="$(arg enable_roi)"/>
     </node>
 
-    <node pkg="nodelet" type="nodelet" name="clustering" args="load lidar_tracking/ClusteringNodelet $(arg manager)" output="screen"/>
+    <node if="$(arg enable_mask_filter)" pkg="nodelet" type="nodelet" name="image_mask_filter"
+          args="load lidar_tracking/ImageMaskFilterNodelet $(arg manager)" output="screen">
+      <remap from="points_in" to="points_roi"/>
+      <param name="source" value="$(arg mask_source)"/>
+      <param name="fixed_frame" value="$(arg fixed_frame)"/>
+    </node>
+
+    <node pkg="nodelet" type="nodelet" name="clustering" args="load lidar_tracking/ClusteringNodelet $(arg manager)" output="screen">
+      <remap if="$(arg enable_mask_filter)" from="points_roi" to="points_masked"/>
+    </node>
 
     <node pkg="nodelet" type="nodelet" name="tracker" args="load lidar_tracking/TrackerNodelet $(arg manager)" output="screen">
       <param name="fixed_frame" value="$(arg fixed_frame)"/>
       <param name="base_frame" value="$(arg base_frame)"/>
       <param name="motion_model" value="$(arg motion_model)"/>
+    </node>
+
+    <node if="$(arg enable_overlay)" pkg="nodelet" type="nodelet" name="camera_overlay"
+          args="load lidar_tracking/CameraOverlayNodelet $(arg manager)" output="screen">
+      <remap from="points" to="$(arg overlay_cloud)"/>
+      <param name="fixed_frame" value="$(arg fixed_frame)"/>
     </node>
   </group>
 </launch>

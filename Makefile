@@ -79,3 +79,16 @@ test-python: build eval-venv
 	@mkdir -p $(WS)/build/test_results/lidar_tracking
 	@$(ENV) $(EVAL_PY) -m pytest -q test/python --junitxml=$(WS)/build/test_results/lidar_tracking/pytest.xml
 # --- end evaluation (issue 4) ---
+
+# --- camera overlay and mask filter check (issue 8) ---
+# make camera-check [BAG=<simulator bag>] [KITTI=<kitti tracking dir>] [SEQ=0000]
+# Without BAG a 3 s default scenario is generated into $(OUT)/camera_check/; without KITTI the
+# shared split is used when present. Last line of output is one JSON object.
+CAMERA_BAG = $(OUT)/camera_check/urban_intersection-1-3s.bag
+.PHONY: camera-check
+camera-check: build
+	@set -e; bag="$(BAG)"; kitti="$(KITTI)"; \
+	if [ -z "$$bag" ]; then bag="$(CAMERA_BAG)"; mkdir -p "$$(dirname "$$bag")"; \
+	  [ -f "$$bag" ] || { $(ENV) make_scenario --preset urban_intersection --seed 1 --duration 3 --out "$$bag"; }; fi; \
+	if [ -z "$$kitti" ] && [ -d "$(DATA)/label_02" ]; then kitti="$(DATA)"; fi; \
+	$(ENV) python3 scripts/camera_check.py --bag "$$bag" $${kitti:+--kitti "$$kitti" --seq $(SEQ)}

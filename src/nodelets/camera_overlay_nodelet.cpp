@@ -65,7 +65,8 @@ private:
     pnh.param("min_depth", min_depth_, 0.5);
     pnh.param("colour_near", colour_near_, 2.0);
     pnh.param("colour_far", colour_far_, 60.0);
-    pnh.param("point_radius", point_radius_, 1);
+    pnh.param("point_radius", point_radius_, 0);
+    pnh.param("caption_min_height", caption_min_height_, 15.0);
     pnh.param("draw_tracks", draw_tracks_, true);
     pnh.param("queue_size", queue_, 5);
     if (!(sync_tolerance_ >= 0) || !(wait_timeout_ >= 0) || !(min_depth_ > 0) || !(colour_far_ > colour_near_) ||
@@ -74,7 +75,7 @@ private:
       NODELET_ERROR("invalid overlay parameters (sync_tolerance, wait_timeout >= 0, min_depth > 0, "
                     "colour_far > colour_near, point_radius >= 0, queue_size >= 1); using defaults");
       sync_tolerance_ = 0.05, wait_timeout_ = 0.3, min_depth_ = 0.5, colour_near_ = 2.0, colour_far_ = 60.0;
-      point_radius_ = 1, queue_ = 5;
+      point_radius_ = 0, queue_ = 5;
     }
     diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
     if (list.empty())
@@ -332,7 +333,7 @@ private:
         box.size = Eigen::Vector3d(t.dimensions.x, t.dimensions.y, t.dimensions.z);
         box.id = t.id;
         box.speed = std::hypot(t.velocity.x, t.velocity.y);
-        drawBox(out->image, cam.model, box, min_depth_);
+        drawBox(out->image, cam.model, box, min_depth_, caption_min_height_);
       }
     out->encoding = "bgr8";
     cam.pub.publish(out->toImageMsg());
@@ -342,7 +343,8 @@ private:
   std::vector<std::unique_ptr<Camera>> cameras_;
   std::string fixed_frame_;
   double sync_tolerance_ = 0.05, wait_timeout_ = 0.3, min_depth_ = 0.5, colour_near_ = 2.0, colour_far_ = 60.0;
-  int point_radius_ = 1, queue_ = 5;
+  double caption_min_height_ = 15.0;
+  int point_radius_ = 0, queue_ = 5;
   bool draw_tracks_ = true;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;

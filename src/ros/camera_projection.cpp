@@ -277,7 +277,7 @@ bool boxImageRect(const CameraModel& model, const OverlayBox& box, double min_de
   return rect.area() > 0;
 }
 
-bool drawBox(cv::Mat& bgr, const CameraModel& model, const OverlayBox& box, double min_depth)
+bool drawBox(cv::Mat& bgr, const CameraModel& model, const OverlayBox& box, double min_depth, double caption_min_height)
 {
   const auto lines = projectBoxEdges(model, box, min_depth);
   cv::Rect2d rect;
@@ -292,6 +292,8 @@ bool drawBox(cv::Mat& bgr, const CameraModel& model, const OverlayBox& box, doub
       poly.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     cv::polylines(bgr, poly, false, colour, 1, cv::LINE_AA);
   }
+  if (rect.height < caption_min_height)
+    return true;
   char caption[64];
   std::snprintf(caption, sizeof(caption), "#%u %.1f m/s", box.id, box.speed);
   // Caption above the box's top-left image corner, kept inside the image.

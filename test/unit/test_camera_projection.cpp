@@ -192,6 +192,19 @@ TEST(CameraOverlay, BoxRectangleAndCulling)
   const cv::Vec3b& on_edge = bgr.at<cv::Vec3b>(296, 320);
   EXPECT_GT(on_edge[0] + on_edge[1] + on_edge[2], 0);
   EXPECT_EQ(bgr.at<cv::Vec3b>(240, 320), cv::Vec3b(0, 0, 0));  // inside the box: untouched
+
+  // The caption is left out for boxes smaller than caption_min_height (this one is 111 px tall).
+  auto drawnPixels = [](const cv::Mat& m) {
+    int n = 0;
+    for (auto it = m.begin<cv::Vec3b>(); it != m.end<cv::Vec3b>(); ++it)
+      n += *it != cv::Vec3b(0, 0, 0);
+    return n;
+  };
+  cv::Mat with_caption(480, 640, CV_8UC3, cv::Scalar(0, 0, 0)), without(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  ASSERT_TRUE(drawBox(with_caption, m, box, 0.1, 100.0));
+  ASSERT_TRUE(drawBox(without, m, box, 0.1, 120.0));
+  EXPECT_GT(drawnPixels(with_caption), drawnPixels(without) + 50);
+  EXPECT_EQ(drawnPixels(with_caption), drawnPixels(bgr));
 }
 
 TEST(MaskFilter, InstanceMaskDilation)

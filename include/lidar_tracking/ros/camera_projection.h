@@ -108,6 +108,11 @@ std::vector<std::vector<cv::Point2d>> projectBoxEdges(const CameraModel& model, 
  */
 bool boxImageRect(const CameraModel& model, const OverlayBox& box, double min_depth, cv::Rect2d& rect);
 
-/// Draws the box edges in the colour of its id, with "#id  speed m/s" above it. False: not visible.
-bool drawBox(cv::Mat& bgr, const CameraModel& model, const OverlayBox& box, double min_depth);
+/**
+ * @brief Draws the box edges in the colour of its id, with "#id speed m/s" above it when the box
+ * is at least @p caption_min_height pixels tall in the image (far boxes stay uncaptioned, so
+ * captions do not pile up at the horizon). @return false when the box is not visible.
+ */
+bool drawBox(cv::Mat& bgr, const CameraModel& model, const OverlayBox& box, double min_depth,
+             double caption_min_height = 0.0);
 }  // namespace lidar_tracking

@@ -277,12 +277,12 @@ private:
     {
       if (!pass_through_without_mask_)
       {
-        NODELET_WARN_THROTTLE(5.0, "no mask (or no transform) within %.3f s of the sweep at %.3f: sweep dropped",
+        NODELET_WARN_THROTTLE(5.0, "no mask within %.3f s of the sweep at %.3f (or no camera_info / transform): sweep dropped",
                               sync_tolerance_, pcl_conversions::fromPCL(cloud->header.stamp).toSec());
         diagnostics_->dropped("no mask");
         return;
       }
-      NODELET_WARN_THROTTLE(10.0, "no mask (or no transform) within %.3f s of the sweep at %.3f: passed through unfiltered",
+      NODELET_WARN_THROTTLE(10.0, "no mask within %.3f s of the sweep at %.3f (or no camera_info / transform): passed through unfiltered",
                             sync_tolerance_, pcl_conversions::fromPCL(cloud->header.stamp).toSec());
       pub_.publish(cloud);  // the very same object: nothing changed
       diagnostics_->processed(0.0);

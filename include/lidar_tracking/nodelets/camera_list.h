@@ -12,6 +12,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace lidar_tracking
@@ -76,17 +77,17 @@ inline std::vector<CameraTopics> readCameraList(const ros::NodeHandle& pnh, cons
     }
     CameraTopics t = defaultCameraTopics(static_cast<std::string>(e["name"]));
     bool ok = !t.name.empty();
-    for (auto* field : { &t.image, &t.camera_info, &t.mask, &t.boxes })
+    const std::pair<const char*, std::string*> fields[] = {
+      { "image", &t.image }, { "camera_info", &t.camera_info }, { "mask", &t.mask }, { "boxes", &t.boxes }
+    };
+    for (const auto& f : fields)
     {
-      const char* key = field == &t.image ? "image" :
-                        field == &t.camera_info ? "camera_info" :
-                        field == &t.mask ? "mask" : "boxes";
-      if (!e.hasMember(key))
+      if (!e.hasMember(f.first))
         continue;
-      if (e[key].getType() != XmlRpc::XmlRpcValue::TypeString || static_cast<std::string>(e[key]).empty())
+      if (e[f.first].getType() != XmlRpc::XmlRpcValue::TypeString || static_cast<std::string>(e[f.first]).empty())
         ok = false;
       else
-        *field = static_cast<std::string>(e[key]);
+        *f.second = static_cast<std::string>(e[f.first]);
     }
     if (ok)
       out.push_back(t);

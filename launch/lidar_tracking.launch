@@ -17,6 +17,9 @@
   <arg name="mask_source" default="mask" doc="mask (instance-id images) or boxes (2D detections) for the mask filter"/>
   <arg name="enable_overlay" default="true" doc="camera overlay images (lazy: no work while nobody watches them)"/>
   <arg name="overlay_cloud" default="points_filtered" doc="pipeline cloud drawn on the overlays"/>
+  <arg name="cluster_method" default="euclidean_grid" doc="euclidean_grid (default) or dbscan"/>
+  <arg name="keep_unknown" default="true" doc="publish clusters that fit no class as CLASS_UNKNOWN"/>
+  <arg name="params_file" default="" doc="optional YAML of per-stage parameters (keys like clustering/tolerance), loaded last"/>
   <arg name="num_worker_threads" default="4"/>
 
   <group ns="$(arg ns)">
@@ -49,6 +52,8 @@
 
     <node pkg="nodelet" type="nodelet" name="clustering" args="load lidar_tracking/ClusteringNodelet $(arg manager)" output="screen">
       <remap if="$(arg enable_mask_filter)" from="points_roi" to="points_masked"/>
+      <param name="method" value="$(arg cluster_method)"/>
+      <param name="keep_unknown" value="$(arg keep_unknown)"/>
     </node>
 
     <node pkg="nodelet" type="nodelet" name="tracker" args="load lidar_tracking/TrackerNodelet $(arg manager)" output="screen">
@@ -62,5 +67,6 @@
       <remap from="points" to="$(arg overlay_cloud)"/>
       <param name="fixed_frame" value="$(arg fixed_frame)"/>
     </node>
+    <rosparam if="$(eval params_file != '')" command="load" file="$(arg params_file)"/>
   </group>
 </launch>

@@ -182,6 +182,9 @@ def main():
         "speedup_cluster_vs_sklearn": ratio(sk["cluster_ms"], med(ours["cluster_ms"])) if sk else None,
         "ari_vs_pcl": min(cpp["ari_vs_pcl"]) if cpp["ari_vs_pcl"] else None,
         "ari_vs_pcl_mean": float(np.mean(cpp["ari_vs_pcl"])) if cpp["ari_vs_pcl"] else None,
+        # range_factor 0: the same grid with a fixed threshold, i.e. exact Euclidean clustering.
+        "ari_fixed_threshold_vs_pcl": min(cpp["ari_fixed_threshold_vs_pcl"]) if cpp.get("ari_fixed_threshold_vs_pcl") else None,
+        "cluster_fixed_threshold_ms": cpp["cluster_fixed_threshold_ms"]["median"] if cpp.get("cluster_fixed_threshold_ms") else None,
         "tracker_100_objects_ms": med(cpp["tracker_micro"]["update_ms"]),
         "tracker_100_objects_p95_ms": p95(cpp["tracker_micro"]["update_ms"]),
         "sweeps": cpp["sweeps"],

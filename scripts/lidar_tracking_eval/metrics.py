@@ -141,3 +141,60 @@ def ground_metrics(counts):
     r = tp / (tp + fn)
     f1 = 2 * p * r / (p + r) if p and r else None
     return {"precision": p, "recall": r, "f1": f1}
+
+
+def _in_footprint(gt, x, y, margin):
+    c, s = math.cos(gt["yaw"]), math.sin(gt["yaw"])
+    dx, dy = x - gt["x"], y - gt["y"]
+    u, v = c * dx + s * dy, -s * dx + c * dy
+    return abs(u) <= 0.5 * gt["l"] + margin and abs(v) <= 0.5 * gt["w"] + margin
+
+
+def detection_targets(frames_gt, frames_det, radius=2.0):
+    """The clustering issue's figures, each with its own GT selection (independent of --range and
+    --min-points; the field-of-view flag of the run still applies):
+    - vehicle recall within 40 m (GT vehicles with >= 1 lidar point; a detection of any class
+      within `radius` m, one-to-one), and the same asking for a vehicle-class detection;
+    - road-user recall for GT with >= 30 points within 50 m;
+    - median heading error (mod 180 deg) of matched vehicles with >= 100 points;
+    - split rate: of (parked vehicle, sweep) pairs with >= 30 points, the fraction where two or
+      more detections have their centre on the vehicle's footprint (+0.3 m); and the worst
+      single parked vehicle's fraction of sweeps split (vehicles seen in >= 10 sweeps)."""
+    m = Matcher("distance", radius)
+    veh = set(GROUPS["vehicle"])
+    out = {}
+
+    def recall(select, det_filter=lambda d: True):
+        tp = n = 0
+        for gts, dets in zip(frames_gt, frames_det):
+            g = [o for o in gts if o["in_region"] and not o.get("dont_care") and o["label"] != 255 and select(o)]
+            d = [o for o in (dets or []) if det_filter(o)]
+            tp += len(assign(m.cost(g, d)))
+            n += len(g)
+        return (tp / n if n else None), n
+    out["vehicle_recall_40m"], out["vehicle_gt_40m"] = recall(lambda o: o["label"] in veh and o["range"] <= 40 and o["hits"] >= 1)
+    out["vehicle_recall_40m_as_vehicle"], _ = recall(lambda o: o["label"] in veh and o["range"] <= 40 and o["hits"] >= 1,
+                                                     lambda d: d["label"] in veh)
+    out["road_user_recall_30pts"], out["road_user_gt_30pts"] = recall(lambda o: o["label"] in (1, 2, 3, 4, 5) and o["range"] <= 50 and o["hits"] >= 30)
+    heading = []
+    split = total = 0
+    per_object = {}
+    for gts, dets in zip(frames_gt, frames_det):
+        dets = dets or []
+        g = [o for o in gts if o["in_region"] and o["label"] in veh and o["hits"] >= 100]
+        for i, j in assign(m.cost(g, dets)):
+            heading.append(heading_error_mod_pi(g[i]["yaw"], dets[j]["yaw"]))
+        for o in gts:
+            if o["label"] in veh and o["in_region"] and o["hits"] >= 30 and math.hypot(o.get("vx", 0), o.get("vy", 0)) < 0.1:
+                k = sum(1 for d in dets if _in_footprint(o, d["x"], d["y"], 0.3))
+                total += 1
+                split += k >= 2
+                s = per_object.setdefault(o["id"], [0, 0])
+                s[0] += k >= 2
+                s[1] += 1
+    out["vehicle_heading_err_deg_median_100pts"] = math.degrees(float(np.median(heading))) if heading else None
+    out["parked_split_rate"] = split / total if total else None
+    seen = [s[0] / s[1] for s in per_object.values() if s[1] >= 10]
+    out["parked_split_worst_object"] = max(seen) if seen else None
+    out["parked_objects"] = len(seen)
+    return out

@@ -64,6 +64,7 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
   : id_(id), birth_stamp_(stamp), dims_(det.dimensions), z_(det.center.z()),
     z_var_(cfg.meas_pos_std * cfg.meas_pos_std)
 {
+  min_class_share_ = cfg.min_class_share;
   const double yaw_var = yawObservable(det) ? cfg.meas_yaw_std * cfg.meas_yaw_std : M_PI * M_PI;
   filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
   votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
@@ -146,6 +147,7 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
 
 void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg)
 {
+  min_class_share_ = cfg.min_class_share;
   const Measurement m = measure(det, sensor, cfg);
   filter_.shiftPosition(m.shift);
   filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
@@ -183,11 +185,17 @@ bool Track::expired(const TrackerConfig& cfg) const
 
 uint8_t Track::label() const
 {
-  // Any known class outvotes "unknown".
+  // The most voted known class, if it holds min_class_share of all votes.
   int best = 0;
+  float total = votes_[0];
   for (int c = 1; c < kNumTrackClasses; ++c)
+  {
+    total += votes_[c];
     if (votes_[c] > 0 && (best == 0 || votes_[c] > votes_[best]))
       best = c;
+  }
+  if (best != 0 && votes_[best] < static_cast<float>(min_class_share_) * total)
+    return kClassUnknown;
   return static_cast<uint8_t>(best);
 }
 

@@ -13,6 +13,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <memory>
+#include <vector>
 
 #include "lidar_tracking/ClusteringConfig.h"
 #include "lidar_tracking/DetectedObjectArray.h"
@@ -36,8 +37,11 @@ private:
     std::string method = "euclidean_grid";
     pnh.param("method", method, method);
     if (!parseClusterMethod(method, cfg_.method))
-      NODELET_ERROR("method '%s' is unknown (known: euclidean_grid); using euclidean_grid", method.c_str());
+      NODELET_ERROR("method '%s' is unknown (known: euclidean_grid, dbscan); using euclidean_grid", method.c_str());
     cfg_.tolerance = paramFloat(pnh, "tolerance", cfg_.tolerance);
+    cfg_.range_factor = paramFloat(pnh, "range_factor", cfg_.range_factor);
+    cfg_.dbscan_eps = paramFloat(pnh, "dbscan_eps", cfg_.dbscan_eps);
+    pnh.param("dbscan_min_points", cfg_.dbscan_min_points, cfg_.dbscan_min_points);
     pnh.param("min_points", cfg_.min_points, cfg_.min_points);
     pnh.param("max_points", cfg_.max_points, cfg_.max_points);
     const std::string problem = validate(cfg_);
@@ -47,6 +51,11 @@ private:
       cfg_ = ClusterConfig();
     }
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
+    readBounds(pnh, "car_bounds", classifier_.car);
+    readBounds(pnh, "truck_bounds", classifier_.truck);
+    readBounds(pnh, "bus_bounds", classifier_.bus);
+    readBounds(pnh, "cyclist_bounds", classifier_.cyclist);
+    readBounds(pnh, "pedestrian_bounds", classifier_.pedestrian);
     angle_step_deg_ = paramFloat(pnh, "box_angle_step_deg", angle_step_deg_);
     int queue = 10;
     pnh.param("queue_size", queue, queue);
@@ -59,11 +68,30 @@ private:
     sub_ = nh.subscribe<Cloud>("points_roi", queue, &ClusteringNodelet::callback, this);
   }
 
+  /// Reads a class's size bounds [min_length, max_length, min_width, max_width, min_height,
+  /// max_height] (m); a malformed list is reported and the defaults kept.
+  void readBounds(const ros::NodeHandle& pnh, const std::string& name, ClassBounds& b)
+  {
+    std::vector<double> v;
+    if (!pnh.getParam(name, v))
+      return;
+    if (v.size() != 6 || v[0] > v[1] || v[2] > v[3] || v[4] > v[5] || v[0] < 0 || v[2] < 0 || v[4] < 0)
+    {
+      NODELET_ERROR("%s must be [min_length, max_length, min_width, max_width, min_height, max_height] with "
+                    "0 <= min <= max; keeping the defaults", name.c_str());
+      return;
+    }
+    b = ClassBounds{ float(v[0]), float(v[1]), float(v[2]), float(v[3]), float(v[4]), float(v[5]) };
+  }
+
   /// Applies @p c, or on an invalid combination keeps the current values and reports them back.
   void reconfigure(ClusteringConfig& c)
   {
     ClusterConfig next = cfg_;
     next.tolerance = static_cast<float>(c.tolerance);
+    next.range_factor = static_cast<float>(c.range_factor);
+    next.dbscan_eps = static_cast<float>(c.dbscan_eps);
+    next.dbscan_min_points = c.dbscan_min_points;
     next.min_points = c.min_points;
     next.max_points = c.max_points;
     const std::string problem = validate(next);
@@ -71,6 +99,9 @@ private:
     {
       NODELET_ERROR("reconfigure: %s; keeping the current parameters", problem.c_str());
       c.tolerance = cfg_.tolerance;
+      c.range_factor = cfg_.range_factor;
+      c.dbscan_eps = cfg_.dbscan_eps;
+      c.dbscan_min_points = cfg_.dbscan_min_points;
       c.min_points = cfg_.min_points;
       c.max_points = cfg_.max_points;
       return;

@@ -491,7 +491,7 @@ int main(int argc, char** argv)
   std::vector<double> raw_pts, filtered_pts, nonground_pts, n_boxes;
   std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac;
   std::vector<double> s_total, s_cluster, s_ground;  // ours on the PCL subset
-  std::vector<double> p_ground, p_cluster, p_total, ari;
+  std::vector<double> p_ground, p_cluster, p_total, ari, ari_exact, t_exact;
   std::vector<double> clusters_ours, clusters_pcl, pcl_nonground;
   std::vector<std::size_t> pcl_sweeps;
   std::ostringstream exports;
@@ -531,10 +531,25 @@ int main(int argc, char** argv)
     const auto ours_labels = bn::labelsFromClusters(m, fe.clusters);
     const auto pcl_labels = bn::labelsFromClusters(m, pcl_clusters);
     ari.push_back(bn::adjustedRandIndex(ours_labels, pcl_labels));
+    {
+      // The fixed-threshold mode (range_factor 0) is exact Euclidean clustering: ARI 1.
+      lt::ClusterConfig exact = cfg.cluster;
+      exact.range_factor = 0.0f;
+      lt::Clusters exact_clusters;
+      double best = 1e300;
+      for (int r = 0; r < opt.repeat; ++r)
+      {
+        const auto t0 = Clock::now();
+        lt::cluster(fe.nonground, exact, exact_clusters);
+        best = std::min(best, msSince(t0, Clock::now()));
+      }
+      t_exact.push_back(best);
+      ari_exact.push_back(bn::adjustedRandIndex(bn::labelsFromClusters(m, exact_clusters), pcl_labels));
+    }
     clusters_ours.push_back(static_cast<double>(fe.clusters.size()));
     clusters_pcl.push_back(static_cast<double>(pcl_clusters.size()));
-    std::printf("  sweep %3zu: %zu non-ground points, ours cluster %.2f ms, PCL cluster %.1f ms, ARI %.6f\n", i, m,
-                st.cluster, pc, ari.back());
+    std::printf("  sweep %3zu: %zu non-ground points, ours cluster %.2f ms (fixed threshold %.2f ms), PCL cluster %.1f ms, "
+                "ARI %.6f (fixed threshold %.6f)\n", i, m, st.cluster, t_exact.back(), pc, ari.back(), ari_exact.back());
     std::fflush(stdout);
 
     if (exported < opt.export_count)
@@ -669,7 +684,8 @@ int main(int argc, char** argv)
      << ", \"cluster_ms\": " << summaryJson(s_cluster) << ", \"total_ms\": " << summaryJson(s_total)
      << "},\n  \"pcl_baseline\": {\"ground_ms\": " << summaryJson(p_ground) << ",\n    \"cluster_ms\": "
      << summaryJson(p_cluster) << ",\n    \"total_ms\": " << summaryJson(p_total)
-     << ",\n    \"nonground_points\": " << summaryJson(pcl_nonground) << "},\n  \"ari_vs_pcl\": " << listJson(ari)
+     << ",\n    \"nonground_points\": " << summaryJson(pcl_nonground) << "},\n  \"ari_vs_pcl\": " << listJson(ari) << ",\n  \"ari_fixed_threshold_vs_pcl\": " << listJson(ari_exact)
+     << ",\n  \"cluster_fixed_threshold_ms\": " << summaryJson(t_exact)
      << ",\n  \"clusters_ours\": " << listJson(clusters_ours) << ", \"clusters_pcl\": " << listJson(clusters_pcl)
      << ",\n  \"tracker_micro\": {\"objects\": " << opt.tracker_objects << ", \"mean_tracks\": " << num(micro.mean_tracks)
      << ", \"update_ms\": " << summaryJson(micro.update_ms) << "},\n  \"exports\": [" << exports.str()

@@ -148,6 +148,7 @@ TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
       c.points.push_back(pt(u(rng), u(rng), 0.3f * u(rng)));
     ClusterConfig cfg;
     cfg.tolerance = 0.6f;
+    cfg.range_factor = 0.0f;  // exact Euclidean clustering
     cfg.min_points = 1;
     Clusters clusters;
     cluster(c, cfg, clusters);
@@ -358,6 +359,7 @@ TEST(EuclideanGridClustering, RangeAdaptiveThresholdJoinsSparseFarPoints)
   c.points.push_back(pt(100.0f, 0.7f, 0));
   ClusterConfig cfg;
   cfg.min_points = 1;
+  cfg.range_factor = 0.0f;
   Clusters clusters;
   cluster(c, cfg, clusters);
   EXPECT_EQ(clusters.size(), 4u);

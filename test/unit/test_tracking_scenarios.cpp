@@ -405,3 +405,31 @@ TEST(TrackerScenario, CtrvTurningTrackReportsYawRate)
   EXPECT_LT(std::sqrt(se / cnt), 0.1);
   EXPECT_LT(std::sqrt(sv / cnt), 0.3);
 }
+
+TEST(TrackClass, KnownClassNeedsItsShareOfVotes)
+{
+  // A static object detected 20 times: mostly as unknown (a wall fragment) with an occasional
+  // car-sized view. With min_class_share 0.34 it stays unknown; a real car that is mostly
+  // detected as a car (with a few fragmentary unknown views) is a car.
+  for (const bool mostly_car : { false, true })
+  {
+    TrackerConfig cfg;
+    MultiObjectTracker trk(cfg);
+    std::vector<TrackOutput> out;
+    for (int k = 0; k < 20; ++k)
+    {
+      Detection d = car(10.0, 5.0, 0.0);
+      const bool as_car = mostly_car ? (k % 4 != 0) : (k % 5 == 0);
+      d.label = as_car ? kClassCar : kClassUnknown;
+      out = trk.update(100.0 + k * kDt, { d });
+    }
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].label, mostly_car ? kClassCar : kClassUnknown) << "mostly_car " << mostly_car;
+    // min_class_share 0 restores "any known vote wins".
+    cfg.min_class_share = 0.0;
+    trk.setConfig(cfg);
+    out = trk.update(100.0 + 20 * kDt, { car(10.0, 5.0, 0.0) });
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].label, kClassCar);
+  }
+}

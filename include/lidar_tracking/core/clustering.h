@@ -28,8 +28,10 @@ struct ClusterConfig
   int max_points = 200000;   ///< larger clusters are dropped (walls, hedges of a whole street)
   /// Range-adaptive threshold of euclidean_grid: two points join when closer than
   /// max(tolerance, range_factor * horizontal range from the sensor); far objects are sampled
-  /// sparsely. 0 = the fixed tolerance (exact Euclidean clustering, as PCL's).
-  float range_factor = 0.0f;
+  /// sparsely. 0 = the fixed tolerance (exact Euclidean clustering, as PCL's). The default 0.02
+  /// changes nothing within 25 m and joins the parts of distant cars that a fixed 0.5 m splits
+  /// (roof, trunk and side seen through sparse rings).
+  float range_factor = 0.02f;
   // dbscan
   float dbscan_eps = 0.5f;   ///< neighbourhood radius (m)
   int dbscan_min_points = 5; ///< a point with at least this many neighbours (itself included) is core

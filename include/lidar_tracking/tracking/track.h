@@ -92,6 +92,7 @@ private:
   double z_;      ///< low-passed centre height
   double z_var_;  ///< its variance
   std::array<float, kNumTrackClasses> votes_{};
+  double min_class_share_ = 0.0;  ///< TrackerConfig::min_class_share, refreshed on every update
   uint8_t state_ = kTrackTentative;
   uint32_t hits_ = 1, misses_ = 0;
 };

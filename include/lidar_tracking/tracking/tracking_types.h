@@ -69,6 +69,10 @@ struct TrackerConfig
   /// meaningless and a stale track would steal a new object's detections.
   double max_dt = 1.0;
   bool publish_tentative = false;
+  /// A track reports its most voted known class only when that class holds at least this share
+  /// of all its (decaying) class votes, "unknown" included; else it reports unknown. Keeps a
+  /// wall fragment that once looked car-sized from being reported as a car.
+  double min_class_share = 0.34;
   /// Association cost adds this times the squared heading innovation (modulo pi, over its
   /// variance, capped at 9): it only breaks ties between gated pairs, e.g. two cars crossing at
   /// the same point with different headings. 0 disables.

@@ -37,48 +37,6 @@ std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts)
   hull.resize(k - 1);
   return hull;
 }
-
-/// Below / above these hull diameters (m) no road-user class fits, so the closeness search is
-/// not worth its cost (the smallest class length bound is a pedestrian's, the largest a bus's).
-constexpr float kSearchMinExtent = 1.0f;
-constexpr float kSearchMaxExtent = 25.0f;
-
-/// Largest distance between two hull vertices (m).
-float hullDiameter(const std::vector<Eigen::Vector2f>& hull)
-{
-  float d2 = 0.0f;
-  for (std::size_t i = 0; i < hull.size(); ++i)
-    for (std::size_t j = i + 1; j < hull.size(); ++j)
-      d2 = std::max(d2, (hull[i] - hull[j]).squaredNorm());
-  return std::sqrt(d2);
-}
-
-/// Heading in [0, pi/2) of the minimum-area rectangle around a convex polygon (one side of that
-/// rectangle lies along a hull edge).
-float minAreaHeading(const std::vector<Eigen::Vector2f>& hull)
-{
-  float best_area = std::numeric_limits<float>::max(), best = 0.0f;
-  for (std::size_t i = 0; i < hull.size(); ++i)
-  {
-    const Eigen::Vector2f e = hull[(i + 1) % hull.size()] - hull[i];
-    if (e.squaredNorm() < 1e-12f)
-      continue;
-    const float theta = std::atan2(e.y(), e.x());
-    const float c = std::cos(theta), s = std::sin(theta);
-    float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
-    for (const auto& q : hull)
-    {
-      const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
-      min1 = std::min(min1, a), max1 = std::max(max1, a);
-      min2 = std::min(min2, b), max2 = std::max(max2, b);
-    }
-    const float area = (max1 - min1) * (max2 - min2);
-    if (area < best_area)
-      best_area = area, best = theta;
-  }
-  best = std::fmod(best, static_cast<float>(M_PI_2));
-  return best < 0.0f ? best + static_cast<float>(M_PI_2) : best;
-}
 }  // namespace
 
 FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
@@ -129,23 +87,15 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
     }
     return score;
   };
-  // Clusters smaller than any road user's length (poles, a pedestrian, fragments) or longer
-  // than any (walls, hedges) get the minimum-area rectangle of their hull: its heading is as good
-  // as any for them and it costs O(hull^2) instead of the search below.
-  float best_theta = minAreaHeading(box.footprint);
-  const float extent = hullDiameter(box.footprint);
-  if (extent >= kSearchMinExtent && extent <= kSearchMaxExtent)
+  // An exhaustive search at angle_step_deg: a coarse-to-fine search was measured to pick worse
+  // headings on KITTI (speed RMSE 0.41 -> 0.58 m/s through the tracker).
+  const float step = std::max(0.1f, angle_step_deg) * static_cast<float>(M_PI) / 180.0f;
+  float best_score = -1.0f, best_theta = 0.0f;
+  for (float theta = 0.0f; theta < static_cast<float>(M_PI_2) - 1e-6f; theta += step)
   {
-    // An exhaustive search at angle_step_deg: a coarse-to-fine search was measured to pick
-    // worse headings on KITTI (speed RMSE 0.41 -> 0.58 m/s through the tracker).
-    const float step = std::max(0.1f, angle_step_deg) * static_cast<float>(M_PI) / 180.0f;
-    float best_score = -1.0f;
-    for (float theta = 0.0f; theta < static_cast<float>(M_PI_2) - 1e-6f; theta += step)
-    {
-      const float score = closeness(theta);
-      if (score > best_score)
-        best_score = score, best_theta = theta;
-    }
+    const float score = closeness(theta);
+    if (score > best_score)
+      best_score = score, best_theta = theta;
   }
   const float c = std::cos(best_theta), s = std::sin(best_theta);
   float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;

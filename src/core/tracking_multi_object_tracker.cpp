@@ -65,9 +65,20 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
 }
 
 std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
-                                                  const std::vector<Detection>& detections,
+                                                  const std::vector<Detection>& all_detections,
                                                   const Eigen::Vector3d* sensor)
 {
+  // Unknown-class detections (walls, poles, fragments) are left out unless configured in.
+  const std::vector<Detection>* input = &all_detections;
+  if (!cfg_.track_unknown)
+  {
+    known_.clear();
+    for (const auto& d : all_detections)
+      if (d.label != kClassUnknown)
+        known_.push_back(d);
+    input = &known_;
+  }
+  const std::vector<Detection>& detections = *input;
   last_reason_ = ResetReason::None;
   double dt = 0;
   if (has_stamp_)

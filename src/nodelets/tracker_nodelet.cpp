@@ -49,6 +49,7 @@ private:
     pnh.param("max_dt", cfg.max_dt, cfg.max_dt);
     pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
     pnh.param("min_class_share", cfg.min_class_share, cfg.min_class_share);
+    pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0))
     {
       NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gates > 0); using defaults");
@@ -107,6 +108,7 @@ private:
     next.max_dt = c.max_dt;
     next.publish_tentative = c.publish_tentative;
     next.min_class_share = c.min_class_share;
+    next.track_unknown = c.track_unknown;
     tracker_->setConfig(next);
   }
 

@@ -24,15 +24,21 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # 0.219 -> 0.155, KITTI -0.43 -> -0.76) because more static clutter clusters (walls, poles,
 # hedges, still published as CLASS_UNKNOWN) survive as confirmed tracks; the clustering issue's
 # classification is what removes those false positives.
-SCENARIO_MIN = {"detection.recall": 0.76, "detection.precision": 0.15, "ground.f1": 0.96,
+# Re-measured when the tracker stopped tracking unknown-class detections, the clustering's
+# threshold became range-adaptive and a track's class needed its share of the votes: every
+# figure improved or held except KITTI speed RMSE (0.409 -> 0.467 m/s, still under its
+# threshold), KITTI vehicle HOTA (0.354 -> 0.380) and scenario vehicle HOTA (0.396 -> 0.412).
+SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.13, "tracking.vehicle.HOTA": 0.37}
-SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.7, "state.velocity_rmse": 0.75,
-                "state.yaw_rate_rmse": 0.2}
-KITTI_MIN = {"detection.recall": 0.83, "detection.precision": 0.035, "tracking.vehicle.MOTA": -0.85,
-             "tracking.vehicle.HOTA": 0.32, "tracking.cyclist.HOTA": 0.26}
-KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.85,
-             "state.yaw_rate_rmse": 0.2, "tracking.vehicle.IDS": 2}
+                "tracking.vehicle.MOTA": 0.33, "tracking.vehicle.HOTA": 0.38,
+                "detection_targets.road_user_recall_30pts": 0.97}
+SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
+                "state.yaw_rate_rmse": 0.17}
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.25,
+             "tracking.vehicle.HOTA": 0.34, "tracking.cyclist.HOTA": 0.40,
+             "detection_targets.vehicle_recall_40m": 0.97}
+KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,
+             "state.yaw_rate_rmse": 0.16, "tracking.vehicle.IDS": 2}
 
 
 def make_scenario_exe():

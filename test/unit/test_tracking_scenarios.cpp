@@ -322,7 +322,9 @@ TEST(TrackerScenario, EqualStampDoesNotPredict)
 
 TEST(TrackerScenario, VehicleAndPedestrianNeverAssociate)
 {
-  MultiObjectTracker trk;
+  TrackerConfig cfg;
+  cfg.track_unknown = true;  // the unknown detection below must reach the association
+  MultiObjectTracker trk(cfg);
   for (int k = 0; k < 10; ++k)
     trk.update(k * kDt, {car(10, 0, 0)});
   Detection ped = car(10.2, 0, 0, 0.6, 0.6);
@@ -414,6 +416,7 @@ TEST(TrackClass, KnownClassNeedsItsShareOfVotes)
   for (const bool mostly_car : { false, true })
   {
     TrackerConfig cfg;
+    cfg.track_unknown = true;
     MultiObjectTracker trk(cfg);
     std::vector<TrackOutput> out;
     for (int k = 0; k < 20; ++k)
@@ -430,6 +433,27 @@ TEST(TrackClass, KnownClassNeedsItsShareOfVotes)
     trk.setConfig(cfg);
     out = trk.update(100.0 + 20 * kDt, { car(10.0, 5.0, 0.0) });
     ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].label, kClassCar);
+  }
+}
+
+TEST(TrackClass, UnknownDetectionsAreNotTrackedByDefault)
+{
+  // A wall fragment detected every sweep as unknown next to a car: only the car gets a track;
+  // with track_unknown both do.
+  for (const bool track_unknown : { false, true })
+  {
+    TrackerConfig cfg;
+    cfg.track_unknown = track_unknown;
+    MultiObjectTracker trk(cfg);
+    std::vector<TrackOutput> out;
+    for (int k = 0; k < 10; ++k)
+    {
+      Detection wall = car(0.0, 20.0, 0.0, 8.0, 0.3);
+      wall.label = kClassUnknown;
+      out = trk.update(100.0 + k * kDt, { car(10.0, 0.0, 0.0), wall });
+    }
+    ASSERT_EQ(out.size(), track_unknown ? 2u : 1u) << "track_unknown " << track_unknown;
     EXPECT_EQ(out[0].label, kClassCar);
   }
 }

@@ -76,6 +76,8 @@ public:
 
   /// @brief The association result of the last update (rows: tracks before births, cols:
   ///        detections), for diagnostics and tests.
+  /// (Detection indices count the tracked detections only: without track_unknown, the
+  /// known-class ones in their input order.)
   const Assignment& lastAssignment() const { return last_assignment_; }
 
 private:
@@ -91,6 +93,7 @@ private:
   ResetReason last_reason_ = ResetReason::None;
   Eigen::MatrixXd cost_;
   Assignment last_assignment_;
+  std::vector<Detection> known_;  ///< the detections used when unknown ones are left out
 };
 
 }  // namespace lidar_tracking

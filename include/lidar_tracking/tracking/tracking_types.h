@@ -73,6 +73,11 @@ struct TrackerConfig
   /// of all its (decaying) class votes, "unknown" included; else it reports unknown. Keeps a
   /// wall fragment that once looked car-sized from being reported as a car.
   double min_class_share = 0.34;
+  /// false: detections of unknown class (walls, poles, hedges, fragments) are not tracked at
+  /// all; the clustering stage still publishes them on `detections` for whoever wants every
+  /// obstacle. Measured on the default scenario and KITTI 0000 (README): vehicle MOTA 0.31 ->
+  /// 0.37 and -0.38 -> 0.35, speed RMSE 0.40 -> 0.27 m/s on the scenario.
+  bool track_unknown = false;
   /// Association cost adds this times the squared heading innovation (modulo pi, over its
   /// variance, capped at 9): it only breaks ties between gated pairs, e.g. two cars crossing at
   /// the same point with different headings. 0 disables.

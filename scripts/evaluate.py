@@ -45,7 +45,9 @@ def score(input_bag, output_bag, a):
     result["detection_targets"] = details["detection_targets"]
     st, st_samples = metrics.state_metrics(run.frames_gt, run.frames_trk, matcher)
     details["state"] = st
-    result["state"] = {k: st[k] for k in ("speed_rmse", "velocity_rmse", "yaw_err_deg_median", "yaw_rate_rmse")}
+    result["state"] = {k: st[k] for k in ("speed_rmse", "velocity_rmse", "yaw_err_deg_median", "yaw_rate_rmse",
+                                          "moving_vehicle_yaw_err_deg_median", "parked_vehicle_speed_median",
+                                          "parked_vehicle_speed_p95")}
     result["ground"] = metrics.ground_metrics(run.label_counts) if run.has_point_labels else \
         {"precision": None, "recall": None, "f1": None}
     details["state_truth"] = run.state_truth

@@ -57,6 +57,7 @@ private:
     readBounds(pnh, "cyclist_bounds", classifier_.cyclist);
     readBounds(pnh, "pedestrian_bounds", classifier_.pedestrian);
     angle_step_deg_ = paramFloat(pnh, "box_angle_step_deg", angle_step_deg_);
+    merge_gap_ = paramFloat(pnh, "merge_gap", merge_gap_);
     int queue = 10;
     pnh.param("queue_size", queue, queue);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ClusteringConfig>>(pnh);
@@ -109,6 +110,7 @@ private:
     cfg_ = next;
     classifier_.keep_unknown = c.keep_unknown;
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
+    merge_gap_ = static_cast<float>(c.merge_gap);
   }
 
   void callback(const CloudConstPtr& cloud)
@@ -118,18 +120,19 @@ private:
     try
     {
       cluster(*cloud, cfg_, clusters_);
+      detectObjects(*cloud, clusters_, classifier_, angle_step_deg_, merge_gap_, boxes_);
       boost::shared_ptr<DetectedObjectArray> objects(new DetectedObjectArray);
       objects->header = pcl_conversions::fromPCL(cloud->header);
       std::vector<int> kept;  // index into clusters_ of each published object
       for (std::size_t c = 0; c < clusters_.size(); ++c)
       {
-        const FittedBox box = fitBox(*cloud, clusters_[c], angle_step_deg_);
         DetectedObject obj;
-        obj.label = classify(box, classifier_, obj.label_confidence);
+        obj.label = boxes_[c].label;
+        obj.label_confidence = boxes_[c].confidence;
         if (obj.label == kClassUnknown && !classifier_.keep_unknown)
           continue;
         obj.id = next_id_++;
-        toMsg(box, obj);
+        toMsg(boxes_[c].box, obj);
         objects->objects.push_back(obj);
         kept.push_back(static_cast<int>(c));
       }
@@ -197,6 +200,8 @@ private:
   ClusterConfig cfg_;
   ClassifierConfig classifier_;
   float angle_step_deg_ = 1.0f;
+  float merge_gap_ = 0.8f;
+  std::vector<ClassifiedBox> boxes_;
   uint32_t next_id_ = 1;
   Clusters clusters_;
   std::unique_ptr<dynamic_reconfigure::Server<ClusteringConfig>> reconfigure_;

@@ -83,6 +83,7 @@ struct Configs
   lt::GroundConfig ground_ransac;
   lt::ClusterConfig cluster;
   lt::ClassifierConfig classifier;
+  float merge_gap = 0.8f;  ///< the clustering nodelet's default
   Configs() { lt::parseGroundMethod("plane_ransac", ground_ransac.method); }
 };
 
@@ -126,18 +127,20 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   lt::cluster(nonground, cfg.cluster, clusters);
   const auto t3 = Clock::now();
   std::vector<bn::BoxForTracking> boxes;
-  boxes.reserve(clusters.size());
-  for (const auto& c : clusters)
+  std::vector<lt::ClassifiedBox> classified;
+  lt::detectObjects(nonground, clusters, cfg.classifier, 1.0f, cfg.merge_gap, classified);
+  boxes.reserve(classified.size());
+  for (const auto& cb : classified)
   {
-    const lt::FittedBox fb = lt::fitBox(nonground, c);
     bn::BoxForTracking b;
-    b.label = lt::classify(fb, cfg.classifier, b.confidence);
+    b.label = cb.label;
+    b.confidence = cb.confidence;
     if (b.label == lt::kClassUnknown && !cfg.classifier.keep_unknown)
       continue;
-    b.center = fb.center;
-    b.dimensions = fb.dimensions;
-    b.yaw = fb.yaw;
-    b.num_points = fb.num_points;
+    b.center = cb.box.center;
+    b.dimensions = cb.box.dimensions;
+    b.yaw = cb.box.yaw;
+    b.num_points = cb.box.num_points;
     boxes.push_back(b);
   }
   const auto t4 = Clock::now();

@@ -414,3 +414,74 @@ TEST(EuclideanGridClustering, RangeAdaptiveMatchesBruteForce)
       }
   }
 }
+
+namespace
+{
+/// A dense vertical slab of points: x0..x1 along x, y0..y1 along y, z0..z1 (step 5 cm).
+void addSlab(Cloud& c, float x0, float x1, float y0, float y1, float z0, float z1)
+{
+  for (float x = x0; x <= x1 + 1e-4f; x += 0.05f)
+    for (float y = y0; y <= y1 + 1e-4f; y += 0.05f)
+      for (float z = z0; z <= z1 + 1e-4f; z += 0.05f)
+        c.points.push_back(pt(x, y, z));
+}
+}  // namespace
+
+TEST(DetectObjects, JoinsTheFragmentsOfACarButNotNeighbours)
+{
+  // A car seen end-on through sparse rings: its rear face (1.8 m wide, low) and its cabin's
+  // rear (1.4 m wide, higher) 0.7 m apart, more than the clustering tolerance. Neither fits a
+  // class alone; together they make a 2.5 m x 1.8 m x 1.4 m box, a car.
+  Cloud c;
+  addSlab(c, 10.0f, 10.05f, -0.9f, 0.9f, 0.3f, 1.0f);
+  addSlab(c, 10.75f, 12.45f, -0.7f, -0.7f, 0.9f, 1.4f);  // cabin side edge
+  addSlab(c, 10.75f, 10.8f, -0.7f, 0.7f, 0.9f, 1.4f);
+  // A pedestrian 0.6 m beside the rear face: stays a pedestrian.
+  addSlab(c, 10.0f, 10.4f, 1.5f, 1.8f, 0.0f, 1.7f);
+  ClusterConfig cc;
+  cc.range_factor = 0.0f;
+  Clusters clusters;
+  cluster(c, cc, clusters);
+  ASSERT_EQ(clusters.size(), 3u);
+  ClassifierConfig cfg;
+  std::vector<ClassifiedBox> boxes;
+  Clusters unmerged = clusters;
+  detectObjects(c, unmerged, cfg, 1.0f, 0.0f, boxes);  // merging off
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_EQ(boxes[0].label, kClassUnknown);
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+  ASSERT_EQ(boxes.size(), 2u);
+  ASSERT_EQ(clusters.size(), 2u);
+  int cars = 0, peds = 0;
+  for (const auto& b : boxes)
+  {
+    cars += b.label == kClassCar;
+    peds += b.label == kClassPedestrian;
+  }
+  EXPECT_EQ(cars, 1);
+  EXPECT_EQ(peds, 1);
+  std::size_t points = 0;
+  for (const auto& k : clusters)
+    points += k.size();
+  EXPECT_EQ(points, c.size());
+}
+
+TEST(DetectObjects, TwoParkedCarsStayTwo)
+{
+  // Two car-sized L-shapes 0.6 m apart nose to tail: both are cars already, never merged.
+  Cloud c;
+  addSlab(c, 0.0f, 4.4f, 0.0f, 0.0f, 0.3f, 1.4f);
+  addSlab(c, 0.0f, 0.0f, 0.0f, 1.8f, 0.3f, 1.4f);
+  addSlab(c, 5.0f, 9.4f, 0.0f, 0.0f, 0.3f, 1.4f);
+  addSlab(c, 5.0f, 5.0f, 0.0f, 1.8f, 0.3f, 1.4f);
+  ClusterConfig cc;
+  cc.range_factor = 0.0f;
+  Clusters clusters;
+  cluster(c, cc, clusters);
+  ASSERT_EQ(clusters.size(), 2u);
+  std::vector<ClassifiedBox> boxes;
+  detectObjects(c, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[0].label, kClassCar);
+  EXPECT_EQ(boxes[1].label, kClassCar);
+}

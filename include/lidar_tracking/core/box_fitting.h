@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "lidar_tracking/core/clustering.h"
 #include "lidar_tracking/object_class.h"
 #include "lidar_tracking/point_types.h"
 
@@ -60,4 +61,28 @@ struct ClassifierConfig
 
 /// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.
 uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence);
+}  // namespace lidar_tracking
+
+namespace lidar_tracking
+{
+/// One cluster's box and class.
+struct ClassifiedBox
+{
+  FittedBox box;
+  uint8_t label = kClassUnknown;
+  float confidence = 0.0f;
+};
+
+/**
+ * @brief Fits and classifies a box per cluster, then joins fragments: two clusters whose
+ * footprints (convex hulls) are within @p merge_gap m of each other and whose height ranges
+ * overlap are merged when neither is a pedestrian or cyclist, at most one is already a vehicle,
+ * and the merged box fits a vehicle class (car, truck, bus). Pairs are tried closest first.
+ * A car seen through sparse rings breaks up into roof, trunk and side slabs more than the
+ * clustering tolerance apart; this puts it back together. @p clusters is updated (merged
+ * clusters concatenated, in order of their smallest point index) and @p out holds one entry per
+ * resulting cluster. merge_gap <= 0 disables the merging.
+ */
+void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
+                   float merge_gap, std::vector<ClassifiedBox>& out);
 }  // namespace lidar_tracking

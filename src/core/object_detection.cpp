@@ -1,0 +1,157 @@
+/**
+ * Boxes for every cluster of a sweep, and the joining of a vehicle's fragments (box_fitting.h).
+ */
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "lidar_tracking/core/box_fitting.h"
+#include "lidar_tracking/core/disjoint_set.h"
+
+namespace lidar_tracking
+{
+namespace
+{
+bool isVehicle(uint8_t l)
+{
+  return l == kClassCar || l == kClassTruck || l == kClassBus;
+}
+
+bool isPersonLike(uint8_t l)
+{
+  return l == kClassPedestrian || l == kClassCyclist;
+}
+
+float pointSegmentDistance(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b)
+{
+  const Eigen::Vector2f ab = b - a;
+  const float len2 = ab.squaredNorm();
+  const float t = len2 > 0.0f ? std::clamp((p - a).dot(ab) / len2, 0.0f, 1.0f) : 0.0f;
+  return (a + t * ab - p).norm();
+}
+
+/// Smallest distance between two footprints (vertex to edge, both ways; hulls of 1-2 points
+/// degenerate to points and segments).
+float footprintGap(const std::vector<Eigen::Vector2f>& a, const std::vector<Eigen::Vector2f>& b)
+{
+  float best = std::numeric_limits<float>::max();
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    const auto& p = pass == 0 ? a : b;
+    const auto& q = pass == 0 ? b : a;
+    for (const auto& v : p)
+      for (std::size_t k = 0; k < q.size(); ++k)
+        best = std::min(best, pointSegmentDistance(v, q[k], q[(k + 1) % q.size()]));
+  }
+  return best;
+}
+
+struct Extent
+{
+  Eigen::Vector2f lo, hi;
+  float z_lo, z_hi;
+};
+
+Extent extentOf(const FittedBox& b)
+{
+  Extent e{ Eigen::Vector2f::Constant(std::numeric_limits<float>::max()),
+            Eigen::Vector2f::Constant(-std::numeric_limits<float>::max()), b.min_z, b.min_z + b.dimensions.z() };
+  for (const auto& v : b.footprint)
+    e.lo = e.lo.cwiseMin(v), e.hi = e.hi.cwiseMax(v);
+  return e;
+}
+}  // namespace
+
+void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
+                   float merge_gap, std::vector<ClassifiedBox>& out)
+{
+  const std::size_t n = clusters.size();
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    out[i].box = fitBox(cloud, clusters[i], angle_step_deg);
+    out[i].label = classify(out[i].box, cfg, out[i].confidence);
+  }
+  if (!(merge_gap > 0.0f) || n < 2)
+    return;
+
+  // Candidate pairs: bounding boxes within the gap, heights overlapping, classes allowing it,
+  // and a combined extent no longer than the longest vehicle class.
+  const float max_len = std::max({ cfg.car.max_length, cfg.truck.max_length, cfg.bus.max_length });
+  std::vector<Extent> ext(n);
+  for (std::size_t i = 0; i < n; ++i)
+    ext[i] = extentOf(out[i].box);
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i)
+    order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ext[a].lo.x() < ext[b].lo.x(); });
+  struct Pair
+  {
+    float gap;
+    int a, b;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t ia = 0; ia < n; ++ia)
+  {
+    const std::size_t a = order[ia];
+    if (isPersonLike(out[a].label))
+      continue;
+    for (std::size_t ib = ia + 1; ib < n && ext[order[ib]].lo.x() <= ext[a].hi.x() + merge_gap; ++ib)
+    {
+      const std::size_t b = order[ib];
+      if (isPersonLike(out[b].label) || (isVehicle(out[a].label) && isVehicle(out[b].label)))
+        continue;
+      const Extent &ea = ext[a], &eb = ext[b];
+      if (eb.lo.y() > ea.hi.y() + merge_gap || ea.lo.y() > eb.hi.y() + merge_gap)
+        continue;
+      if (eb.z_lo > ea.z_hi + merge_gap || ea.z_lo > eb.z_hi + merge_gap)
+        continue;
+      const Eigen::Vector2f span = ea.hi.cwiseMax(eb.hi) - ea.lo.cwiseMin(eb.lo);
+      if (span.norm() > max_len * 1.05f)
+        continue;
+      const float gap = footprintGap(out[a].box.footprint, out[b].box.footprint);
+      if (gap <= merge_gap)
+        pairs.push_back({ gap, static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)) });
+    }
+  }
+  if (pairs.empty())
+    return;
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+    return x.gap < y.gap || (x.gap == y.gap && (x.a < y.a || (x.a == y.a && x.b < y.b)));
+  });
+
+  DisjointSet sets(n);
+  std::vector<std::vector<int>> members(clusters);  // points of each group, at its root
+  for (const Pair& p : pairs)
+  {
+    const int ra = sets.find(p.a), rb = sets.find(p.b);
+    if (ra == rb || isPersonLike(out[ra].label) || isPersonLike(out[rb].label) ||
+        (isVehicle(out[ra].label) && isVehicle(out[rb].label)))
+      continue;
+    std::vector<int> joined(members[ra]);
+    joined.insert(joined.end(), members[rb].begin(), members[rb].end());
+    std::sort(joined.begin(), joined.end());
+    ClassifiedBox merged;
+    merged.box = fitBox(cloud, joined, angle_step_deg);
+    merged.label = classify(merged.box, cfg, merged.confidence);
+    if (!isVehicle(merged.label))
+      continue;
+    sets.unite(ra, rb);
+    const int root = sets.find(ra);
+    members[root] = std::move(joined);
+    out[root] = std::move(merged);
+  }
+  // Surviving groups in order of their smallest point index (the roots: clusters come ordered
+  // by smallest point index and a root is its set's smallest cluster index).
+  Clusters merged_clusters;
+  std::vector<ClassifiedBox> merged_out;
+  for (std::size_t i = 0; i < n; ++i)
+    if (sets.find(static_cast<int>(i)) == static_cast<int>(i))
+    {
+      merged_clusters.push_back(std::move(members[i]));
+      merged_out.push_back(std::move(out[i]));
+    }
+  clusters = std::move(merged_clusters);
+  out = std::move(merged_out);
+}
+}  // namespace lidar_tracking

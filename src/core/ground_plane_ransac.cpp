@@ -76,10 +76,8 @@ bool refine(const Cloud& cloud, const std::vector<int>& idx, Plane& plane)
 }
 }  // namespace
 
-/// Implemented in ground_zone_pca.cpp.
-void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground);
-
-static void segmentPlaneRansac(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground)
+/// The original design's method; GroundSegmenter (ground_zone_pca.cpp) dispatches to it.
+void segmentPlaneRansac(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground)
 {
   // Candidates: points lower than candidate_height above the ground under the sensor.
   const float z_max = -cfg.sensor_height + cfg.candidate_height;
@@ -140,16 +138,7 @@ static void segmentPlaneRansac(const Cloud& cloud, const GroundConfig& cfg, std:
 
 void segmentGround(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground)
 {
-  is_ground.assign(cloud.points.size(), 0);
-  switch (cfg.method)
-  {
-    case GroundMethod::PlaneRansac:
-      segmentPlaneRansac(cloud, cfg, is_ground);
-      break;
-    case GroundMethod::ZonePca:
-      segmentZonePca(cloud, cfg, is_ground);
-      break;
-  }
+  GroundSegmenter().segment(cloud, cfg, is_ground);
 }
 
 void splitByMask(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& ground, Cloud& nonground)
@@ -157,6 +146,13 @@ void splitByMask(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& 
   ground.clear();
   nonground.clear();
   ground.header = nonground.header = in.header;
+  // Exact sizes first: growing two clouds of 32-byte points by push_back reallocated and copied
+  // them several times per sweep (a fifth of the ground stage's time).
+  std::size_t n_ground = 0;
+  for (std::size_t i = 0; i < in.points.size(); ++i)
+    n_ground += is_ground[i] != 0;
+  ground.points.reserve(n_ground);  // reserve, not resize: resize would zero 4 MB first
+  nonground.points.reserve(in.points.size() - n_ground);
   for (std::size_t i = 0; i < in.points.size(); ++i)
     (is_ground[i] ? ground : nonground).points.push_back(in.points[i]);
   for (Cloud* c : { &ground, &nonground })

@@ -107,7 +107,7 @@ private:
         diagnostics_->processed(watch.ms());
         return;
       }
-      segmentGround(*cloud, cfg_, mask_);
+      segmenter_.segment(*cloud, cfg_, mask_);
       CloudPtr ground(new Cloud), nonground(new Cloud);
       splitByMask(*cloud, mask_, *ground, *nonground);
       pub_nonground_.publish(CloudConstPtr(nonground));
@@ -125,6 +125,7 @@ private:
   bool enabled_ = true;
   GroundConfig cfg_;
   std::vector<uint8_t> mask_;  // reused between sweeps; only this nodelet's callback touches it
+  GroundSegmenter segmenter_;  // its working memory, likewise
   std::unique_ptr<dynamic_reconfigure::Server<GroundRemovalConfig>> reconfigure_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   ros::Subscriber sub_;

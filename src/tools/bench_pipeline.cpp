@@ -81,6 +81,9 @@ struct Configs
   lt::GroundConfig ground_ransac;
   lt::ClusterConfig cluster;
   lt::ClassifierConfig classifier;
+  /// Working memory of the ground stage, kept between sweeps as the nodelet keeps it (outputs
+  /// are still fresh per sweep).
+  mutable lt::GroundSegmenter ground_segmenter;
   Configs() { lt::parseGroundMethod("plane_ransac", ground_ransac.method); }
 };
 
@@ -116,7 +119,7 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   lt::prefilter(raw, cfg.prefilter, filtered);
   const auto t1 = Clock::now();
   std::vector<uint8_t> mask;
-  lt::segmentGround(filtered, cfg.ground, mask);
+  cfg.ground_segmenter.segment(filtered, cfg.ground, mask);
   lt::Cloud ground, nonground;
   lt::splitByMask(filtered, mask, ground, nonground);
   const auto t2 = Clock::now();
@@ -167,7 +170,7 @@ double timeGroundRansac(const lt::Cloud& filtered, const Configs& cfg, int repea
   {
     const auto t0 = Clock::now();
     std::vector<uint8_t> mask;
-    lt::segmentGround(filtered, cfg.ground_ransac, mask);
+    cfg.ground_segmenter.segment(filtered, cfg.ground_ransac, mask);
     lt::Cloud ground, nonground;
     lt::splitByMask(filtered, mask, ground, nonground);
     best = std::min(best, msSince(t0, Clock::now()));

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,8 +56,33 @@ struct GroundConfig
 std::string validate(const GroundConfig& cfg);
 
 /**
+ * @brief Ground segmentation with working memory kept between sweeps.
+ *
+ * The zone_pca method needs a few per-point and per-bin buffers (bin index, points sorted by
+ * bin, the bin layout of the configuration); keeping them in this object saves their
+ * allocation and page faults on every sweep. One object per pipeline (a nodelet member): it is
+ * not shared and not thread-safe. The result is the same as segmentGround()'s.
+ */
+class GroundSegmenter
+{
+public:
+  GroundSegmenter();
+  ~GroundSegmenter();
+  GroundSegmenter(GroundSegmenter&&) noexcept;
+  GroundSegmenter& operator=(GroundSegmenter&&) noexcept;
+
+  /// Marks every point of @p cloud as ground (1) or not (0) in @p is_ground (sensor frame, z up).
+  void segment(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground);
+
+  struct Workspace;  ///< defined in ground_zone_pca.cpp
+
+private:
+  std::unique_ptr<Workspace> ws_;
+};
+
+/**
  * @brief Marks every point of @p cloud as ground (1) or not (0) in @p is_ground.
- * The cloud is in the sensor frame, z up.
+ * The cloud is in the sensor frame, z up. Same as a fresh GroundSegmenter's segment().
  */
 void segmentGround(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground);
 

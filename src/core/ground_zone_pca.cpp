@@ -236,7 +236,8 @@ struct BinLayout
         ++ring;
       lut[cell] = static_cast<int16_t>(ring);
     }
-    buildCellTable(fine, 0.1f, 20.0f);
+    buildCellTable(fine, 0.05f, 12.0f);
+    buildCellTable(middle, 0.125f, 24.0f);
     buildCellTable(coarse, 0.25f, 48.0f);
   }
 
@@ -279,15 +280,17 @@ struct BinLayout
       return cells[static_cast<std::size_t>(cy) * count + cx];
     }
   };
-  // Fine cells near the sensor, where bins are small and most points are; coarse farther out.
-  // Together about 0.7 MB, built once per configuration.
-  CellTable fine, coarse;
+  // Fine cells near the sensor, where bins are small and most points are; coarser farther out.
+  // Together about 0.9 MB, built once per configuration (about 20 ms).
+  CellTable fine, middle, coarse;
 
   /// Bin of any point, -1 outside the zones. Most points are answered by a cell table; points
   /// in cells that straddle a bin edge, and beyond the tables, are computed.
   int binOf(float x, float y) const
   {
     int v = fine.lookup(x, y);
+    if (v == kStraddles)
+      v = middle.lookup(x, y);
     if (v == kStraddles)
       v = coarse.lookup(x, y);
     if (v != kStraddles)
@@ -493,10 +496,16 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
         const bool flat = fit.flatness <= cfg.max_flatness;
         if (ok && upright && continuous && flat)
         {
-          const float d = -fit.normal.dot(fit.mean), nx = fit.normal.x(), ny = fit.normal.y(), nz = fit.normal.z();
-          for (int k = 0; k < bin_n; ++k)
-            if (nx * bin.x[k] + ny * bin.y[k] + nz * bin.z[k] + d < cfg.plane_distance)
-              is_ground[bin.idx[k]] = 1;
+          const float d = -fit.normal.dot(fit.mean);
+          const Vec4 vx = splat(fit.normal.x()), vy = splat(fit.normal.y()), vz = splat(fit.normal.z()), vd = splat(d),
+                     top = splat(cfg.plane_distance);
+          for (int k = 0; k < bin_n; k += 4)
+          {
+            const Vec4i below = vx * load4(bin.x + k) + vy * load4(bin.y + k) + vz * load4(bin.z + k) + vd < top;
+            for (int j = 0; j < 4 && k + j < bin_n; ++j)
+              if (below[j])
+                is_ground[bin.idx[k + j]] = 1;
+          }
           reference.store(a0, a1, h_centre, r_mid);
         }
         else if (r_mid - ref_r < 3.0f * ring_w + cfg.max_step / std::max(cfg.max_slope, 1e-3f))

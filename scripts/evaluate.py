@@ -46,6 +46,7 @@ def score(input_bag, output_bag, a):
     result["state"] = {k: st[k] for k in ("speed_rmse", "velocity_rmse", "yaw_err_deg_median", "yaw_rate_rmse")}
     result["ground"] = metrics.ground_metrics(run.label_counts) if run.has_point_labels else \
         {"precision": None, "recall": None, "f1": None}
+    result["ground"].update(metrics.object_points_kept(run.label_counts, run.object_bottoms))
     details["state_truth"] = run.state_truth
     return run, matcher, result, details, det_samples, st_samples
 

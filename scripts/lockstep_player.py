@@ -57,17 +57,30 @@ def stamp_key(secs, nsecs):
     return (secs * 1000000000 + nsecs) // 1000
 
 
+OBJECT_LABEL_BASE = 1000  # labels >= this: points of road user (label - 1000)
+
+
 def label_counts(msg):
-    """(ground-labelled, other-labelled, unlabelled) points of a cloud with a uint32 'label'."""
+    """(ground-labelled, other-labelled, unlabelled, object heights) points of a cloud with a
+    uint32 'label'. Object heights: {object label: [[z in whole cm (floor), points], ...]} of the
+    road-user points (cloud frame), so the evaluator can count points above each box bottom."""
     f = {fl.name: fl for fl in msg.fields}
     if "label" not in f or msg.width * msg.height == 0:
-        return None if "label" not in f else (0, 0, 0)
+        return None if "label" not in f else (0, 0, 0, {})
     n = msg.width * msg.height
     buf = np.frombuffer(msg.data, dtype=np.uint8).reshape(n, msg.point_step)
     lab = buf[:, f["label"].offset:f["label"].offset + 4].copy().view("<u4").reshape(-1)
     g = int((lab == 1).sum())
     u = int((lab == 0).sum())
-    return (g, n - g - u, u)
+    heights = {}
+    obj = lab >= OBJECT_LABEL_BASE
+    if obj.any() and "z" in f and f["z"].datatype == 7:  # FLOAT32
+        z = buf[obj, f["z"].offset:f["z"].offset + 4].copy().view("<f4").reshape(-1)
+        zcm = np.floor(z.astype(np.float64) * 100.0).astype(np.int64)
+        pairs, cnt = np.unique(np.stack([lab[obj].astype(np.int64), zcm], axis=1), axis=0, return_counts=True)
+        for (l, zc), c in zip(pairs.tolist(), cnt.tolist()):
+            heights.setdefault(str(l), []).append([zc, c])
+    return (g, n - g - u, u, heights)
 
 
 class Player:

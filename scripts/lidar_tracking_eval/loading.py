@@ -10,6 +10,7 @@ import rosbag
 from .geometry import inv_tf, make_tf, quat_to_rot, slerp, yaw_of, wrap_angle
 
 DONT_CARE = 255
+LABEL_OBJECT_BASE = 1000  # point label of a road user's points: 1000 + its ground-truth id
 
 
 def _T(tr):
@@ -112,6 +113,7 @@ class Run:
         self.range_max, self.min_points = range_max, min_points
         self.stamps = [s + ns * 1e-9 for s, ns in stamps]
         self.frames_gt, self.frames_trk, self.frames_det, self.label_counts = [], [], [], []
+        self.object_bottoms = []  # per entry of label_counts: {object label: box bottom z, lidar frame}
         self.ego = []
         T_bl = self.tf.static.get("lidar", np.eye(4))
         for key, t in zip(keys, self.stamps):
@@ -145,6 +147,11 @@ class Run:
                 self.frames_det.append(None)
             if key in counts:
                 self.label_counts.append(counts[key])
+                # Box bottoms in the lidar frame of this sweep, for "object points kept".
+                T_lo = inv_tf(T_ol)
+                self.object_bottoms.append({
+                    LABEL_OBJECT_BASE + o["id"]: float((T_lo @ np.array([o["x"], o["y"], o["z"], 1.0]))[2]) - o["h"] / 2.0
+                    for o in g})
         self.has_point_labels = any((c.get("points_ground") or (0,))[0] or (c.get("points_nonground") or (0,))[0]
                                     for c in self.label_counts)
 

@@ -141,3 +141,26 @@ def ground_metrics(counts):
     r = tp / (tp + fn)
     f1 = 2 * p * r / (p + r) if p and r else None
     return {"precision": p, "recall": r, "f1": f1}
+
+
+def object_points_kept(counts, bottoms, min_height=0.3):
+    """Of the road-user points (label >= 1000) more than min_height above their ground-truth
+    box's bottom, the fraction that ground removal left non-ground. counts: per sweep
+    {'points_ground': (..., heights), 'points_nonground': (..., heights)} with heights
+    {label: [[z_cm, n], ...]} (z floored to whole cm, cloud frame); bottoms: per sweep
+    {label: box bottom z in the cloud frame}. A 1 cm bin counts when its lower edge is above
+    bottom + min_height. Points of labels without a box in that sweep are skipped."""
+    kept = above = 0
+    for c, bot in zip(counts, bottoms):
+        for topic, is_kept in (("points_nonground", True), ("points_ground", False)):
+            entry = c.get(topic)
+            if entry is None or len(entry) < 4:
+                continue
+            for label, bins in entry[3].items():
+                b = bot.get(int(label))
+                if b is None:
+                    continue
+                n = sum(cnt for zc, cnt in bins if zc * 0.01 > b + min_height)
+                above += n
+                kept += n if is_kept else 0
+    return {"object_points_kept": kept / above if above else None, "object_points_above": above}

@@ -52,6 +52,9 @@ def table(result, details, run, matcher):
     lines.append("ground segmentation (per-point labels): precision %s  recall %s  F1 %s"
                  % (_fmt(gr["precision"]), _fmt(gr["recall"]), _fmt(gr["f1"])) if gr["f1"] is not None else
                  "ground segmentation: no per-point ground labels in this bag")
+    if gr.get("object_points_kept") is not None:
+        lines.append("object points kept (road-user points > 0.3 m above their box bottom left non-ground): %s of %d"
+                     % (_fmt(gr["object_points_kept"]), gr["object_points_above"]))
     missing = run.report.get("missing_stamps") or []
     if missing:
         lines.append("WARNING: %d sweeps gave no tracks message within the timeout: %s" % (len(missing), missing[:10]))

@@ -70,3 +70,14 @@ def test_detection_and_state_and_ground():
     g = metrics.ground_metrics([{"points_ground": (90, 10, 5), "points_nonground": (30, 200, 0)}])
     assert g["precision"] == pytest.approx(0.9) and g["recall"] == pytest.approx(0.75)
     assert g["f1"] == pytest.approx(2 * 0.9 * 0.75 / 1.65)
+
+
+def test_object_points_kept():
+    # Object 1001's box bottom at z = -1.7: bins at -1.45 m and below are within 0.3 m (skipped);
+    # above: 40 non-ground + 10 ground (at -1.0 m). Object 1002 has no box in this sweep: skipped.
+    counts = [{"points_nonground": (0, 0, 0, {"1001": [[-170, 5], [-145, 7], [-100, 30], [0, 10]], "1002": [[0, 9]]}),
+               "points_ground": (0, 0, 0, {"1001": [[-171, 50], [-100, 10]]})},
+              {"points_nonground": (0, 0, 0), "points_ground": None}]  # old 3-tuples: no heights
+    r = metrics.object_points_kept(counts, [{1001: -1.7}, {1001: -1.7}])
+    assert r["object_points_above"] == 50 and r["object_points_kept"] == pytest.approx(0.8)
+    assert metrics.object_points_kept(counts, [{}, {}])["object_points_kept"] is None

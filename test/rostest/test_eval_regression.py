@@ -29,7 +29,9 @@ SCENARIO_MIN = {"detection.recall": 0.76, "detection.precision": 0.15, "ground.f
                 "tracking.vehicle.MOTA": 0.13, "tracking.vehicle.HOTA": 0.37}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.7, "state.velocity_rmse": 0.75,
                 "state.yaw_rate_rmse": 0.2}
-KITTI_MIN = {"detection.recall": 0.83, "detection.precision": 0.035, "tracking.vehicle.MOTA": -0.85,
+# ground.object_points_kept (issue 5's KITTI target, 0.99) was first measured at 0.9958.
+KITTI_MIN = {"detection.recall": 0.83, "detection.precision": 0.035, "ground.object_points_kept": 0.99,
+             "tracking.vehicle.MOTA": -0.85,
              "tracking.vehicle.HOTA": 0.32, "tracking.cyclist.HOTA": 0.26}
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.85,
              "state.yaw_rate_rmse": 0.2, "tracking.vehicle.IDS": 2}

@@ -17,6 +17,7 @@ find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS} message_generation)
 find_package(PCL REQUIRED COMPONENTS common kdtree search segmentation sample_consensus filters)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+find_package(yaml-cpp REQUIRED)  # map_server-style map files for the ROI stage
 
 add_message_files(FILES
   DetectedObject.msg DetectedObjectArray.msg TrackedObject.msg TrackedObjectArray.msg)
@@ -41,7 +42,7 @@ add_definitions(${PCL_DEFINITIONS})
 # --- ROS-free algorithm core: PCL / Eigen / OpenCV types only, no NodeHandle -----------------
 file(GLOB LT_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(lidar_tracking_core ${LT_CORE_SOURCES})
-target_link_libraries(lidar_tracking_core ${PCL_LIBRARIES} ${OpenCV_LIBRARIES})
+target_link_libraries(lidar_tracking_core ${PCL_LIBRARIES} ${OpenCV_LIBRARIES} ${YAML_CPP_LIBRARIES})
 
 # --- ROS-free scenario simulator (ray casting world) -----------------------------------------
 file(GLOB LT_SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)

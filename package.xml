@@ -24,6 +24,7 @@
   <depend>libpcl-all-dev</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
+  <depend>yaml-cpp</depend>
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
   <depend>std_msgs</depend>

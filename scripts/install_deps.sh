@@ -8,7 +8,7 @@ PKGS=(
   libnodelet-topic-tools-dev pluginlib-dev libpcl-ros-dev libpcl-conversions-dev libpcl-dev
   libtf2-ros-dev libtf2-eigen-dev libtf2-sensor-msgs-dev libtf2-geometry-msgs-dev
   libvisualization-msgs-dev librviz-dev rviz python3-rostest librostest-dev librosbag-dev
-  python3-rosbag python3-roslaunch python3-rosmaster rosout libopencv-dev libeigen3-dev
+  python3-rosbag python3-roslaunch python3-rosmaster rosout libopencv-dev libyaml-cpp-dev libeigen3-dev
   libcv-bridge-dev libimage-transport-dev libgtest-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   python3-sensor-msgs python3-geometry-msgs python3-visualization-msgs python3-nav-msgs

@@ -95,3 +95,75 @@ void DrivableArea::filter(const Cloud& in, const Eigen::Isometry3d& sensor_to_ma
   out.is_dense = true;
 }
 }  // namespace lidar_tracking
+
+// ---- map_server-style map files ------------------------------------------------------------
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+
+namespace lidar_tracking
+{
+bool loadMapFile(const std::string& yaml_path, MapFile& out, std::string& error)
+{
+  try
+  {
+    const YAML::Node doc = YAML::LoadFile(yaml_path);
+    for (const char* key : { "image", "resolution", "origin", "occupied_thresh", "free_thresh" })
+      if (!doc[key])
+      {
+        error = yaml_path + ": missing key '" + key + "'";
+        return false;
+      }
+    std::filesystem::path image = doc["image"].as<std::string>();
+    if (image.is_relative())
+      image = std::filesystem::path(yaml_path).parent_path() / image;
+    const double resolution = doc["resolution"].as<double>();
+    const std::vector<double> origin = doc["origin"].as<std::vector<double>>();
+    const bool negate = doc["negate"] ? doc["negate"].as<int>() != 0 : false;
+    const double occupied = doc["occupied_thresh"].as<double>(), free = doc["free_thresh"].as<double>();
+    if (!(resolution > 0.0))
+    {
+      error = yaml_path + ": resolution must be > 0";
+      return false;
+    }
+    if (origin.size() != 3)
+    {
+      error = yaml_path + ": origin must be [x, y, yaw]";
+      return false;
+    }
+    if (!(free >= 0.0 && free <= occupied && occupied <= 1.0))
+    {
+      error = yaml_path + ": need 0 <= free_thresh <= occupied_thresh <= 1";
+      return false;
+    }
+    const cv::Mat grey = cv::imread(image.string(), cv::IMREAD_GRAYSCALE);
+    if (grey.empty())
+    {
+      error = yaml_path + ": cannot read the image " + image.string();
+      return false;
+    }
+    out.width = static_cast<uint32_t>(grey.cols);
+    out.height = static_cast<uint32_t>(grey.rows);
+    out.resolution = static_cast<float>(resolution);
+    out.origin = Eigen::Translation3d(origin[0], origin[1], 0.0) * Eigen::AngleAxisd(origin[2], Eigen::Vector3d::UnitZ());
+    out.cells.assign(static_cast<std::size_t>(out.width) * out.height, -1);
+    for (int row = 0; row < grey.rows; ++row)
+    {
+      const uint8_t* px = grey.ptr<uint8_t>(row);
+      int8_t* cell = out.cells.data() + static_cast<std::size_t>(grey.rows - 1 - row) * out.width;  // image top = far y
+      for (int col = 0; col < grey.cols; ++col)
+      {
+        const double p = negate ? px[col] / 255.0 : (255 - px[col]) / 255.0;
+        cell[col] = p > occupied ? 100 : (p < free ? 0 : -1);
+      }
+    }
+    return true;
+  }
+  catch (const std::exception& e)
+  {
+    error = yaml_path + ": " + e.what();
+    return false;
+  }
+}
+}  // namespace lidar_tracking

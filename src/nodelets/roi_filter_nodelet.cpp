@@ -54,6 +54,29 @@ private:
         [this](const CloudConstPtr& c, const ros::Time& at) { withTransform(c, at); },
         [this](const CloudConstPtr& c, const std::string& why) { transformFailed(c, why); });
     plain_sub_ = nh.subscribe<Cloud>("points_nonground", queue, &RoiFilterNodelet::cloudCallback, this);
+    // A map_server-style map file (yaml + image) instead of, or before, the latched topic.
+    std::string map_file, map_frame = "map";
+    pnh.param("map_file", map_file, map_file);
+    pnh.param("map_frame", map_frame, map_frame);
+    if (!map_file.empty())
+      loadMap(map_file, map_frame);
+  }
+
+  void loadMap(const std::string& path, const std::string& frame)
+  {
+    MapFile map;
+    std::string error;
+    auto area = std::make_shared<DrivableArea>();
+    if (!loadMapFile(path, map, error) ||
+        !area->set(map.width, map.height, map.resolution, map.origin, map.cells, margin_, free_threshold_, error))
+    {
+      NODELET_ERROR("ignoring map_file: %s", error.c_str());
+      return;
+    }
+    area_ = area;
+    waiting_->setTargetFrame(frame);
+    NODELET_INFO("drivable-area map from %s: %ux%u cells of %.2f m in frame '%s'", path.c_str(), map.width, map.height,
+                 map.resolution, frame.c_str());
   }
 
   void cloudCallback(const CloudConstPtr& cloud)

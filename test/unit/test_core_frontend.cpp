@@ -346,3 +346,68 @@ TEST(GroundZonePca, RampWhereOnePlaneFails)
   EXPECT_GE(zones.object_high_kept, zones.object_points_high * 99 / 100);
   EXPECT_LT(plane.f1(), zones.f1() - 0.05) << "plane_ransac should visibly fail on the ramp";
 }
+
+// ---- map_server-style map file ------------------------------------------------------------
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+TEST(MapFile, LoadsYamlAndPgmAsMapServerDoes)
+{
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("lt_map_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // 4 x 3 image: top row white (free), middle row black (occupied), bottom row mid-grey (unknown)
+  // except its first pixel, which is white.
+  cv::Mat img(3, 4, CV_8UC1);
+  img.row(0).setTo(254);
+  img.row(1).setTo(0);
+  img.row(2).setTo(128);
+  img.at<uint8_t>(2, 0) = 255;
+  ASSERT_TRUE(cv::imwrite((dir / "map.pgm").string(), img));
+  {
+    std::ofstream y(dir / "map.yaml");
+    y << "image: map.pgm\nresolution: 0.5\norigin: [10.0, -2.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\n"
+         "free_thresh: 0.196\n";
+  }
+  MapFile map;
+  std::string error;
+  ASSERT_TRUE(loadMapFile((dir / "map.yaml").string(), map, error)) << error;
+  EXPECT_EQ(map.width, 4u);
+  EXPECT_EQ(map.height, 3u);
+  EXPECT_FLOAT_EQ(map.resolution, 0.5f);
+  // Grid row 0 is the image's bottom row.
+  const std::vector<int8_t> expected = { 0, -1, -1, -1, 100, 100, 100, 100, 0, 0, 0, 0 };
+  EXPECT_EQ(map.cells, expected);
+  DrivableArea area;
+  ASSERT_TRUE(area.set(map.width, map.height, map.resolution, map.origin, map.cells, 0.0f, 50, error));
+  EXPECT_TRUE(area.drivable(10.1, -1.9));   // bottom-left free pixel
+  EXPECT_FALSE(area.drivable(10.6, -1.9));  // unknown
+  EXPECT_FALSE(area.drivable(10.1, -1.4));  // occupied
+  EXPECT_TRUE(area.drivable(11.9, -0.6));   // top row, free
+  EXPECT_FALSE(area.drivable(9.9, -1.9));   // outside the map
+
+  // negate: 1 turns black into free; a missing image and a missing key are errors.
+  {
+    std::ofstream y(dir / "neg.yaml");
+    y << "image: map.pgm\nresolution: 0.5\norigin: [0, 0, 0]\nnegate: 1\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  }
+  ASSERT_TRUE(loadMapFile((dir / "neg.yaml").string(), map, error)) << error;
+  EXPECT_EQ(map.cells[4], 0);
+  EXPECT_EQ(map.cells[8], 100);
+  {
+    std::ofstream y(dir / "bad.yaml");
+    y << "image: nothere.pgm\nresolution: 0.5\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  }
+  EXPECT_FALSE(loadMapFile((dir / "bad.yaml").string(), map, error));
+  EXPECT_NE(error.find("nothere.pgm"), std::string::npos);
+  {
+    std::ofstream y(dir / "nokey.yaml");
+    y << "image: map.pgm\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  }
+  EXPECT_FALSE(loadMapFile((dir / "nokey.yaml").string(), map, error));
+  EXPECT_NE(error.find("resolution"), std::string::npos);
+  fs::remove_all(dir);
+}

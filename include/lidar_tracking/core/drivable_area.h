@@ -14,6 +14,28 @@
 
 namespace lidar_tracking
 {
+/**
+ * @brief An occupancy grid read from a map_server-style map file: a YAML file with `image`
+ * (relative to the YAML file's folder), `resolution` (m per cell), `origin` [x, y, yaw] (pose
+ * of the lower-left pixel's corner), `negate`, `occupied_thresh` and `free_thresh`, and the
+ * image it names (any format OpenCV reads; colour is converted to grey).
+ *
+ * Cells follow map_server's trinary interpretation: occupancy p = (255 - grey) / 255 (or
+ * grey / 255 when `negate` is 1); p > occupied_thresh -> 100, p < free_thresh -> 0 (free),
+ * otherwise -1 (unknown). Row 0 of the grid is the image's bottom row. With DrivableArea's
+ * default free_threshold (50), only the free cells are drivable.
+ */
+struct MapFile
+{
+  uint32_t width = 0, height = 0;
+  float resolution = 0.0f;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+  std::vector<int8_t> cells;  ///< row-major, width * height, as OccupancyGrid data
+};
+
+/// Reads @p yaml_path and its image into @p out; false with @p error naming the problem.
+bool loadMapFile(const std::string& yaml_path, MapFile& out, std::string& error);
+
 class DrivableArea
 {
 public:

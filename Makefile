@@ -79,3 +79,11 @@ test-python: build eval-venv
 	@mkdir -p $(WS)/build/test_results/lidar_tracking
 	@$(ENV) $(EVAL_PY) -m pytest -q test/python --junitxml=$(WS)/build/test_results/lidar_tracking/pytest.xml
 # --- end evaluation (issue 4) ---
+
+# --- ground segmentation per preset (issue 5) ---
+# make ground-eval [GROUND_DURATION=8] [GROUND_SEED=1]   both ground methods on every preset, one table
+GROUND_DURATION ?= 8
+GROUND_SEED ?= 1
+.PHONY: ground-eval
+ground-eval: build eval-venv
+	@$(ENV) $(EVAL_PY) scripts/ground_eval.py --out "$(OUT)/ground_eval" --duration $(GROUND_DURATION) --seed $(GROUND_SEED)

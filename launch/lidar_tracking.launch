@@ -23,6 +23,8 @@
     <node pkg="nodelet" type="nodelet" name="prefilter" args="load lidar_tracking/PrefilterNodelet $(arg manager)" output="screen">
       <remap from="points_in" to="$(arg input_topic)"/>
       <param name="enabled" value="$(arg enable_prefilter)"/>
+      <param name="base_frame" value="$(arg base_frame)"/>
+      <param name="sensor_height" value="$(arg sensor_height)"/>
     </node>
 
     <node pkg="nodelet" type="nodelet" name="ground_removal" args="load lidar_tracking/GroundRemovalNodelet $(arg manager)" output="screen">

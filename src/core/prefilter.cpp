@@ -51,6 +51,7 @@ void prefilter(const Cloud& in, const PrefilterConfig& cfg, Cloud& out)
   std::unordered_set<uint64_t> voxels;
   const float inv_voxel = cfg.thinning == Thinning::Voxel ? 1.0f / cfg.voxel_size : 0.0f;
   std::size_t kept_before_uniform = 0;
+  const Eigen::Matrix<float, 3, 4> ego_from_cloud = cfg.cloud_to_ego.matrix().topRows<3>();
   for (const auto& p : in.points)
   {
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
@@ -60,8 +61,12 @@ void prefilter(const Cloud& in, const PrefilterConfig& cfg, Cloud& out)
       continue;
     if (cfg.crop_enabled && !cfg.crop.contains(p.x, p.y, p.z))
       continue;
-    if (cfg.ego_enabled && cfg.ego.contains(p.x, p.y, p.z))
-      continue;
+    if (cfg.ego_enabled)
+    {
+      const Eigen::Vector3f q = ego_from_cloud * Eigen::Vector4f(p.x, p.y, p.z, 1.0f);
+      if (cfg.ego.contains(q.x(), q.y(), q.z()))
+        continue;
+    }
     if (cfg.thinning == Thinning::Uniform && (kept_before_uniform++ % static_cast<std::size_t>(cfg.uniform_n)) != 0)
       continue;
     if (cfg.thinning == Thinning::Voxel && !voxels.insert(voxelKey(p.x, p.y, p.z, inv_voxel)).second)

@@ -8,6 +8,8 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <memory>
 
@@ -49,6 +51,17 @@ private:
     }
     int queue = 10;
     pnh.param("queue_size", queue, queue);
+    // The ego box is given in base_frame; the static base_frame -> cloud frame transform is
+    // looked up once it exists. Until then (or with no tf at all) the cloud frame is taken to
+    // sit sensor_height above base_frame, unrotated, with a throttled warning.
+    pnh.param("base_frame", base_frame_, base_frame_);
+    fallback_height_ = paramFloat(pnh, "sensor_height", fallback_height_);
+    cfg_.cloud_to_ego = Eigen::Translation3f(0, 0, fallback_height_) * Eigen::Isometry3f::Identity();
+    if (!base_frame_.empty() && cfg_.ego_enabled)
+    {
+      tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+      tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    }
 
     diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
     pub_ = nh.advertise<Cloud>("points_filtered", queue);
@@ -87,6 +100,8 @@ private:
       if (report.points_in == 0)
         NODELET_WARN_THROTTLE(5.0, "received a cloud with zero points");
       CloudPtr out(new Cloud);
+      if (enabled_ && tf_buffer_ && ego_frame_ != converted.header.frame_id)
+        lookupEgoTransform(converted.header.frame_id);
       if (enabled_)
         prefilter(converted, cfg_, *out);
       else
@@ -101,7 +116,30 @@ private:
     }
   }
 
+  /// The static base_frame -> cloud frame transform, once; the fallback until it exists.
+  void lookupEgoTransform(const std::string& cloud_frame)
+  {
+    try
+    {
+      // Static transform: the latest one is the one (Time(0)); it does not move with the stamp.
+      const auto tf = tf_buffer_->lookupTransform(base_frame_, cloud_frame, ros::Time(0));
+      cfg_.cloud_to_ego = tf2::transformToEigen(tf).cast<float>();
+      ego_frame_ = cloud_frame;
+      NODELET_INFO("ego box: %s -> %s found", base_frame_.c_str(), cloud_frame.c_str());
+    }
+    catch (const tf2::TransformException& e)
+    {
+      cfg_.cloud_to_ego = Eigen::Translation3f(0, 0, fallback_height_) * Eigen::Isometry3f::Identity();
+      NODELET_WARN_THROTTLE(10.0, "ego box: no transform %s -> %s yet (%s); assuming the sensor %.2f m above %s",
+                            base_frame_.c_str(), cloud_frame.c_str(), e.what(), fallback_height_, base_frame_.c_str());
+    }
+  }
+
   bool enabled_ = true;
+  std::string base_frame_ = "base_link", ego_frame_;
+  float fallback_height_ = 1.73f;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   PrefilterConfig cfg_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   ros::Subscriber sub_;

@@ -37,11 +37,36 @@ TEST(Prefilter, RangeEgoAndNan)
   PrefilterConfig cfg;
   cfg.min_range = 1.0f;
   cfg.max_range = 100.0f;
+  cfg.cloud_to_ego = Eigen::Translation3f(0, 0, 1.73f) * Eigen::Isometry3f::Identity();  // lidar 1.73 m up
   Cloud out;
   prefilter(in, cfg, out);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_FLOAT_EQ(out.points[0].x, 5.0f);
   EXPECT_FLOAT_EQ(out.points[1].x, 10.0f);
+}
+
+TEST(Prefilter, EgoBoxLivesInBaseLink)
+{
+  // The lidar 0.5 m ahead of base_link's origin, 1.73 m up, turned 90 deg left: its x axis is
+  // base_link's y axis. The box is base_link's x -2.5 .. 1.6, y +-1.1, z -0.27 .. 2.13.
+  PrefilterConfig cfg;
+  cfg.min_range = 0.0f;
+  cfg.cloud_to_ego = Eigen::Translation3f(0.5f, 0, 1.73f) * Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitZ());
+  Cloud in, out;
+  in.points = { pt(1.0f, 0, -1.0f),    // base (0.5, 1.0, 0.73): inside
+                pt(0, 1.5f, -1.0f),    // base (-1.0, 0, 0.73): inside
+                pt(0, -1.5f, -1.0f),   // base (2.0, 0, 0.73): ahead of the box's front (1.6)
+                pt(3.0f, 0, 0),        // base (0.5, 3.0, 1.73): beside the box
+                pt(0, 0, -2.1f) };     // base (0.5, 0, -0.37): below the box (the ground)
+  prefilter(in, cfg, out);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_FLOAT_EQ(out.points[0].y, -1.5f);
+  EXPECT_FLOAT_EQ(out.points[1].x, 3.0f);
+  EXPECT_FLOAT_EQ(out.points[2].z, -2.1f);
+  // The same box taken in the cloud's frame (identity) keeps the first two.
+  cfg.cloud_to_ego = Eigen::Isometry3f::Identity();
+  prefilter(in, cfg, out);
+  EXPECT_EQ(out.size(), 5u);
 }
 
 TEST(Prefilter, UniformAndVoxelThinning)

@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include <Eigen/Geometry>
+
 #include <string>
 
 #include "lidar_tracking/point_types.h"
@@ -38,7 +40,13 @@ struct PrefilterConfig
   bool crop_enabled = false; ///< keep only points inside `crop`
   AxisBox crop{ -120, -120, -5, 120, 120, 5 };
   bool ego_enabled = true;   ///< drop the ego vehicle's own returns inside `ego`
-  AxisBox ego{ -2.5f, -1.1f, -2.0f, 1.6f, 1.1f, 0.4f };
+  /// The ego box in the ego frame (base_link: on the ground under the vehicle, x forward). The
+  /// default is the former sensor-frame box (z -2.0 .. 0.4 m) for a lidar 1.73 m above base_link.
+  AxisBox ego{ -2.5f, -1.1f, -0.27f, 1.6f, 1.1f, 2.13f };
+  /// Pose of the cloud's frame in the ego box's frame (the static base_link -> lidar
+  /// transform): a point p of the cloud is tested as cloud_to_ego * p. Identity: the box is
+  /// in the cloud's frame.
+  Eigen::Isometry3f cloud_to_ego = Eigen::Isometry3f::Identity();
   Thinning thinning = Thinning::None;
   float voxel_size = 0.1f;   ///< m, for Thinning::Voxel
   int uniform_n = 10;        ///< keep every N-th point, for Thinning::Uniform

@@ -308,6 +308,11 @@ struct BinLayout
    */
   void buildCellTable(CellTable& t, float cell_size, float extent) const
   {
+    if (bins > std::numeric_limits<int16_t>::max())
+    {
+      t = CellTable();  // more bins than a cell can name: every point takes the exact path
+      return;
+    }
     t.extent = std::min(hi, extent);
     t.count = static_cast<int>(std::ceil(2.0f * t.extent / cell_size));
     t.inv_cell = t.count / (2.0f * t.extent);

@@ -319,7 +319,8 @@ Score score(const Cloud& c, const std::vector<uint8_t>& mask, const std::functio
   return s;
 }
 
-Score runZones(const std::function<float(float, float)>& h, GroundMethod method = GroundMethod::ZonePca)
+Score runZones(const std::function<float(float, float)>& h, GroundMethod method = GroundMethod::ZonePca,
+               const std::vector<int>& sectors = {})
 {
   Cloud c;
   addTerrain(c, h);
@@ -329,6 +330,8 @@ Score runZones(const std::function<float(float, float)>& h, GroundMethod method 
   addObject(c, 6, -4, h(6, -4), 0.5f, 1002);  // a low object (a child, a bollard)
   GroundConfig cfg;
   cfg.method = method;
+  if (!sectors.empty())
+    cfg.zone_sectors = sectors;
   std::vector<uint8_t> mask;
   segmentGround(c, cfg, mask);
   return score(c, mask, h);
@@ -338,6 +341,14 @@ Score runZones(const std::function<float(float, float)>& h, GroundMethod method 
 TEST(GroundZonePca, FlatGround)
 {
   const Score s = runZones([](float, float) { return -1.73f; });
+  EXPECT_GT(s.f1(), 0.99);
+  EXPECT_EQ(s.object_high_kept, s.object_points_high);
+}
+
+TEST(GroundZonePca, MoreBinsThanTheCellTablesNameStillWork)
+{
+  // 36,000 bins: beyond int16 cell entries, so every point takes the exact binning path.
+  const Score s = runZones([](float, float) { return -1.73f; }, GroundMethod::ZonePca, { 1000, 2000, 3000, 2000 });
   EXPECT_GT(s.f1(), 0.99);
   EXPECT_EQ(s.object_high_kept, s.object_points_high);
 }

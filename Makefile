@@ -92,3 +92,12 @@ camera-check: build
 	  [ -f "$$bag" ] || { $(ENV) make_scenario --preset urban_intersection --seed 1 --duration 3 --out "$$bag"; }; fi; \
 	if [ -z "$$kitti" ] && [ -d "$(DATA)/label_02" ]; then kitti="$(DATA)"; fi; \
 	$(ENV) python3 scripts/camera_check.py --bag "$$bag" $${kitti:+--kitti "$$kitti" --seq $(SEQ)}
+# --- end camera check ---
+
+# --- ground segmentation per preset (issue 5) ---
+# make ground-eval [GROUND_DURATION=8] [GROUND_SEED=1]   both ground methods on every preset, one table
+GROUND_DURATION ?= 8
+GROUND_SEED ?= 1
+.PHONY: ground-eval
+ground-eval: build eval-venv
+	@$(ENV) $(EVAL_PY) scripts/ground_eval.py --out "$(OUT)/ground_eval" --duration $(GROUND_DURATION) --seed $(GROUND_SEED)

@@ -50,6 +50,7 @@ def score(input_bag, output_bag, a):
                                           "parked_vehicle_speed_p95")}
     result["ground"] = metrics.ground_metrics(run.label_counts) if run.has_point_labels else \
         {"precision": None, "recall": None, "f1": None}
+    result["ground"].update(metrics.object_points_kept(run.label_counts, run.object_bottoms))
     details["state_truth"] = run.state_truth
     return run, matcher, result, details, det_samples, st_samples
 

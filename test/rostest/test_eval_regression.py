@@ -34,9 +34,10 @@ SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17}
-KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.25,
-             "tracking.vehicle.HOTA": 0.34, "tracking.cyclist.HOTA": 0.40,
-             "detection_targets.vehicle_recall_40m": 0.97}
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.30,
+             "tracking.vehicle.HOTA": 0.44, "tracking.cyclist.HOTA": 0.40,
+             "detection_targets.vehicle_recall_40m": 0.97,
+             "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,
              "state.yaw_rate_rmse": 0.16, "tracking.vehicle.IDS": 2}
 

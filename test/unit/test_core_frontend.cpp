@@ -37,11 +37,36 @@ TEST(Prefilter, RangeEgoAndNan)
   PrefilterConfig cfg;
   cfg.min_range = 1.0f;
   cfg.max_range = 100.0f;
+  cfg.cloud_to_ego = Eigen::Translation3f(0, 0, 1.73f) * Eigen::Isometry3f::Identity();  // lidar 1.73 m up
   Cloud out;
   prefilter(in, cfg, out);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_FLOAT_EQ(out.points[0].x, 5.0f);
   EXPECT_FLOAT_EQ(out.points[1].x, 10.0f);
+}
+
+TEST(Prefilter, EgoBoxLivesInBaseLink)
+{
+  // The lidar 0.5 m ahead of base_link's origin, 1.73 m up, turned 90 deg left: its x axis is
+  // base_link's y axis. The box is base_link's x -2.5 .. 1.6, y +-1.1, z -0.27 .. 2.13.
+  PrefilterConfig cfg;
+  cfg.min_range = 0.0f;
+  cfg.cloud_to_ego = Eigen::Translation3f(0.5f, 0, 1.73f) * Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitZ());
+  Cloud in, out;
+  in.points = { pt(1.0f, 0, -1.0f),    // base (0.5, 1.0, 0.73): inside
+                pt(0, 1.5f, -1.0f),    // base (-1.0, 0, 0.73): inside
+                pt(0, -1.5f, -1.0f),   // base (2.0, 0, 0.73): ahead of the box's front (1.6)
+                pt(3.0f, 0, 0),        // base (0.5, 3.0, 1.73): beside the box
+                pt(0, 0, -2.1f) };     // base (0.5, 0, -0.37): below the box (the ground)
+  prefilter(in, cfg, out);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_FLOAT_EQ(out.points[0].y, -1.5f);
+  EXPECT_FLOAT_EQ(out.points[1].x, 3.0f);
+  EXPECT_FLOAT_EQ(out.points[2].z, -2.1f);
+  // The same box taken in the cloud's frame (identity) keeps the first two.
+  cfg.cloud_to_ego = Eigen::Isometry3f::Identity();
+  prefilter(in, cfg, out);
+  EXPECT_EQ(out.size(), 5u);
 }
 
 TEST(Prefilter, UniformAndVoxelThinning)
@@ -295,7 +320,8 @@ Score score(const Cloud& c, const std::vector<uint8_t>& mask, const std::functio
   return s;
 }
 
-Score runZones(const std::function<float(float, float)>& h, GroundMethod method = GroundMethod::ZonePca)
+Score runZones(const std::function<float(float, float)>& h, GroundMethod method = GroundMethod::ZonePca,
+               const std::vector<int>& sectors = {})
 {
   Cloud c;
   addTerrain(c, h);
@@ -305,6 +331,8 @@ Score runZones(const std::function<float(float, float)>& h, GroundMethod method 
   addObject(c, 6, -4, h(6, -4), 0.5f, 1002);  // a low object (a child, a bollard)
   GroundConfig cfg;
   cfg.method = method;
+  if (!sectors.empty())
+    cfg.zone_sectors = sectors;
   std::vector<uint8_t> mask;
   segmentGround(c, cfg, mask);
   return score(c, mask, h);
@@ -314,6 +342,14 @@ Score runZones(const std::function<float(float, float)>& h, GroundMethod method 
 TEST(GroundZonePca, FlatGround)
 {
   const Score s = runZones([](float, float) { return -1.73f; });
+  EXPECT_GT(s.f1(), 0.99);
+  EXPECT_EQ(s.object_high_kept, s.object_points_high);
+}
+
+TEST(GroundZonePca, MoreBinsThanTheCellTablesNameStillWork)
+{
+  // 36,000 bins: beyond int16 cell entries, so every point takes the exact binning path.
+  const Score s = runZones([](float, float) { return -1.73f; }, GroundMethod::ZonePca, { 1000, 2000, 3000, 2000 });
   EXPECT_GT(s.f1(), 0.99);
   EXPECT_EQ(s.object_high_kept, s.object_points_high);
 }
@@ -484,4 +520,69 @@ TEST(DetectObjects, TwoParkedCarsStayTwo)
   ASSERT_EQ(boxes.size(), 2u);
   EXPECT_EQ(boxes[0].label, kClassCar);
   EXPECT_EQ(boxes[1].label, kClassCar);
+}
+
+// ---- map_server-style map file ------------------------------------------------------------
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+TEST(MapFile, LoadsYamlAndPgmAsMapServerDoes)
+{
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("lt_map_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // 4 x 3 image: top row white (free), middle row black (occupied), bottom row mid-grey (unknown)
+  // except its first pixel, which is white.
+  cv::Mat img(3, 4, CV_8UC1);
+  img.row(0).setTo(254);
+  img.row(1).setTo(0);
+  img.row(2).setTo(128);
+  img.at<uint8_t>(2, 0) = 255;
+  ASSERT_TRUE(cv::imwrite((dir / "map.pgm").string(), img));
+  {
+    std::ofstream y(dir / "map.yaml");
+    y << "image: map.pgm\nresolution: 0.5\norigin: [10.0, -2.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\n"
+         "free_thresh: 0.196\n";
+  }
+  MapFile map;
+  std::string error;
+  ASSERT_TRUE(loadMapFile((dir / "map.yaml").string(), map, error)) << error;
+  EXPECT_EQ(map.width, 4u);
+  EXPECT_EQ(map.height, 3u);
+  EXPECT_FLOAT_EQ(map.resolution, 0.5f);
+  // Grid row 0 is the image's bottom row.
+  const std::vector<int8_t> expected = { 0, -1, -1, -1, 100, 100, 100, 100, 0, 0, 0, 0 };
+  EXPECT_EQ(map.cells, expected);
+  DrivableArea area;
+  ASSERT_TRUE(area.set(map.width, map.height, map.resolution, map.origin, map.cells, 0.0f, 50, error));
+  EXPECT_TRUE(area.drivable(10.1, -1.9));   // bottom-left free pixel
+  EXPECT_FALSE(area.drivable(10.6, -1.9));  // unknown
+  EXPECT_FALSE(area.drivable(10.1, -1.4));  // occupied
+  EXPECT_TRUE(area.drivable(11.9, -0.6));   // top row, free
+  EXPECT_FALSE(area.drivable(9.9, -1.9));   // outside the map
+
+  // negate: 1 turns black into free; a missing image and a missing key are errors.
+  {
+    std::ofstream y(dir / "neg.yaml");
+    y << "image: map.pgm\nresolution: 0.5\norigin: [0, 0, 0]\nnegate: 1\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  }
+  ASSERT_TRUE(loadMapFile((dir / "neg.yaml").string(), map, error)) << error;
+  EXPECT_EQ(map.cells[4], 0);
+  EXPECT_EQ(map.cells[8], 100);
+  {
+    std::ofstream y(dir / "bad.yaml");
+    y << "image: nothere.pgm\nresolution: 0.5\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  }
+  EXPECT_FALSE(loadMapFile((dir / "bad.yaml").string(), map, error));
+  EXPECT_NE(error.find("nothere.pgm"), std::string::npos);
+  {
+    std::ofstream y(dir / "nokey.yaml");
+    y << "image: map.pgm\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  }
+  EXPECT_FALSE(loadMapFile((dir / "nokey.yaml").string(), map, error));
+  EXPECT_NE(error.find("resolution"), std::string::npos);
+  fs::remove_all(dir);
 }

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "lidar_tracking/core/clustering.h"
+#include "lidar_tracking/core/disjoint_set.h"
 
 namespace lidar_tracking
 {
@@ -40,24 +41,6 @@ inline float squaredDistance(const float* a, const float* b)
   return dx * dx + dy * dy + dz * dz;
 }
 
-struct DisjointSet
-{
-  std::vector<int> parent;
-  explicit DisjointSet(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a)
-  {
-    while (parent[a] != a)
-      a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(int a, int b)
-  {
-    a = find(a);
-    b = find(b);
-    if (a != b)
-      parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 constexpr int kNoCore = std::numeric_limits<int>::max();
 

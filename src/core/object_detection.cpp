@@ -30,19 +30,51 @@ float pointSegmentDistance(const Eigen::Vector2f& p, const Eigen::Vector2f& a, c
   return (a + t * ab - p).norm();
 }
 
-/// Smallest distance between two footprints (vertex to edge, both ways; hulls of 1-2 points
-/// degenerate to points and segments).
-float footprintGap(const std::vector<Eigen::Vector2f>& a, const std::vector<Eigen::Vector2f>& b)
+/// True when two footprints come within @p gap of each other (vertex to edge, both ways; hulls
+/// of 1-2 points degenerate to points and segments).
+bool footprintsWithin(const std::vector<Eigen::Vector2f>& a, const std::vector<Eigen::Vector2f>& b, float gap)
 {
-  float best = std::numeric_limits<float>::max();
   for (int pass = 0; pass < 2; ++pass)
   {
     const auto& p = pass == 0 ? a : b;
     const auto& q = pass == 0 ? b : a;
     for (const auto& v : p)
       for (std::size_t k = 0; k < q.size(); ++k)
-        best = std::min(best, pointSegmentDistance(v, q[k], q[(k + 1) % q.size()]));
+        if (pointSegmentDistance(v, q[k], q[(k + 1) % q.size()]) <= gap)
+          return true;
   }
+  return false;
+}
+
+/// Length >= width of the minimum-area rectangle around a set of points (a side of that
+/// rectangle lies along an edge of their convex hull; every pair direction is tried, which
+/// covers the hull's edges: the points here are two small hulls).
+Eigen::Vector2f minAreaRectangle(const std::vector<Eigen::Vector2f>& pts)
+{
+  float best_area = std::numeric_limits<float>::max();
+  Eigen::Vector2f best(0.0f, 0.0f);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (std::size_t j = i + 1; j < pts.size(); ++j)
+    {
+      Eigen::Vector2f u = pts[j] - pts[i];
+      const float len = u.norm();
+      if (len < 1e-4f)
+        continue;
+      u /= len;
+      float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
+      for (const auto& q : pts)
+      {
+        const float a = u.dot(q), b = u.x() * q.y() - u.y() * q.x();
+        min1 = std::min(min1, a), max1 = std::max(max1, a);
+        min2 = std::min(min2, b), max2 = std::max(max2, b);
+      }
+      const float area = (max1 - min1) * (max2 - min2);
+      if (area < best_area)
+      {
+        best_area = area;
+        best = Eigen::Vector2f(std::max(max1 - min1, max2 - min2), std::min(max1 - min1, max2 - min2));
+      }
+    }
   return best;
 }
 
@@ -77,7 +109,13 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
 
   // Candidate pairs: bounding boxes within the gap, heights overlapping, classes allowing it,
   // and a combined extent no longer than the longest vehicle class.
-  const float max_len = std::max({ cfg.car.max_length, cfg.truck.max_length, cfg.bus.max_length });
+  // Bounds of the union of the vehicle classes, for cheap rejections before any fit.
+  const float max_diag = std::max({ std::hypot(cfg.car.max_length, cfg.car.max_width),
+                                    std::hypot(cfg.truck.max_length, cfg.truck.max_width),
+                                    std::hypot(cfg.bus.max_length, cfg.bus.max_width) });
+  const float min_len = std::min({ cfg.car.min_length, cfg.truck.min_length, cfg.bus.min_length });
+  const float min_height = std::min({ cfg.car.min_height, cfg.truck.min_height, cfg.bus.min_height });
+  const float max_height = std::max({ cfg.car.max_height, cfg.truck.max_height, cfg.bus.max_height });
   std::vector<Extent> ext(n);
   for (std::size_t i = 0; i < n; ++i)
     ext[i] = extentOf(out[i].box);
@@ -107,11 +145,13 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       if (eb.z_lo > ea.z_hi + merge_gap || ea.z_lo > eb.z_hi + merge_gap)
         continue;
       const Eigen::Vector2f span = ea.hi.cwiseMax(eb.hi) - ea.lo.cwiseMin(eb.lo);
-      if (span.norm() > max_len * 1.05f)
+      const float height = std::max(ea.z_hi, eb.z_hi) - std::min(ea.z_lo, eb.z_lo);
+      if (span.norm() > max_diag || span.maxCoeff() < min_len * 0.7f || height < min_height || height > max_height)
         continue;
-      const float gap = footprintGap(out[a].box.footprint, out[b].box.footprint);
-      if (gap <= merge_gap)
-        pairs.push_back({ gap, static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)) });
+      // Ordered by the gap between the bounding boxes (a lower bound of the footprints' gap);
+      // the footprints themselves are checked when the pair comes up.
+      const Eigen::Vector2f d = (ea.lo - eb.hi).cwiseMax(eb.lo - ea.hi).cwiseMax(0.0f);
+      pairs.push_back({ d.norm(), static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)) });
     }
   }
   if (pairs.empty())
@@ -121,13 +161,31 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   });
 
   DisjointSet sets(n);
+  std::vector<std::vector<Eigen::Vector2f>> footprints(n);  // of the original clusters
+  for (std::size_t i = 0; i < n; ++i)
+    footprints[i] = out[i].box.footprint;
   std::vector<std::vector<int>> members(clusters);  // points of each group, at its root
   for (const Pair& p : pairs)
   {
     const int ra = sets.find(p.a), rb = sets.find(p.b);
     if (ra == rb || isPersonLike(out[ra].label) || isPersonLike(out[rb].label) ||
-        (isVehicle(out[ra].label) && isVehicle(out[rb].label)))
+        (isVehicle(out[ra].label) && isVehicle(out[rb].label)) ||
+        !footprintsWithin(footprints[p.a], footprints[p.b], merge_gap))
       continue;
+    // A cheap trial first: the minimum-area rectangle of the two footprints must already fit a
+    // vehicle class (the search-based fit below is at least as long, rarely wider).
+    {
+      std::vector<Eigen::Vector2f> corners(out[ra].box.footprint);
+      corners.insert(corners.end(), out[rb].box.footprint.begin(), out[rb].box.footprint.end());
+      const Eigen::Vector2f lw = minAreaRectangle(corners);
+      const float z_lo = std::min(out[ra].box.min_z, out[rb].box.min_z);
+      const float z_hi = std::max(out[ra].box.min_z + out[ra].box.dimensions.z(), out[rb].box.min_z + out[rb].box.dimensions.z());
+      FittedBox trial;
+      trial.dimensions = Eigen::Vector3f(lw.x(), lw.y(), z_hi - z_lo);
+      float confidence;
+      if (!isVehicle(classify(trial, cfg, confidence)))
+        continue;
+    }
     std::vector<int> joined(members[ra]);
     joined.insert(joined.end(), members[rb].begin(), members[rb].end());
     std::sort(joined.begin(), joined.end());

@@ -66,26 +66,22 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
   constexpr std::size_t kMaxScorePoints = 256;
   const std::size_t stride = std::max<std::size_t>(1, bev.size() / kMaxScorePoints);
   const std::vector<Eigen::Vector2f>& extent_pts = box.footprint.size() >= 3 ? box.footprint : bev;
+  // Structure-of-arrays copies so that Eigen evaluates each heading with SIMD packets.
+  Eigen::ArrayXf ex(extent_pts.size()), ey(extent_pts.size());
+  for (std::size_t k = 0; k < extent_pts.size(); ++k)
+    ex[k] = extent_pts[k].x(), ey[k] = extent_pts[k].y();
+  const std::size_t samples = (bev.size() + stride - 1) / stride;
+  Eigen::ArrayXf sx(samples), sy(samples);
+  for (std::size_t k = 0; k < samples; ++k)
+    sx[k] = bev[k * stride].x(), sy[k] = bev[k * stride].y();
   const auto closeness = [&](float theta) {
     const float c = std::cos(theta), s = std::sin(theta);
-    float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
-    for (const auto& q : extent_pts)
-    {
-      const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
-      min1 = std::min(min1, a);
-      max1 = std::max(max1, a);
-      min2 = std::min(min2, b);
-      max2 = std::max(max2, b);
-    }
-    float score = 0.0f;
-    for (std::size_t k = 0; k < bev.size(); k += stride)
-    {
-      const auto& q = bev[k];
-      const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
-      const float d1 = std::min(max1 - a, a - min1), d2 = std::min(max2 - b, b - min2);
-      score += 1.0f / std::max(std::min(d1, d2), 0.05f);
-    }
-    return score;
+    const float min1 = (c * ex + s * ey).minCoeff(), max1 = (c * ex + s * ey).maxCoeff();
+    const float min2 = (c * ey - s * ex).minCoeff(), max2 = (c * ey - s * ex).maxCoeff();
+    const auto a = c * sx + s * sy;
+    const auto b = c * sy - s * sx;
+    const auto d = (max1 - a).min(a - min1).min((max2 - b).min(b - min2));
+    return (1.0f / d.max(0.05f)).sum();
   };
   // An exhaustive search at angle_step_deg: a coarse-to-fine search was measured to pick worse
   // headings on KITTI (speed RMSE 0.41 -> 0.58 m/s through the tracker).

@@ -52,10 +52,11 @@ struct ClassifierConfig
   ClassBounds car{ 2.0f, 6.0f, 1.0f, 2.6f, 0.9f, 2.4f };
   ClassBounds truck{ 5.0f, 12.0f, 1.9f, 3.0f, 1.8f, 4.5f };
   ClassBounds bus{ 9.0f, 20.0f, 2.2f, 3.2f, 2.5f, 4.5f };
-  ClassBounds cyclist{ 1.2f, 2.3f, 0.3f, 1.2f, 1.0f, 2.2f };
-  /// A person's footprint is at least about shoulder depth (0.3 m) along its longer side; thinner
-  /// clusters are poles and posts.
-  ClassBounds pedestrian{ 0.3f, 1.2f, 0.1f, 1.2f, 0.9f, 2.2f };
+  /// A cyclist is often seen only in part (rider and rear wheel): 0.9 m is enough length.
+  ClassBounds cyclist{ 0.9f, 2.3f, 0.3f, 1.2f, 1.0f, 2.2f };
+  /// A person's footprint is at least about shoulder depth (0.3 m) along its longer side (thinner
+  /// clusters are poles and posts) and at most a long stride (0.9 m).
+  ClassBounds pedestrian{ 0.3f, 0.9f, 0.1f, 1.2f, 0.9f, 2.2f };
   bool keep_unknown = true;  ///< publish clusters that fit no class as CLASS_UNKNOWN
 };
 

@@ -95,8 +95,8 @@ camera-check: build
 # --- end camera check ---
 
 # --- ground segmentation per preset (issue 5) ---
-# make ground-eval [GROUND_DURATION=8] [GROUND_SEED=1]   both ground methods on every preset, one table
-GROUND_DURATION ?= 8
+# make ground-eval [GROUND_DURATION=20] [GROUND_SEED=1]   both ground methods on every preset, one table
+GROUND_DURATION ?= 20
 GROUND_SEED ?= 1
 .PHONY: ground-eval
 ground-eval: build eval-venv

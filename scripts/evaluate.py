@@ -46,6 +46,7 @@ def score(input_bag, output_bag, a):
     st, st_samples = metrics.state_metrics(run.frames_gt, run.frames_trk, matcher)
     details["state"] = st
     result["state"] = {k: st[k] for k in ("speed_rmse", "velocity_rmse", "yaw_err_deg_median", "yaw_rate_rmse",
+                                          "vehicle_speed_rmse", "vehicle_yaw_rate_rmse",
                                           "moving_vehicle_yaw_err_deg_median", "parked_vehicle_speed_median",
                                           "parked_vehicle_speed_p95")}
     result["ground"] = metrics.ground_metrics(run.label_counts) if run.has_point_labels else \

@@ -104,10 +104,10 @@ def detection_metrics(frames_gt, frames_det, radius=1.0):
 
 def state_metrics(frames_gt, frames_trk, matcher):
     """State errors of confirmed tracks matched (per frame) to cared-for GT with a known state.
-    Also: heading error of moving vehicles (GT speed > 1 m/s, full circle: the direction must be
+    Also, for vehicles only (the tracker issue's targets): speed and yaw-rate RMSE, heading error of moving vehicles (GT speed > 1 m/s, full circle: the direction must be
     resolved) and the speed reported for parked vehicles (GT speed < 0.1 m/s)."""
     speed, vel, yaw, yaw_rate, samples = [], [], [], [], []
-    moving_yaw, parked_speed = [], []
+    moving_yaw, parked_speed, veh_speed, veh_yaw_rate = [], [], [], []
     veh = GROUPS["vehicle"]
     for gts, trks in zip(frames_gt, frames_trk):
         care = [g for g in gts if g["care"] and g.get("state_valid", True)]
@@ -121,6 +121,9 @@ def state_metrics(frames_gt, frames_trk, matcher):
                 yaw_rate.append(t["yaw_rate"] - g["yaw_rate"])
             samples.append((g["range"], math.hypot(g["x"] - t["x"], g["y"] - t["y"]), vel[-1]))
             if g["label"] in veh:
+                veh_speed.append(speed[-1])
+                if t.get("has_yaw_rate") and g.get("has_yaw_rate", True):
+                    veh_yaw_rate.append(yaw_rate[-1])
                 gs = math.hypot(g["vx"], g["vy"])
                 if gs > 1.0:
                     moving_yaw.append(yaw[-1])
@@ -132,6 +135,7 @@ def state_metrics(frames_gt, frames_trk, matcher):
     return {"speed_rmse": rmse(speed), "velocity_rmse": rmse(vel),
             "yaw_err_deg_median": math.degrees(float(np.median(yaw))) if yaw else None,
             "yaw_rate_rmse": rmse(yaw_rate), "samples": len(vel),
+            "vehicle_speed_rmse": rmse(veh_speed), "vehicle_yaw_rate_rmse": rmse(veh_yaw_rate),
             "moving_vehicle_yaw_err_deg_median": math.degrees(float(np.median(moving_yaw))) if moving_yaw else None,
             "parked_vehicle_speed_median": float(np.median(parked_speed)) if parked_speed else None,
             "parked_vehicle_speed_p95": float(np.percentile(parked_speed, 95)) if parked_speed else None}, samples

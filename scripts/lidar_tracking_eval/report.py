@@ -56,9 +56,11 @@ def table(result, details, run, matcher):
                  % ("exact simulator" if run.state_truth == "exact" else "finite-difference (labelled positions)",
                     st["samples"], _fmt(st["speed_rmse"]), _fmt(st["velocity_rmse"]), _fmt(st["yaw_err_deg_median"], 1),
                     _fmt(st["yaw_rate_rmse"])))
-    lines.append("  moving vehicles (> 1 m/s): heading error median %s deg;  parked vehicles (< 0.1 m/s): reported speed "
-                 "median %s, p95 %s m/s" % (_fmt(st.get("moving_vehicle_yaw_err_deg_median"), 1),
-                                            _fmt(st.get("parked_vehicle_speed_median")), _fmt(st.get("parked_vehicle_speed_p95"))))
+    lines.append("  vehicles only: speed RMSE %s m/s  yaw-rate RMSE %s rad/s;  moving vehicles (> 1 m/s): heading error "
+                 "median %s deg;  parked vehicles (< 0.1 m/s): reported speed median %s, p95 %s m/s"
+                 % (_fmt(st.get("vehicle_speed_rmse")), _fmt(st.get("vehicle_yaw_rate_rmse")),
+                    _fmt(st.get("moving_vehicle_yaw_err_deg_median"), 1),
+                    _fmt(st.get("parked_vehicle_speed_median")), _fmt(st.get("parked_vehicle_speed_p95"))))
     gr = result["ground"]
     lines.append("ground segmentation (per-point labels): precision %s  recall %s  F1 %s"
                  % (_fmt(gr["precision"]), _fmt(gr["recall"]), _fmt(gr["f1"])) if gr["f1"] is not None else

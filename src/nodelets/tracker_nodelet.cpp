@@ -50,6 +50,11 @@ private:
     pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
     pnh.param("min_class_share", cfg.min_class_share, cfg.min_class_share);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
+    // Noise model (start-up only): measurement and process standard deviations.
+    pnh.param("meas_pos_std", cfg.meas_pos_std, cfg.meas_pos_std);
+    pnh.param("meas_yaw_std", cfg.meas_yaw_std, cfg.meas_yaw_std);
+    pnh.param("accel_std", cfg.accel_std, cfg.accel_std);
+    pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0))
     {
       NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gates > 0); using defaults");

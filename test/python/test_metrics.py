@@ -81,3 +81,30 @@ def test_object_points_kept():
     r = metrics.object_points_kept(counts, [{1001: -1.7}, {1001: -1.7}])
     assert r["object_points_above"] == 50 and r["object_points_kept"] == pytest.approx(0.8)
     assert metrics.object_points_kept(counts, [{}, {}])["object_points_kept"] is None
+
+
+def test_vehicle_state_and_detection_targets():
+    # A moving car (speed error 0.5, yaw-rate error 0.1) and a walking pedestrian (speed error
+    # 1.0, yaw-rate error 0.5): the vehicle-only figures see the car alone. A parked car reports
+    # 0.05 m/s. Heading of the moving car is off by 0.2 rad, full circle.
+    gt = [[obj(1, 0, 0, vx=10.0, has_yaw_rate=True, yaw_rate=0.0, hits=100),
+           obj(2, 10, 10, label=5, vx=1.0, has_yaw_rate=True, yaw_rate=0.0, hits=100),
+           obj(3, -10, 5, vx=0.0, has_yaw_rate=True, hits=100)]]
+    trk = [[obj(11, 0, 0, vx=10.5, yaw=0.2, has_yaw_rate=True, yaw_rate=0.1),
+            obj(12, 10, 10, label=5, vx=2.0, has_yaw_rate=True, yaw_rate=0.5),
+            obj(13, -10, 5, vx=0.05, has_yaw_rate=True)]]
+    s, _ = metrics.state_metrics(gt, trk, Matcher("distance", 2.0))
+    assert s["vehicle_speed_rmse"] == pytest.approx(math.sqrt((0.5 ** 2 + 0.05 ** 2) / 2))
+    assert s["vehicle_yaw_rate_rmse"] == pytest.approx(math.sqrt(0.1 ** 2 / 2))
+    assert s["speed_rmse"] > s["vehicle_speed_rmse"]
+    assert s["moving_vehicle_yaw_err_deg_median"] == pytest.approx(math.degrees(0.2))
+    assert s["parked_vehicle_speed_median"] == pytest.approx(0.05)
+    # Detection targets: the parked car split into two detections on its footprint; the moving
+    # car detected as unknown (counts for recall, not as a vehicle); the pedestrian missed.
+    det = [[obj(21, 0.3, 0, label=0), obj(22, -11.0, 5), obj(23, -9.0, 5, label=0)]]
+    dt = metrics.detection_targets(gt, det)
+    assert dt["vehicle_recall_40m"] == pytest.approx(1.0)
+    assert dt["vehicle_recall_40m_as_vehicle"] == pytest.approx(0.5)
+    assert dt["parked_split_rate"] == pytest.approx(1.0)
+    gt[0][2]["hits"] = 10  # below the 30 points of the split statistic
+    assert metrics.detection_targets(gt, det)["parked_split_rate"] is None

@@ -33,13 +33,14 @@ SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f
                 "tracking.vehicle.MOTA": 0.33, "tracking.vehicle.HOTA": 0.38,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
-                "state.yaw_rate_rmse": 0.17}
+                "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.28, "state.vehicle_yaw_rate_rmse": 0.08,
+                "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.30,
              "tracking.vehicle.HOTA": 0.44, "tracking.cyclist.HOTA": 0.40,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,
-             "state.yaw_rate_rmse": 0.16, "tracking.vehicle.IDS": 2}
+             "state.yaw_rate_rmse": 0.16, "state.vehicle_yaw_rate_rmse": 0.14, "tracking.vehicle.IDS": 2}
 
 
 def make_scenario_exe():

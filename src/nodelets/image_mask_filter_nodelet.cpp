@@ -43,13 +43,10 @@ private:
     cv::Mat keep;
   };
 
-  struct Camera
+  struct Camera : CameraCalibration
   {
     CameraTopics topics;
     ros::Subscriber mask_sub, info_sub;
-    CameraModel model;
-    bool have_model = false;
-    std::string info_frame;
     std::deque<Mask> masks;
   };
 
@@ -122,14 +119,8 @@ private:
   void infoCallback(Camera& cam, const sensor_msgs::CameraInfoConstPtr& info)
   {
     std::string error;
-    if (!cam.model.fromCameraInfo(*info, &error))
-    {
+    if (!cam.update(*info, &error))
       NODELET_ERROR_THROTTLE(5.0, "camera '%s': unusable camera_info: %s", cam.topics.name.c_str(), error.c_str());
-      cam.have_model = false;
-      return;
-    }
-    cam.have_model = true;
-    cam.info_frame = info->header.frame_id;
   }
 
   void addMask(Camera& cam, Mask mask)

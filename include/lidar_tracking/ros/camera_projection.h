@@ -115,4 +115,21 @@ bool boxImageRect(const CameraModel& model, const OverlayBox& box, double min_de
  */
 bool drawBox(cv::Mat& bgr, const CameraModel& model, const OverlayBox& box, double min_depth,
              double caption_min_height = 0.0);
+/// A camera's calibration as its camera_info topic last gave it (both camera nodelets keep one).
+struct CameraCalibration
+{
+  CameraModel model;
+  bool have_model = false;  ///< the last camera_info was usable
+  std::string info_frame;   ///< frame of the last usable camera_info
+
+  /// Takes @p info; on an unusable one returns false with @p error set and has no model until
+  /// a usable one arrives.
+  bool update(const sensor_msgs::CameraInfo& info, std::string* error)
+  {
+    have_model = model.fromCameraInfo(info, error);
+    if (have_model)
+      info_frame = info.header.frame_id;
+    return have_model;
+  }
+};
 }  // namespace lidar_tracking

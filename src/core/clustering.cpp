@@ -138,6 +138,10 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
   // Points sorted by column, then by z cell inside a column: two counting sorts (z first, then a
   // stable one by column), coordinates copied alongside for cache locality.
   const std::size_t ncol = col_xy.size();
+  std::vector<int> col_start(ncol + 1, 0);  // first sorted position of every column
+  for (std::size_t i = 0; i < n; ++i)
+    ++col_start[point_col[i] + 1];
+  std::partial_sum(col_start.begin(), col_start.end(), col_start.begin());
   std::vector<int> order(n);
   {
     int zmin = 0, zmax = -1;
@@ -162,17 +166,10 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
       std::iota(by_z.begin(), by_z.end(), 0);
       std::stable_sort(by_z.begin(), by_z.end(), [&](int a, int b) { return point_z[a] < point_z[b]; });
     }
-    std::vector<int> fill(ncol + 1, 0);
-    for (std::size_t i = 0; i < n; ++i)
-      ++fill[point_col[i] + 1];
-    std::partial_sum(fill.begin(), fill.end(), fill.begin());
+    std::vector<int> fill(col_start.begin(), col_start.end() - 1);
     for (int i : by_z)
       order[fill[point_col[i]]++] = i;
   }
-  std::vector<int> col_start(ncol + 1, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    ++col_start[point_col[i] + 1];
-  std::partial_sum(col_start.begin(), col_start.end(), col_start.begin());
   std::vector<float> xyz(3 * n);
   for (std::size_t k = 0; k < n; ++k)
   {

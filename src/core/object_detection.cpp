@@ -164,7 +164,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   std::vector<std::vector<Eigen::Vector2f>> footprints(n);  // of the original clusters
   for (std::size_t i = 0; i < n; ++i)
     footprints[i] = out[i].box.footprint;
-  std::vector<std::vector<int>> members(clusters);  // points of each group, at its root
+  Clusters members(std::move(clusters));  // points of each group, at its root
   for (const Pair& p : pairs)
   {
     const int ra = sets.find(p.a), rb = sets.find(p.b);

@@ -36,6 +36,8 @@ std::string validate(const GroundConfig& cfg)
       return "zone_edges must increase and every zone needs >= 1 ring and sector";
   if (!(cfg.plane_distance > 0.0f) || cfg.plane_iterations < 1 || cfg.seed_points < 1)
     return "plane_distance, plane_iterations and seed_points must be > 0";
+  if (cfg.max_fit_points != 0 && cfg.max_fit_points < cfg.seed_points)
+    return "max_fit_points must be 0 (all points) or at least seed_points";
   if (!(cfg.min_normal_z > 0.0f && cfg.min_normal_z <= 1.0f))
     return "min_normal_z must be in (0, 1]";
   return "";
@@ -141,6 +143,30 @@ void segmentGround(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint
   GroundSegmenter().segment(cloud, cfg, is_ground);
 }
 
+namespace
+{
+void finish(Cloud& c)
+{
+  c.width = static_cast<uint32_t>(c.points.size());
+  c.height = 1;
+  c.is_dense = true;
+}
+}  // namespace
+
+void extractNonGround(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& nonground)
+{
+  nonground.clear();
+  nonground.header = in.header;
+  std::size_t n_ground = 0;
+  for (std::size_t i = 0; i < in.points.size(); ++i)
+    n_ground += is_ground[i] != 0;
+  nonground.points.reserve(in.points.size() - n_ground);
+  for (std::size_t i = 0; i < in.points.size(); ++i)
+    if (!is_ground[i])
+      nonground.points.push_back(in.points[i]);
+  finish(nonground);
+}
+
 void splitByMask(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& ground, Cloud& nonground)
 {
   ground.clear();
@@ -155,11 +181,7 @@ void splitByMask(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& 
   nonground.points.reserve(in.points.size() - n_ground);
   for (std::size_t i = 0; i < in.points.size(); ++i)
     (is_ground[i] ? ground : nonground).points.push_back(in.points[i]);
-  for (Cloud* c : { &ground, &nonground })
-  {
-    c->width = static_cast<uint32_t>(c->points.size());
-    c->height = 1;
-    c->is_dense = true;
-  }
+  finish(ground);
+  finish(nonground);
 }
 }  // namespace lidar_tracking

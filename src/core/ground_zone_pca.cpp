@@ -83,14 +83,6 @@ struct PlaneFit
   float flatness = 0;  // smallest eigenvalue of the scatter (m^2)
 };
 
-/// One point of a bin: coordinates and its index in the cloud, 16 bytes; the counting sort
-/// scatters these (one store per point), each bin is then unpacked into a BinSpan.
-struct BinPoint
-{
-  float x, y, z;
-  int idx;
-};
-
 /// One bin's points as structure of arrays, for four-wide processing (the arrays are padded by
 /// four entries, so a load at the bin's end never leaves them).
 struct BinSpan
@@ -126,6 +118,26 @@ inline Vec4 abs4(Vec4 v)
 }
 
 inline float sum4(Vec4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
+inline Vec4 blend(Vec4i mask, Vec4 a, Vec4 b)  // a where mask, else b
+{
+  return reinterpret_cast<Vec4>((reinterpret_cast<Vec4i>(a) & mask) | (reinterpret_cast<Vec4i>(b) & ~mask));
+}
+
+/// fastAngle() of four points at once: the same operations in the same order, so the same
+/// result bit for bit.
+inline Vec4 fastAngle4(Vec4 y, Vec4 x)
+{
+  const Vec4 ax = abs4(x), ay = abs4(y);
+  const Vec4i y_gt = ay > ax;
+  const Vec4 mx = blend(y_gt, ay, ax), mn = blend(y_gt, ax, ay);
+  const Vec4 a = mn / blend(mx > splat(1e-30f), mx, splat(1e-30f)), s = a * a;
+  Vec4 r = ((splat(-0.0464964749f) * s + splat(0.15931422f)) * s - splat(0.327622764f)) * s * a + a;
+  r = blend(y_gt, splat(1.57079637f) - r, r);
+  r = blend(x < splat(0.0f), splat(3.14159274f) - r, r);
+  r = blend(y < splat(0.0f), splat(kTwoPi) - r, r);
+  return blend(r >= splat(kTwoPi), splat(0.0f), r);
+}
 
 /// PCA plane through the points of @p bin selected by use(x, y, z), four points at a time
 /// (use returns a lane mask). Sums are taken relative to the bin's first point, so float
@@ -236,9 +248,6 @@ struct BinLayout
         ++ring;
       lut[cell] = static_cast<int16_t>(ring);
     }
-    buildCellTable(fine, 0.05f, 12.0f);
-    buildCellTable(middle, 0.125f, 24.0f);
-    buildCellTable(coarse, 0.25f, 48.0f);
   }
 
   /// Ring of squared range r2 (lo^2 <= r2 < hi^2); non-decreasing in r2.
@@ -260,100 +269,122 @@ struct BinLayout
     return ring_first_bin[ring] + sectorOf(ring, x, y);
   }
 
-  static constexpr int16_t kStraddles = -2;
-
-  /// A Cartesian grid of square cells around the sensor, each holding the bin of all its
-  /// points (-1: none), or kStraddles when a bin edge crosses it.
-  struct CellTable
-  {
-    float extent = 0, inv_cell = 0;
-    int count = 0;
-    std::vector<int16_t> cells;
-
-    /// The cell's entry, or kStraddles outside the table.
-    int lookup(float x, float y) const
-    {
-      if (!(std::fabs(x) < extent && std::fabs(y) < extent))
-        return kStraddles;
-      const int cx = std::min(count - 1, static_cast<int>((x + extent) * inv_cell));
-      const int cy = std::min(count - 1, static_cast<int>((y + extent) * inv_cell));
-      return cells[static_cast<std::size_t>(cy) * count + cx];
-    }
-  };
-  // Fine cells near the sensor, where bins are small and most points are; coarser farther out.
-  // Together about 0.9 MB, built once per configuration (about 20 ms).
-  CellTable fine, middle, coarse;
-
-  /// Bin of any point, -1 outside the zones. Most points are answered by a cell table; points
-  /// in cells that straddle a bin edge, and beyond the tables, are computed.
+  /// Bin of point (x, y), -1 outside the zones.
   int binOf(float x, float y) const
   {
-    int v = fine.lookup(x, y);
-    if (v == kStraddles)
-      v = middle.lookup(x, y);
-    if (v == kStraddles)
-      v = coarse.lookup(x, y);
-    if (v != kStraddles)
-      return v;
     const float r2 = x * x + y * y;
     return r2 >= lo2 && r2 < hi2 ? exactBin(r2, x, y) : -1;
   }
 
   /**
-   * A cell gets a bin when all of it lies in one ring (its nearest and farthest squared ranges
-   * map to the same ring; ringOf is monotonic) and one sector (its four corners, which bound
-   * its angles, map to the same sector, and it does not cross the +x axis where the angle
-   * wraps). fastAngle is monotonic in the true angle, so the table gives the same bin as
-   * exactBin() for every point inside such a cell.
+   * binOf() of every point into @p bin_of, and the points per bin added to @p counts
+   * (counts[-1] must be valid: it collects the points outside the zones). Four points at a time,
+   * with the same operations as binOf(), so the same bins.
    */
-  void buildCellTable(CellTable& t, float cell_size, float extent) const
+  void binsOf(const Cloud& cloud, int* bin_of, int* counts, std::vector<int>& lane_counts) const
   {
-    if (bins > std::numeric_limits<int16_t>::max())
+    const std::size_t n = cloud.points.size();
+    const auto* p = cloud.points.data();
+    // One histogram per lane: consecutive points mostly fall in the same bin, and one shared
+    // counter would make every increment wait for the previous one's store.
+    const std::size_t stride = static_cast<std::size_t>(bins) + 1;
+    lane_counts.assign(4 * stride, 0);
+    int* lane[4] = { lane_counts.data() + 1, lane_counts.data() + 1 + stride, lane_counts.data() + 1 + 2 * stride,
+                     lane_counts.data() + 1 + 3 * stride };
+    const Vec4 vlo2 = splat(lo2), vhi2 = splat(hi2), vinv = splat(inv_step2);
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4)
     {
-      t = CellTable();  // more bins than a cell can name: every point takes the exact path
-      return;
-    }
-    t.extent = std::min(hi, extent);
-    t.count = static_cast<int>(std::ceil(2.0f * t.extent / cell_size));
-    t.inv_cell = t.count / (2.0f * t.extent);
-    const float size = 1.0f / t.inv_cell;
-    t.cells.assign(static_cast<std::size_t>(t.count) * t.count, kStraddles);
-    for (int cy = 0; cy < t.count; ++cy)
-      for (int cx = 0; cx < t.count; ++cx)
+      const Vec4 x = { p[i].x, p[i + 1].x, p[i + 2].x, p[i + 3].x };
+      const Vec4 y = { p[i].y, p[i + 1].y, p[i + 2].y, p[i + 3].y };
+      const Vec4 r2 = x * x + y * y;
+      const Vec4i in = (r2 >= vlo2) & (r2 < vhi2);
+      // Lanes outside the zones look up ring 0 (every table index stays valid); -1 at the end.
+      const Vec4 r2_in = blend(in, r2, splat(0.0f));
+      const Vec4i c = __builtin_convertvector(r2_in * vinv, Vec4i);
+      const Vec4 angle = fastAngle4(y, x);
+      Vec4i ring = { lut[c[0]], lut[c[1]], lut[c[2]], lut[c[3]] };
+      const Vec4 next = { ring_lo2[ring[0] + 1], ring_lo2[ring[1] + 1], ring_lo2[ring[2] + 1], ring_lo2[ring[3] + 1] };
+      ring -= (r2_in >= next);  // a true comparison is -1: one ring up, as in ringOf()
+      const Vec4 scale = { ring_scale[ring[0]], ring_scale[ring[1]], ring_scale[ring[2]], ring_scale[ring[3]] };
+      const Vec4i first = { ring_first_bin[ring[0]], ring_first_bin[ring[1]], ring_first_bin[ring[2]], ring_first_bin[ring[3]] };
+      const Vec4i last = { ring_sectors[ring[0]] - 1, ring_sectors[ring[1]] - 1, ring_sectors[ring[2]] - 1, ring_sectors[ring[3]] - 1 };
+      Vec4i sector = __builtin_convertvector(angle * scale, Vec4i);
+      sector = sector < last ? sector : last;
+      const Vec4i bv = (first + sector) | ~in;  // -1 outside
+      for (int j = 0; j < 4; ++j)
       {
-        const float x0 = -t.extent + cx * size, x1 = x0 + size, y0 = -t.extent + cy * size, y1 = y0 + size;
-        const float dx = x0 > 0 ? x0 : (x1 < 0 ? -x1 : 0.0f), dy = y0 > 0 ? y0 : (y1 < 0 ? -y1 : 0.0f);
-        const float fx = std::max(std::fabs(x0), std::fabs(x1)), fy = std::max(std::fabs(y0), std::fabs(y1));
-        const float rmin2 = dx * dx + dy * dy, rmax2 = fx * fx + fy * fy;
-        int16_t& v = t.cells[static_cast<std::size_t>(cy) * t.count + cx];
-        if (rmax2 < lo2 || rmin2 >= hi2)
-        {
-          v = -1;
-          continue;
-        }
-        if (rmin2 < lo2 || rmax2 >= hi2)
-          continue;  // straddles the inner or outer limit
-        const int ring = ringOf(rmin2);
-        if (ringOf(rmax2) != ring || (y0 <= 0.0f && y1 >= 0.0f && x1 >= 0.0f) || (dx == 0.0f && dy == 0.0f))
-          continue;
-        const int sector = sectorOf(ring, x0, y0);
-        if (sectorOf(ring, x1, y0) != sector || sectorOf(ring, x0, y1) != sector || sectorOf(ring, x1, y1) != sector)
-          continue;
-        v = static_cast<int16_t>(ring_first_bin[ring] + sector);
+        ++lane[j][bv[j]];
+        bin_of[i + j] = bv[j];
       }
+    }
+    for (int b = -1; b < bins; ++b)
+      counts[b] += lane[0][b] + lane[1][b] + lane[2][b] + lane[3][b];
+    for (; i < n; ++i)
+    {
+      const int b = binOf(p[i].x, p[i].y);
+      ++counts[b];
+      bin_of[i] = b;
+    }
   }
 };
 }  // namespace
+
+namespace detail
+{
+/**
+ * Mean of the @p k lowest of @p z[0, n) (all of them when n <= k).
+ * For a large bin a full selection is most of the bin's cost, so the candidates are narrowed
+ * first: a strided sample of 64 gives a height below which about 4k points should lie, one
+ * branch-free pass keeps the points at or below it, and the selection runs on those. When fewer
+ * than k pass (a sample can mislead), the selection runs on all points. Exact either way.
+ */
+float meanOfLowest(const float* z, int n, int k, std::vector<float>& buf)
+{
+  k = std::max(1, std::min(k, n));
+  if (buf.size() < static_cast<std::size_t>(n))
+    buf.resize(n);
+  float* b = buf.data();
+  int c = n;
+  constexpr int kSamples = 64;
+  if (n > 8 * k && n > 4 * kSamples)
+  {
+    float sample[kSamples];
+    const int stride = n / kSamples;
+    for (int s = 0; s < kSamples; ++s)
+      sample[s] = z[s * stride];
+    const int m = std::min(kSamples - 1, (4 * k * kSamples + n - 1) / n);
+    std::nth_element(sample, sample + m, sample + kSamples);
+    const float t = sample[m];
+    c = 0;
+    for (int j = 0; j < n; ++j)
+    {
+      b[c] = z[j];
+      c += z[j] <= t;
+    }
+    if (c < k)
+      c = n;
+  }
+  if (c == n)
+    std::copy(z, z + n, b);
+  std::nth_element(b, b + (k - 1), b + c);
+  float sum = 0;
+  for (int j = 0; j < k; ++j)
+    sum += b[j];
+  return sum / static_cast<float>(k);
+}
+}  // namespace detail
 
 struct GroundSegmenter::Workspace
 {
   BinLayout layout;
   std::vector<int> bin_of;       // per point, -1 outside the zones
-  std::vector<int> start;        // per bin: first entry in pts (bins + 1 entries)
+  std::vector<int> start;        // per bin: first entry in order (bins + 1 entries)
   std::vector<int> fill;
-  std::vector<BinPoint> pts;      // points sorted by bin
+  std::vector<int> lane_counts;  // binsOf's four histograms
+  std::vector<int> order;         // point indices sorted by bin
   std::vector<float> bx, by, bz;  // one bin's points unpacked (padded by 4)
-  std::vector<int> bi;
+  std::vector<float> fx, fy, fz;  // the sample its planes are fitted to (max_fit_points)
   std::vector<float> zs;
 };
 
@@ -387,15 +418,35 @@ void GroundSegmenter::segment(const Cloud& cloud, const GroundConfig& cfg, std::
 
 namespace
 {
-/// Copies one bin's points into the workspace's structure-of-arrays buffers.
-BinSpan unpack(const BinPoint* pts, int n, GroundSegmenter::Workspace& ws)
+/// Copies the points @p idx[0, n) of one bin into the workspace's structure-of-arrays buffers.
+BinSpan unpack(const Cloud& cloud, const int* idx, int n, GroundSegmenter::Workspace& ws)
 {
   const std::size_t padded = static_cast<std::size_t>(n) + 4;
   if (ws.bx.size() < padded)
-    ws.bx.resize(padded), ws.by.resize(padded), ws.bz.resize(padded), ws.bi.resize(padded);
+    ws.bx.resize(padded), ws.by.resize(padded), ws.bz.resize(padded);
+  const auto* p = cloud.points.data();
   for (int k = 0; k < n; ++k)
-    ws.bx[k] = pts[k].x, ws.by[k] = pts[k].y, ws.bz[k] = pts[k].z, ws.bi[k] = pts[k].idx;
-  return BinSpan{ ws.bx.data(), ws.by.data(), ws.bz.data(), ws.bi.data(), n };
+  {
+    const auto& q = p[idx[k]];
+    ws.bx[k] = q.x, ws.by[k] = q.y, ws.bz[k] = q.z;
+  }
+  return BinSpan{ ws.bx.data(), ws.by.data(), ws.bz.data(), idx, n };
+}
+
+/// Every stride-th point of @p bin, where stride = ceil(n / max_points) (the bin itself when it
+/// has no more than @p max_points, or max_points is 0). The sample has no indices.
+BinSpan fitSample(const BinSpan& bin, int max_points, GroundSegmenter::Workspace& ws)
+{
+  if (max_points <= 0 || bin.n <= max_points)
+    return bin;
+  const int stride = (bin.n + max_points - 1) / max_points;
+  const std::size_t padded = static_cast<std::size_t>(bin.n / stride) + 5;
+  if (ws.fx.size() < padded)
+    ws.fx.resize(padded), ws.fy.resize(padded), ws.fz.resize(padded);
+  int m = 0;
+  for (int k = 0; k < bin.n; k += stride, ++m)
+    ws.fx[m] = bin.x[k], ws.fy[m] = bin.y[k], ws.fz[m] = bin.z[k];
+  return BinSpan{ ws.fx.data(), ws.fy.data(), ws.fz.data(), nullptr, m };
 }
 
 void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter::Workspace& ws,
@@ -411,34 +462,27 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
   for (std::size_t z = 0; z < zones; ++z)
     offset[z + 1] = offset[z] + cfg.zone_rings[z] * cfg.zone_sectors[z];
 
-  // Counting sort of the points into bins: one pass for the bin index and the counts, one to
-  // scatter (x, y, z, index) into the bins' contiguous ranges.
+  // Counting sort of the point indices into bins: one pass for the bin index and the counts,
+  // one to scatter the indices into the bins' contiguous ranges. Only indices move (the points
+  // are read once more when a bin is unpacked): the working set stays small, which counts
+  // when the stages before and after have just pushed it out of the cache.
   std::vector<int>& count = ws.start;
   count.assign(layout.bins + 1, 0);
   ws.bin_of.resize(n);
   int* counts = count.data() + 1;  // counts[-1] collects the points outside the zones
   int* bin_of = ws.bin_of.data();
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    const auto& p = cloud.points[i];
-    const int b = layout.binOf(p.x, p.y);
-    ++counts[b];
-    bin_of[i] = b;
-  }
+  layout.binsOf(cloud, bin_of, counts, ws.lane_counts);
   count[0] = 0;
   std::partial_sum(count.begin(), count.end(), count.begin());
-  ws.pts.resize(count.back());
+  ws.order.resize(count.back());
   ws.fill.assign(count.begin(), count.end() - 1);
   int* fill = ws.fill.data();
-  BinPoint* sorted = ws.pts.data();
+  int* order = ws.order.data();
   for (std::size_t i = 0; i < n; ++i)
   {
     const int b = bin_of[i];
     if (b >= 0)
-    {
-      const auto& p = cloud.points[i];
-      sorted[fill[b]++] = BinPoint{ p.x, p.y, p.z, static_cast<int>(i) };
-    }
+      order[fill[b]++] = static_cast<int>(i);
   }
 
   GroundReference reference(cfg.sensor_height);
@@ -454,7 +498,7 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
       {
         const int b = offset[z] + k * cfg.zone_sectors[z] + s;
         const int bin_n = count[b + 1] - count[b];
-        const BinSpan bin = unpack(ws.pts.data() + count[b], bin_n, ws);
+        const BinSpan bin = unpack(cloud, ws.order.data() + count[b], bin_n, ws);
         const float a0 = s * sector_w, a1 = (s + 1) * sector_w;
         float ref_h, ref_r;
         reference.lookup(a0, a1, ref_h, ref_r);
@@ -470,23 +514,19 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
           continue;
         }
         // Seeds: the points near the mean of the lowest few.
-        zs.assign(bin.z, bin.z + bin_n);
-        const std::size_t nlow = std::min<std::size_t>(cfg.seed_points, zs.size());
-        std::nth_element(zs.begin(), zs.begin() + (nlow - 1), zs.end());
-        float low_mean = 0;
-        for (std::size_t j = 0; j < nlow; ++j)
-          low_mean += zs[j];
-        low_mean /= static_cast<float>(nlow);
-        const float seed_top = low_mean + cfg.seed_margin;
+        // Seeds and planes come from a sample of a dense bin: a plane through a few hundred
+        // points is as good as one through thousands, at a fraction of the passes' cost.
+        const BinSpan sample = fitSample(bin, cfg.max_fit_points, ws);
+        const float seed_top = detail::meanOfLowest(sample.z, sample.n, cfg.seed_points, zs) + cfg.seed_margin;
         PlaneFit fit;
         const Vec4 top = splat(seed_top);
-        bool ok = fitPlane(bin, [top](Vec4, Vec4, Vec4 z) { return z < top; }, fit);
+        bool ok = fitPlane(sample, [top](Vec4, Vec4, Vec4 z) { return z < top; }, fit);
         for (int it = 1; ok && it < cfg.plane_iterations; ++it)
         {
           const PlaneFit prev = fit;
           const float d = -prev.normal.dot(prev.mean), nx = prev.normal.x(), ny = prev.normal.y(), nz = prev.normal.z();
           const Vec4 vx = splat(nx), vy = splat(ny), vz = splat(nz), vd = splat(d), band = splat(cfg.plane_distance);
-          ok = fitPlane(bin, [=](Vec4 x, Vec4 y, Vec4 z) { return abs4(vx * x + vy * y + vz * z + vd) < band; }, fit);
+          ok = fitPlane(sample, [=](Vec4 x, Vec4 y, Vec4 z) { return abs4(vx * x + vy * y + vz * z + vd) < band; }, fit);
           if (!ok)
             fit = prev, ok = true;
         }

@@ -46,6 +46,7 @@ private:
     cfg_.seed_margin = paramFloat(pnh, "seed_margin", cfg_.seed_margin);
     cfg_.plane_distance = paramFloat(pnh, "plane_distance", cfg_.plane_distance);
     pnh.param("plane_iterations", cfg_.plane_iterations, cfg_.plane_iterations);
+    pnh.param("max_fit_points", cfg_.max_fit_points, cfg_.max_fit_points);
     cfg_.min_normal_z = paramFloat(pnh, "min_normal_z", cfg_.min_normal_z);
     cfg_.max_step = paramFloat(pnh, "max_step", cfg_.max_step);
     cfg_.max_slope = paramFloat(pnh, "max_slope", cfg_.max_slope);
@@ -85,6 +86,7 @@ private:
     next.candidate_height = static_cast<float>(c.candidate_height);
     next.distance_threshold = static_cast<float>(c.distance_threshold);
     next.iterations = c.iterations;
+    next.max_fit_points = c.max_fit_points;
     const std::string problem = validate(next);
     if (!problem.empty())
     {
@@ -108,11 +110,20 @@ private:
         return;
       }
       segmenter_.segment(*cloud, cfg_, mask_);
-      CloudPtr ground(new Cloud), nonground(new Cloud);
-      splitByMask(*cloud, mask_, *ground, *nonground);
-      pub_nonground_.publish(CloudConstPtr(nonground));
+      CloudPtr nonground(new Cloud);
       if (pub_ground_.getNumSubscribers() > 0)
+      {
+        CloudPtr ground(new Cloud);
+        splitByMask(*cloud, mask_, *ground, *nonground);
+        pub_nonground_.publish(CloudConstPtr(nonground));
         pub_ground_.publish(CloudConstPtr(ground));
+      }
+      else
+      {
+        // Lazy: the ground cloud is only built for a subscriber (rviz, a recorder).
+        extractNonGround(*cloud, mask_, *nonground);
+        pub_nonground_.publish(CloudConstPtr(nonground));
+      }
       diagnostics_->processed(watch.ms());
     }
     catch (const std::exception& e)

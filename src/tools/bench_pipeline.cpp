@@ -113,7 +113,10 @@ struct FrontEndOutput
   std::vector<bn::BoxForTracking> boxes;
 };
 
-/// One pass of prefilter -> ground (mask + split) -> cluster -> boxes, fresh buffers as a nodelet has.
+/// One pass of prefilter -> ground (mask + non-ground cloud) -> cluster -> boxes, fresh buffers
+/// as a nodelet has. The ground nodelet builds the ground cloud only for a subscriber, as PCL's
+/// ExtractIndices baseline below builds only the non-ground one; timeGroundBothClouds() times
+/// the stage with a ground subscriber.
 StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput& result)
 {
   StageTimes t;
@@ -123,8 +126,8 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   const auto t1 = Clock::now();
   std::vector<uint8_t> mask;
   cfg.ground_segmenter.segment(filtered, cfg.ground, mask);
-  lt::Cloud ground, nonground;
-  lt::splitByMask(filtered, mask, ground, nonground);
+  lt::Cloud nonground;
+  lt::extractNonGround(filtered, mask, nonground);
   const auto t2 = Clock::now();
   lt::Clusters clusters;
   lt::cluster(nonground, cfg.cluster, clusters);
@@ -167,17 +170,21 @@ StageTimes timeFrontEnd(const lt::Cloud& raw, const Configs& cfg, int repeat, Fr
   return best;
 }
 
-/// plane_ransac ground (mask + split) alone, fastest of @p repeat.
-double timeGroundRansac(const lt::Cloud& filtered, const Configs& cfg, int repeat)
+/// A ground stage alone (mask + non-ground cloud, or both clouds), fastest of @p repeat.
+double timeGround(const lt::Cloud& filtered, const Configs& cfg, const lt::GroundConfig& ground, bool both_clouds,
+                  int repeat)
 {
   double best = std::numeric_limits<double>::infinity();
   for (int r = 0; r < repeat; ++r)
   {
     const auto t0 = Clock::now();
     std::vector<uint8_t> mask;
-    cfg.ground_segmenter.segment(filtered, cfg.ground_ransac, mask);
-    lt::Cloud ground, nonground;
-    lt::splitByMask(filtered, mask, ground, nonground);
+    cfg.ground_segmenter.segment(filtered, ground, mask);
+    lt::Cloud ground_cloud, nonground;
+    if (both_clouds)
+      lt::splitByMask(filtered, mask, ground_cloud, nonground);
+    else
+      lt::extractNonGround(filtered, mask, nonground);
     best = std::min(best, msSince(t0, Clock::now()));
   }
   return best;
@@ -495,7 +502,7 @@ int main(int argc, char** argv)
   }
 
   std::vector<double> raw_pts, filtered_pts, nonground_pts, n_boxes;
-  std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac;
+  std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac, t_ground_both;
   std::vector<double> s_total, s_cluster, s_ground;  // ours on the PCL subset
   std::vector<double> p_ground, p_cluster, p_total, ari, ari_exact, t_exact;
   std::vector<double> clusters_ours, clusters_pcl, pcl_nonground;
@@ -517,7 +524,8 @@ int main(int argc, char** argv)
     t_boxes.push_back(st.boxes);
     t_front.push_back(st.frontEnd());
     boxes_per_sweep[i] = fe.boxes;
-    t_ransac.push_back(timeGroundRansac(fe.filtered, cfg, opt.repeat));
+    t_ransac.push_back(timeGround(fe.filtered, cfg, cfg.ground_ransac, false, opt.repeat));
+    t_ground_both.push_back(timeGround(fe.filtered, cfg, cfg.ground, true, opt.repeat));
 
     if (i % static_cast<std::size_t>(opt.pcl_every) != 0)
       continue;
@@ -665,6 +673,7 @@ int main(int argc, char** argv)
   printRow("ours front end (no track)", t_front);
   printRow("ours total", t_total);
   printRow("ours ground plane_ransac", t_ransac);
+  printRow("ours ground, both clouds", t_ground_both);
   std::printf("PCL baseline on every %d-th sweep (%zu sweeps: PCL clustering is slow)\n", opt.pcl_every,
               pcl_sweeps.size());
   printRow("PCL ground (SAC plane)", p_ground);
@@ -685,7 +694,8 @@ int main(int argc, char** argv)
      << ",\n    \"ground_ms\": " << summaryJson(t_ground) << ",\n    \"cluster_ms\": " << summaryJson(t_cluster)
      << ",\n    \"boxes_ms\": " << summaryJson(t_boxes) << ",\n    \"track_ms\": " << summaryJson(t_track)
      << ",\n    \"front_end_ms\": " << summaryJson(t_front) << ",\n    \"total_ms\": " << summaryJson(t_total)
-     << ",\n    \"ground_plane_ransac_ms\": " << summaryJson(t_ransac) << "},\n  \"pcl_sweeps\": " << listJson(pcl_sweeps)
+     << ",\n    \"ground_plane_ransac_ms\": " << summaryJson(t_ransac)
+     << ",\n    \"ground_both_clouds_ms\": " << summaryJson(t_ground_both) << "},\n  \"pcl_sweeps\": " << listJson(pcl_sweeps)
      << ",\n  \"ours_on_pcl_sweeps\": {\"ground_ms\": " << summaryJson(s_ground)
      << ", \"cluster_ms\": " << summaryJson(s_cluster) << ", \"total_ms\": " << summaryJson(s_total)
      << "},\n  \"pcl_baseline\": {\"ground_ms\": " << summaryJson(p_ground) << ",\n    \"cluster_ms\": "

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <random>
@@ -346,12 +347,76 @@ TEST(GroundZonePca, FlatGround)
   EXPECT_EQ(s.object_high_kept, s.object_points_high);
 }
 
-TEST(GroundZonePca, MoreBinsThanTheCellTablesNameStillWork)
+TEST(GroundZonePca, ThousandsOfSectorsWork)
 {
-  // 36,000 bins: beyond int16 cell entries, so every point takes the exact binning path.
+  // 36,000 bins, far finer than the default 864.
   const Score s = runZones([](float, float) { return -1.73f; }, GroundMethod::ZonePca, { 1000, 2000, 3000, 2000 });
   EXPECT_GT(s.f1(), 0.99);
   EXPECT_EQ(s.object_high_kept, s.object_points_high);
+}
+
+TEST(GroundZonePca, MeanOfLowestIsExact)
+{
+  // Against a full sort, on orders that mislead a sample: random, ascending, descending, ties,
+  // and one low outlier cluster at the end.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-2.0f, 1.0f);
+  std::vector<float> buf;
+  for (int n : { 1, 5, 19, 20, 21, 160, 161, 257, 1000, 5000 })
+    for (int order = 0; order < 5; ++order)
+      for (int k : { 1, 20, 64 })
+      {
+        std::vector<float> z(n);
+        for (auto& v : z)
+          v = order == 3 ? std::round(u(rng) * 4.0f) / 4.0f : u(rng);
+        if (order == 1)
+          std::sort(z.begin(), z.end());
+        if (order == 2)
+          std::sort(z.rbegin(), z.rend());
+        if (order == 4)
+          for (int j = std::max(0, n - 30); j < n; ++j)
+            z[j] = -5.0f - 0.01f * j;
+        std::vector<float> sorted = z;
+        std::sort(sorted.begin(), sorted.end());
+        const int m = std::min(k, n);
+        double expect = 0;
+        for (int j = 0; j < m; ++j)
+          expect += sorted[j];
+        expect /= m;
+        EXPECT_NEAR(detail::meanOfLowest(z.data(), n, k, buf), expect, 1e-5) << "n " << n << " order " << order << " k " << k;
+      }
+}
+
+TEST(GroundZonePca, SampledFitsAgreeWithFullFits)
+{
+  // Dense bins (this terrain puts hundreds of points in most of them): planes fitted to a
+  // sample of 64 or of the default 256 label nearly every point as planes through all do.
+  const auto h = [](float x, float y) { return -1.73f + 0.05f * x - 0.02f * std::fabs(y); };
+  Cloud c;
+  addTerrain(c, h);
+  addObject(c, 8, 3, h(8, 3), 1.5f, 1001);
+  addObject(c, 6, -4, h(6, -4), 0.5f, 1002);
+  GroundConfig full;
+  full.max_fit_points = 0;
+  std::vector<uint8_t> ref;
+  segmentGround(c, full, ref);
+  for (int cap : { 64, 256 })
+  {
+    GroundConfig cfg;
+    cfg.max_fit_points = cap;
+    std::vector<uint8_t> mask;
+    segmentGround(c, cfg, mask);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < mask.size(); ++i)
+      differ += mask[i] != ref[i];
+    EXPECT_LT(differ, mask.size() / 200) << "cap " << cap;
+    const Score s = score(c, mask, h);
+    EXPECT_GT(s.f1(), 0.98) << "cap " << cap;
+    EXPECT_EQ(s.object_high_kept, s.object_points_high) << "cap " << cap;
+  }
+  GroundConfig bad;
+  bad.max_fit_points = 10;  // fewer than seed_points
+  EXPECT_FALSE(validate(bad).empty());
 }
 
 TEST(GroundZonePca, TiltedGround)

@@ -46,6 +46,9 @@ struct GroundConfig
   float seed_margin = 0.3f;            ///< seeds: points up to this above the lowest-points mean (m)
   float plane_distance = 0.15f;        ///< points within this of a bin's plane are ground (m)
   int plane_iterations = 3;            ///< PCA refits per bin
+  /// A bin with more points fits its seeds and planes to an evenly strided sample of about this
+  /// many (every point is still labelled against the plane); 0 = fit to all points.
+  int max_fit_points = 256;
   float min_normal_z = 0.85f;          ///< uprightness: plane normal's z component (about 32 deg)
   float max_step = 0.35f;              ///< height jump allowed between neighbouring ground bins (m)
   float max_slope = 0.25f;             ///< ground rise per metre allowed across missing bins
@@ -86,6 +89,17 @@ private:
  */
 void segmentGround(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint8_t>& is_ground);
 
+namespace detail
+{
+/// Mean of the @p k lowest values of @p z[0, n) (of all n when n <= k), exact; @p buf is
+/// scratch space. zone_pca's seed height; declared here for its test.
+float meanOfLowest(const float* z, int n, int k, std::vector<float>& buf);
+}  // namespace detail
+
 /// Copies the points of @p in into @p ground / @p nonground by the mask (headers copied).
 void splitByMask(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& ground, Cloud& nonground);
+
+/// Copies only the non-ground points of @p in into @p nonground (header copied): the ground
+/// stage's work when nobody subscribes to the ground cloud.
+void extractNonGround(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& nonground);
 }  // namespace lidar_tracking

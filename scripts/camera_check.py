@@ -17,7 +17,8 @@ Simulator bag: per camera frame, each ground-truth box (odom) goes through tf (o
 at the image stamp, base_link -> camera_front) and the CameraInfo (K, plumb_bob D) into the
 image; its rectangle is compared with the bounding rectangle of the instance-mask pixels of that
 object (IoU). "Unoccluded": the projected rectangle lies inside the image, no nearer object's
-projected rectangle overlaps it, and both the projection and the mask are at least --min-px
+projected rectangle overlaps it, no static-structure lidar point of the same stamp projects inside
+it nearer than the box, and both the projection and the mask are at least --min-px
 pixels tall. Mask filter: the sweep's points go into the camera (base_link -> lidar,
 base_link -> camera_front), and a point in the image survives when its pixel is set in the mask
 dilated by --dilation pixels (a square, as keepMaskFromInstances does); survival is reported for
@@ -35,6 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from lidar_tracking_eval import kitti  # noqa: E402
 from lidar_tracking_eval.geometry import inv_tf, make_tf  # noqa: E402
+from lidar_tracking_eval.sequence import CLASS_NAMES  # noqa: E402
 
 POINT_DTYPE = np.dtype({"names": ["x", "y", "z", "intensity", "ring", "label"],
                         "formats": ["<f4", "<f4", "<f4", "<f4", "<u2", "<u4"],
@@ -193,10 +195,18 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
     T_cam_lidar = inv_tf(T_base_cam) @ tf.static["lidar"]
     ious, all_ious, counted = [], [], {"object": [0, 0], "static": [0, 0], "ground": [0, 0]}
     sides, coverage = [], []
+    by_class = {}
     frames = 0
     for stamp in sorted(masks):
         mask = masks[stamp]
         T_cam_odom = inv_tf(tf.odom_base(stamp * 1e-9) @ T_base_cam)
+        static_px = None  # static-structure lidar points in the image: (u, v, depth)
+        if stamp in clouds:
+            pts = clouds[stamp]
+            st = pts[pts["label"] == 2]
+            cam_st = transform(T_cam_lidar, np.stack([st["x"], st["y"], st["z"]], axis=1).astype(float))
+            cam_st = cam_st[cam_st[:, 2] > min_depth]
+            static_px = np.column_stack([project(K, D, cam_st), cam_st[:, 2]]) if len(cam_st) else np.zeros((0, 3))
         if stamp in gt:
             frames += 1
             boxes = []
@@ -211,8 +221,8 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
                 r = rect_of(px, W, H)
                 if r[2] <= r[0] or r[3] <= r[1]:
                     continue
-                boxes.append((o.id, r, float(c[:, 2].min()), inside))
-            for oid, r, depth, inside in boxes:
+                boxes.append((o.id, r, float(c[:, 2].min()), inside, CLASS_NAMES.get(o.label, str(o.label))))
+            for oid, r, depth, inside, cls in boxes:
                 ys, xs = np.nonzero(mask == oid)
                 if xs.size == 0:
                     continue
@@ -220,10 +230,16 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
                 # Rectangles of pixel centres: grow by half a pixel so one pixel has area 1.
                 value = iou((r[0] - 0.5, r[1] - 0.5, r[2] + 0.5, r[3] + 0.5), (m[0] - 0.5, m[1] - 0.5, m[2] + 0.5, m[3] + 0.5))
                 all_ious.append(value)
-                occluded = any(d2 < depth and iou(r, r2) > 0 for o2, r2, d2, _ in boxes if o2 != oid)
+                occluded = any(d2 < depth and iou(r, r2) > 0 for o2, r2, d2, _, _ in boxes if o2 != oid)
+                if static_px is not None and not occluded:
+                    # Static structure (a pole, a parked trailer's edge, a wall) in front of the
+                    # object occludes it too: a static lidar point nearer than the box, inside it.
+                    u, v, d = static_px[:, 0], static_px[:, 1], static_px[:, 2]
+                    occluded = bool(np.any((d < depth) & (u > r[0] + 1) & (u < r[2] - 1) & (v > r[1] + 1) & (v < r[3] - 1)))
                 tall = (r[3] - r[1] + 1) >= min_px and (m[3] - m[1] + 1) >= min_px
                 if inside and not occluded and tall:
                     ious.append(value)
+                    by_class.setdefault(cls, []).append(value)
                     # Signed side offsets mask - projection (left, top, right, bottom), pixels.
                     sides.append([m[0] - r[0], m[1] - r[1], m[2] - r[2], m[3] - r[3]])
                     coverage.append(float(np.mean((xs >= r[0] - 0.5) & (xs <= r[2] + 0.5) &
@@ -247,6 +263,7 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
     survival = {k: (v[1] / v[0] if v[0] else None) for k, v in counted.items()}
     out = {"frames": frames, "iou_unoccluded": stats(ious), "iou_all_visible": stats(all_ious),
            "iou_unoccluded_fraction_ge_0_9": (float(np.mean(np.asarray(ious) >= 0.9)) if ious else None),
+           "iou_unoccluded_by_class": {k: stats(v) for k, v in sorted(by_class.items())},
            "side_offset_px_unoccluded": ({k: float(v) for k, v in zip(("left", "top", "right", "bottom"),
                                                                       np.mean(sides, axis=0))} if sides else None),
            "mask_inside_box_unoccluded": stats(coverage),
@@ -257,6 +274,8 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
     if s["n"]:
         print("  box vs mask IoU, unoccluded (%d boxes): mean %.3f, median %.3f, min %.3f; %.1f %% >= 0.9" %
               (s["n"], s["mean"], s["median"], s["min"], 100 * out["iou_unoccluded_fraction_ge_0_9"]))
+    for cls, st in out["iou_unoccluded_by_class"].items():
+        print("    %-10s (%d boxes): mean %.3f, median %.3f, min %.3f" % (cls, st["n"], st["mean"], st["median"], st["min"]))
     if sides:
         o = out["side_offset_px_unoccluded"]
         print("  mean side offset mask - projected box (px): left %+.2f, top %+.2f, right %+.2f, bottom %+.2f; "

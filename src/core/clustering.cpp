@@ -263,6 +263,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
     cell_radius[c] = std::max(2, static_cast<int>(std::ceil(cell_threshold[c] * inv - 1e-4f)));
   }
   std::vector<int> neighbour_cols;  // column index per offset (-1: empty), one column at a time
+  std::vector<int> neighbour_from;  // per offset: the first cell of that column still in reach
   for (std::size_t col = 0; col < ncol; ++col)
   {
     const auto& xy = col_xy[col];
@@ -270,8 +271,12 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
     const int col_radius = *std::max_element(cell_radius.begin() + first, cell_radius.begin() + last);
     grow(col_radius);
     neighbour_cols.resize(half_count[col_radius]);
+    neighbour_from.resize(half_count[col_radius]);
     for (std::size_t o = 0; o < half_count[col_radius]; ++o)
+    {
       neighbour_cols[o] = columns.find(packCell(xy[0] + offsets[o][0], xy[1] + offsets[o][1], 0));
+      neighbour_from[o] = neighbour_cols[o] < 0 ? 0 : col_first_cell[neighbour_cols[o]];
+    }
     for (int ci = first; ci < last; ++ci)
     {
       const Cell& a = cells[ci];
@@ -289,7 +294,13 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
         const int other = neighbour_cols[o];
         if (other < 0)
           continue;
-        for (int cj = col_first_cell[other]; cj < col_first_cell[other + 1]; ++cj)
+        // Both columns are sorted by z and a's z only grows: the neighbour column's cells below
+        // reach of this column's cells are skipped once, not once per cell of a tall column.
+        const int end = col_first_cell[other + 1];
+        int& from = neighbour_from[o];
+        while (from < end && cells[from].z < a.z - col_radius)
+          ++from;
+        for (int cj = from; cj < end; ++cj)
         {
           const Cell& b = cells[cj];
           if (b.z < a.z - radius)

@@ -95,7 +95,7 @@ Extent extentOf(const FittedBox& b)
 }  // namespace
 
 void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
-                   float merge_gap, std::vector<ClassifiedBox>& out)
+                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor)
 {
   const std::size_t n = clusters.size();
   out.resize(n);
@@ -117,8 +117,13 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   const float min_height = std::min({ cfg.car.min_height, cfg.truck.min_height, cfg.bus.min_height });
   const float max_height = std::max({ cfg.car.max_height, cfg.truck.max_height, cfg.bus.max_height });
   std::vector<Extent> ext(n);
+  std::vector<float> gap_limit(n);  // the gap allowed at each box's range (its nearest corner)
   for (std::size_t i = 0; i < n; ++i)
+  {
     ext[i] = extentOf(out[i].box);
+    const Eigen::Vector2f near = ext[i].lo.cwiseMax(0.0f) - ext[i].hi.cwiseMin(0.0f);
+    gap_limit[i] = std::max(merge_gap, merge_gap_range_factor * near.norm());
+  }
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i)
     order[i] = i;
@@ -127,6 +132,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   {
     float gap;
     int a, b;
+    float limit;  // the larger gap allowed for the nearer of the two
   };
   std::vector<Pair> pairs;
   for (std::size_t ia = 0; ia < n; ++ia)
@@ -134,15 +140,17 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     const std::size_t a = order[ia];
     if (isPersonLike(out[a].label))
       continue;
-    for (std::size_t ib = ia + 1; ib < n && ext[order[ib]].lo.x() <= ext[a].hi.x() + merge_gap; ++ib)
+    // The pair's limit is that of the nearer box, so at most a's own.
+    for (std::size_t ib = ia + 1; ib < n && ext[order[ib]].lo.x() <= ext[a].hi.x() + gap_limit[a]; ++ib)
     {
       const std::size_t b = order[ib];
       if (isPersonLike(out[b].label) || (isVehicle(out[a].label) && isVehicle(out[b].label)))
         continue;
+      const float limit = std::min(gap_limit[a], gap_limit[b]);
       const Extent &ea = ext[a], &eb = ext[b];
-      if (eb.lo.y() > ea.hi.y() + merge_gap || ea.lo.y() > eb.hi.y() + merge_gap)
+      if (eb.lo.y() > ea.hi.y() + limit || ea.lo.y() > eb.hi.y() + limit)
         continue;
-      if (eb.z_lo > ea.z_hi + merge_gap || ea.z_lo > eb.z_hi + merge_gap)
+      if (eb.z_lo > ea.z_hi + limit || ea.z_lo > eb.z_hi + limit)
         continue;
       const Eigen::Vector2f span = ea.hi.cwiseMax(eb.hi) - ea.lo.cwiseMin(eb.lo);
       const float height = std::max(ea.z_hi, eb.z_hi) - std::min(ea.z_lo, eb.z_lo);
@@ -151,7 +159,9 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       // Ordered by the gap between the bounding boxes (a lower bound of the footprints' gap);
       // the footprints themselves are checked when the pair comes up.
       const Eigen::Vector2f d = (ea.lo - eb.hi).cwiseMax(eb.lo - ea.hi).cwiseMax(0.0f);
-      pairs.push_back({ d.norm(), static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)) });
+      if (d.norm() > limit)
+        continue;
+      pairs.push_back({ d.norm(), static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)), limit });
     }
   }
   if (pairs.empty())
@@ -170,7 +180,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     const int ra = sets.find(p.a), rb = sets.find(p.b);
     if (ra == rb || isPersonLike(out[ra].label) || isPersonLike(out[rb].label) ||
         (isVehicle(out[ra].label) && isVehicle(out[rb].label)) ||
-        !footprintsWithin(footprints[p.a], footprints[p.b], merge_gap))
+        !footprintsWithin(footprints[p.a], footprints[p.b], p.limit))
       continue;
     // A cheap trial first: the minimum-area rectangle of the two footprints must already fit a
     // vehicle class (the search-based fit below is at least as long, rarely wider).

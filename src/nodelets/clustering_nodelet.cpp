@@ -58,6 +58,7 @@ private:
     readBounds(pnh, "pedestrian_bounds", classifier_.pedestrian);
     angle_step_deg_ = paramFloat(pnh, "box_angle_step_deg", angle_step_deg_);
     merge_gap_ = paramFloat(pnh, "merge_gap", merge_gap_);
+    merge_gap_range_factor_ = paramFloat(pnh, "merge_gap_range_factor", merge_gap_range_factor_);
     int queue = 10;
     pnh.param("queue_size", queue, queue);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ClusteringConfig>>(pnh);
@@ -111,6 +112,7 @@ private:
     classifier_.keep_unknown = c.keep_unknown;
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
     merge_gap_ = static_cast<float>(c.merge_gap);
+    merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);
   }
 
   void callback(const CloudConstPtr& cloud)
@@ -120,7 +122,7 @@ private:
     try
     {
       cluster(*cloud, cfg_, clusters_);
-      detectObjects(*cloud, clusters_, classifier_, angle_step_deg_, merge_gap_, boxes_);
+      detectObjects(*cloud, clusters_, classifier_, angle_step_deg_, merge_gap_, boxes_, merge_gap_range_factor_);
       boost::shared_ptr<DetectedObjectArray> objects(new DetectedObjectArray);
       objects->header = pcl_conversions::fromPCL(cloud->header);
       std::vector<int> kept;  // index into clusters_ of each published object
@@ -201,6 +203,7 @@ private:
   ClassifierConfig classifier_;
   float angle_step_deg_ = 1.0f;
   float merge_gap_ = 0.8f;
+  float merge_gap_range_factor_ = 0.04f;
   std::vector<ClassifiedBox> boxes_;
   uint32_t next_id_ = 1;
   Clusters clusters_;

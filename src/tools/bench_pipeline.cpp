@@ -84,6 +84,7 @@ struct Configs
   lt::ClusterConfig cluster;
   lt::ClassifierConfig classifier;
   float merge_gap = 0.8f;  ///< the clustering nodelet's default
+  float merge_gap_range_factor = 0.04f;  ///< the clustering nodelet's default
   /// Working memory of the ground stage, kept between sweeps as the nodelet keeps it (outputs
   /// are still fresh per sweep).
   mutable lt::GroundSegmenter ground_segmenter;
@@ -134,7 +135,7 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   const auto t3 = Clock::now();
   std::vector<bn::BoxForTracking> boxes;
   std::vector<lt::ClassifiedBox> classified;
-  lt::detectObjects(nonground, clusters, cfg.classifier, 1.0f, cfg.merge_gap, classified);
+  lt::detectObjects(nonground, clusters, cfg.classifier, 1.0f, cfg.merge_gap, classified, cfg.merge_gap_range_factor);
   boxes.reserve(classified.size());
   for (const auto& cb : classified)
   {

@@ -28,6 +28,10 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # threshold became range-adaptive and a track's class needed its share of the votes: every
 # figure improved or held except KITTI speed RMSE (0.409 -> 0.467 m/s, still under its
 # threshold), KITTI vehicle HOTA (0.354 -> 0.380) and scenario vehicle HOTA (0.396 -> 0.412).
+# Re-measured when fragment joining's gap became range-adaptive (merge_gap_range_factor 0.04):
+# vehicle MOTA 0.366 -> 0.387 (scenario) and 0.413 -> 0.464 (KITTI), KITTI vehicle HOTA 0.488 ->
+# 0.498, parked-car split 0.27 -> 0.25; scenario vehicle speed RMSE 0.227 -> 0.277 m/s (still
+# under its threshold and the issue's 0.3). KITTI vehicle MOTA's threshold raised.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.33, "tracking.vehicle.HOTA": 0.38,
@@ -35,7 +39,7 @@ SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.28, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1}
-KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.30,
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.42,
              "tracking.vehicle.HOTA": 0.44, "tracking.cyclist.HOTA": 0.40,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958

@@ -567,6 +567,37 @@ TEST(DetectObjects, JoinsTheFragmentsOfACarButNotNeighbours)
   EXPECT_EQ(points, c.size());
 }
 
+TEST(DetectObjects, FarFragmentsJoinAcrossARangeAdaptiveGap)
+{
+  // The same end-on car, its two faces 1.2 m apart (a far car's rings are that sparse): at 40 m
+  // the range-adaptive gap (0.04 * 40 = 1.6 m) joins them, the fixed 0.8 m does not; at 10 m
+  // the gap is 0.8 m either way and they stay apart.
+  for (const float x : { 40.0f, 10.0f })
+  {
+    Cloud c;
+    addSlab(c, x, x + 0.05f, -0.9f, 0.9f, 0.3f, 1.0f);
+    addSlab(c, x + 1.25f, x + 1.3f, -0.7f, 0.7f, 0.9f, 1.4f);
+    addSlab(c, x + 1.25f, x + 2.95f, -0.7f, -0.7f, 0.9f, 1.4f);
+    ClusterConfig cc;
+    cc.range_factor = 0.0f;
+    Clusters clusters;
+    cluster(c, cc, clusters);
+    ASSERT_EQ(clusters.size(), 2u);
+    std::vector<ClassifiedBox> boxes;
+    Clusters fixed = clusters;
+    detectObjects(c, fixed, ClassifierConfig(), 1.0f, 0.8f, boxes, 0.0f);
+    EXPECT_EQ(boxes.size(), 2u) << "x " << x;
+    detectObjects(c, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes, 0.04f);
+    if (x > 20.0f)
+    {
+      ASSERT_EQ(boxes.size(), 1u);
+      EXPECT_EQ(boxes[0].label, kClassCar);
+    }
+    else
+      EXPECT_EQ(boxes.size(), 2u);
+  }
+}
+
 TEST(DetectObjects, TwoParkedCarsStayTwo)
 {
   // Two car-sized L-shapes 0.6 m apart nose to tail: both are cars already, never merged.

@@ -82,8 +82,10 @@ struct ClassifiedBox
  * A car seen through sparse rings breaks up into roof, trunk and side slabs more than the
  * clustering tolerance apart; this puts it back together. @p clusters is updated (merged
  * clusters concatenated, in order of their smallest point index) and @p out holds one entry per
- * resulting cluster. merge_gap <= 0 disables the merging.
+ * resulting cluster. merge_gap <= 0 disables the merging. With @p merge_gap_range_factor > 0 the gap
+ * grows with range as the clustering threshold does: max(merge_gap, factor * range of the nearer
+ * box's nearest corner), since a far car's slabs lie farther apart.
  */
 void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
-                   float merge_gap, std::vector<ClassifiedBox>& out);
+                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor = 0.0f);
 }  // namespace lidar_tracking

@@ -179,7 +179,9 @@ void Track::markMissed()
 
 bool Track::expired(const TrackerConfig& cfg) const
 {
-  const int limit = state_ == kTrackTentative ? cfg.tentative_max_misses : cfg.max_misses;
+  int limit = state_ == kTrackTentative ? cfg.tentative_max_misses : cfg.max_misses;
+  if (state_ != kTrackTentative && cfg.still_max_misses > 0 && filter_.velocity().norm() < cfg.still_speed)
+    limit = std::max(limit, cfg.still_max_misses);
   return static_cast<int>(misses_) >= std::max(limit, 1);
 }
 

@@ -44,6 +44,8 @@ private:
       NODELET_ERROR("motion_model '%s' is unknown (static, cv, ca, ctrv, imm); using imm", model.c_str());
     pnh.param("confirm_hits", cfg.confirm_hits, cfg.confirm_hits);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
+    pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
+    pnh.param("still_speed", cfg.still_speed, cfg.still_speed);
     pnh.param("gate_chi2", cfg.gate_chi2, cfg.gate_chi2);
     pnh.param("max_gate_distance", cfg.max_gate_distance, cfg.max_gate_distance);
     pnh.param("max_dt", cfg.max_dt, cfg.max_dt);
@@ -108,6 +110,8 @@ private:
     }
     next.confirm_hits = c.confirm_hits;
     next.max_misses = c.max_misses;
+    next.still_max_misses = c.still_max_misses;
+    next.still_speed = c.still_speed;
     next.gate_chi2 = c.gate_chi2;
     next.max_gate_distance = c.max_gate_distance;
     next.max_dt = c.max_dt;

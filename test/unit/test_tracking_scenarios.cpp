@@ -143,6 +143,33 @@ TEST(TrackerScenario, DeletedAfterMaxMisses)
   EXPECT_EQ(trk.tracks()[0].id(), 2u);
 }
 
+TEST(TrackerScenario, StillTrackCoastsLongerThanAMovingOne)
+{
+  // A parked car and a moving car, both hidden for max_misses .. still_max_misses - 1 sweeps:
+  // the parked one keeps its id, the moving one is deleted at max_misses.
+  MultiObjectTracker trk;
+  const TrackerConfig cfg = trk.config();
+  ASSERT_GT(cfg.still_max_misses, cfg.max_misses);
+  int k = 0;
+  for (; k < 30; ++k)
+    trk.update(k * kDt, {car(20, -8, 0), car(10 * k * kDt, 5, 0)});
+  uint32_t parked_id = 0;
+  for (const auto& t : trk.tracks())
+    if (t.filter().velocity().norm() < cfg.still_speed)
+      parked_id = t.id();
+  ASSERT_NE(parked_id, 0u);
+  for (int g = 0; g < cfg.still_max_misses - 1; ++g, ++k)
+  {
+    const auto out = trk.update(k * kDt, {});
+    EXPECT_EQ(out.size(), g + 1 < cfg.max_misses ? 2u : 1u) << "miss " << g + 1;
+  }
+  const auto out = trk.update(k * kDt, {car(20, -8, 0)});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].id, parked_id);
+  EXPECT_EQ(out[0].state, kTrackConfirmed);
+  EXPECT_LT(Eigen::Vector2d(out[0].velocity.x(), out[0].velocity.y()).norm(), 0.2);
+}
+
 namespace
 {
 struct SpeedStats

@@ -526,6 +526,16 @@ void addSlab(Cloud& c, float x0, float x1, float y0, float y1, float z0, float z
       for (float z = z0; z <= z1 + 1e-4f; z += 0.05f)
         c.points.push_back(pt(x, y, z));
 }
+
+/// Euclidean clusters of @p c at the fixed 0.5 m tolerance.
+Clusters fixedThresholdClusters(const Cloud& c)
+{
+  ClusterConfig cc;
+  cc.range_factor = 0.0f;
+  Clusters clusters;
+  cluster(c, cc, clusters);
+  return clusters;
+}
 }  // namespace
 
 TEST(DetectObjects, JoinsTheFragmentsOfACarButNotNeighbours)
@@ -539,10 +549,7 @@ TEST(DetectObjects, JoinsTheFragmentsOfACarButNotNeighbours)
   addSlab(c, 10.75f, 10.8f, -0.7f, 0.7f, 0.9f, 1.4f);
   // A pedestrian 0.6 m beside the rear face: stays a pedestrian.
   addSlab(c, 10.0f, 10.4f, 1.5f, 1.8f, 0.0f, 1.7f);
-  ClusterConfig cc;
-  cc.range_factor = 0.0f;
-  Clusters clusters;
-  cluster(c, cc, clusters);
+  Clusters clusters = fixedThresholdClusters(c);
   ASSERT_EQ(clusters.size(), 3u);
   ClassifierConfig cfg;
   std::vector<ClassifiedBox> boxes;
@@ -578,10 +585,7 @@ TEST(DetectObjects, FarFragmentsJoinAcrossARangeAdaptiveGap)
     addSlab(c, x, x + 0.05f, -0.9f, 0.9f, 0.3f, 1.0f);
     addSlab(c, x + 1.25f, x + 1.3f, -0.7f, 0.7f, 0.9f, 1.4f);
     addSlab(c, x + 1.25f, x + 2.95f, -0.7f, -0.7f, 0.9f, 1.4f);
-    ClusterConfig cc;
-    cc.range_factor = 0.0f;
-    Clusters clusters;
-    cluster(c, cc, clusters);
+    Clusters clusters = fixedThresholdClusters(c);
     ASSERT_EQ(clusters.size(), 2u);
     std::vector<ClassifiedBox> boxes;
     Clusters fixed = clusters;
@@ -606,10 +610,7 @@ TEST(DetectObjects, TwoParkedCarsStayTwo)
   addSlab(c, 0.0f, 0.0f, 0.0f, 1.8f, 0.3f, 1.4f);
   addSlab(c, 5.0f, 9.4f, 0.0f, 0.0f, 0.3f, 1.4f);
   addSlab(c, 5.0f, 5.0f, 0.0f, 1.8f, 0.3f, 1.4f);
-  ClusterConfig cc;
-  cc.range_factor = 0.0f;
-  Clusters clusters;
-  cluster(c, cc, clusters);
+  Clusters clusters = fixedThresholdClusters(c);
   ASSERT_EQ(clusters.size(), 2u);
   std::vector<ClassifiedBox> boxes;
   detectObjects(c, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes);

@@ -55,7 +55,8 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
     {
       // Cheap tests first: most pairs of a busy scene fail the distance gate.
       const Eigen::Vector2d d = detections[j].center.head<2>() - p;
-      if (d.squaredNorm() > max_d2 || !labelsCompatible(label, detections[j].label))
+      if (d.squaredNorm() > max_d2 ||
+          !(labelsCompatible(label, detections[j].label) || t.takesPartialView(detections[j], cfg_)))
         continue;
       const double m2 = t.gateDistance(detections[j], sensor, cfg_);
       if (m2 <= cfg_.gate_chi2)

@@ -38,6 +38,21 @@ bool labelsCompatible(uint8_t a, uint8_t b)
   return ga == 0 || gb == 0 || ga == gb;
 }
 
+bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) const
+{
+  if (!cfg.vehicle_partial_views || state_ == kTrackTentative || labelGroup(label()) != 1 ||
+      labelGroup(det.label) != 2)
+    return false;
+  const double m = cfg.partial_view_margin;
+  if (std::max(det.dimensions.x(), det.dimensions.y()) > dims_.x() + m ||
+      std::min(det.dimensions.x(), det.dimensions.y()) > dims_.y() + m)
+    return false;
+  // The detection's centre in the track's box frame.
+  const Eigen::Vector2d d = det.center.head<2>() - filter_.position();
+  const double c = std::cos(filter_.yaw()), s = std::sin(filter_.yaw());
+  return std::fabs(c * d.x() + s * d.y()) <= 0.5 * dims_.x() + m && std::fabs(-s * d.x() + c * d.y()) <= 0.5 * dims_.y() + m;
+}
+
 double Track::yawCost(const Detection& det, const TrackerConfig& cfg) const
 {
   if (cfg.yaw_cost_weight <= 0 || !yawObservable(det))
@@ -148,20 +163,30 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
 void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg)
 {
   min_class_share_ = cfg.min_class_share;
-  const Measurement m = measure(det, sensor, cfg);
-  filter_.shiftPosition(m.shift);
-  filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
-  filter_.resolveHeading(cfg);
-
-  dims_ = m.dims;
-  z_ += cfg.z_gain * (det.center.z() - z_);
-  // Steady-state variance of a first-order low-pass with gain g on white noise: g / (2 - g).
-  z_var_ = cfg.z_gain / (2.0 - cfg.z_gain) * cfg.meas_pos_std * cfg.meas_pos_std;
-
-  // Class votes decay so that a track can change its mind, slowly.
-  for (float& v : votes_)
-    v *= 0.95f;
-  votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
+  // A vehicle's partial view (see takesPartialView). On a still vehicle it is only a sign that
+  // the vehicle is still there: the fragment's centre moved a parked car's track by up to half a
+  // car length (parked speed p95 0.078 -> 0.119 m/s on the default scenario), so the track keeps
+  // its state and is not counted as missed. A moving vehicle's track takes it as a measurement
+  // (its motion model needs the position: coasting instead raised the scenario's vehicle speed
+  // RMSE 0.27 -> 0.38 m/s); the view never votes for its small class.
+  const bool partial = labelGroup(det.label) == 2 && labelGroup(label()) == 1;
+  const bool still = filter_.velocity().norm() < cfg.still_speed;
+  if (!(partial && still))
+  {
+    const Measurement m = measure(det, sensor, cfg);
+    filter_.shiftPosition(m.shift);
+    filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
+    filter_.resolveHeading(cfg);
+    dims_ = m.dims;
+    z_ += cfg.z_gain * (det.center.z() - z_);
+    // Steady-state variance of a first-order low-pass with gain g on white noise: g / (2 - g).
+    z_var_ = cfg.z_gain / (2.0 - cfg.z_gain) * cfg.meas_pos_std * cfg.meas_pos_std;
+    // Class votes decay so that a track can change its mind, slowly.
+    for (float& v : votes_)
+      v *= 0.95f;
+    if (!partial)
+      votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
+  }
 
   ++hits_;
   misses_ = 0;

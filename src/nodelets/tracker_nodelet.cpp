@@ -52,6 +52,8 @@ private:
     pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
     pnh.param("min_class_share", cfg.min_class_share, cfg.min_class_share);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
+    pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
+    pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
     // Noise model (start-up only): measurement and process standard deviations.
     pnh.param("meas_pos_std", cfg.meas_pos_std, cfg.meas_pos_std);
     pnh.param("meas_yaw_std", cfg.meas_yaw_std, cfg.meas_yaw_std);
@@ -112,6 +114,8 @@ private:
     next.max_misses = c.max_misses;
     next.still_max_misses = c.still_max_misses;
     next.still_speed = c.still_speed;
+    next.vehicle_partial_views = c.vehicle_partial_views;
+    next.partial_view_margin = c.partial_view_margin;
     next.gate_chi2 = c.gate_chi2;
     next.max_gate_distance = c.max_gate_distance;
     next.max_dt = c.max_dt;

@@ -351,6 +351,7 @@ TEST(TrackerScenario, VehicleAndPedestrianNeverAssociate)
 {
   TrackerConfig cfg;
   cfg.track_unknown = true;  // the unknown detection below must reach the association
+  cfg.vehicle_partial_views = false;  // strict classes (the default's exception: next test)
   MultiObjectTracker trk(cfg);
   for (int k = 0; k < 10; ++k)
     trk.update(k * kDt, {car(10, 0, 0)});
@@ -367,6 +368,33 @@ TEST(TrackerScenario, VehicleAndPedestrianNeverAssociate)
   EXPECT_TRUE(labelsCompatible(kClassCar, kClassBus));
   EXPECT_TRUE(labelsCompatible(kClassCyclist, kClassPedestrian));
   EXPECT_FALSE(labelsCompatible(kClassTruck, kClassCyclist));
+}
+
+TEST(TrackerScenario, VehicleTrackTakesItsOwnPartialViewOnly)
+{
+  // A parked car, then only a cyclist-sized slice of it (its rear face, 1.7 x 0.5 m, inside the
+  // car's box): the car's track takes it, stays a car and does not move. The same slice 3 m
+  // beside the car is somebody else: no match, a new tentative track.
+  MultiObjectTracker trk;
+  for (int k = 0; k < 10; ++k)
+    trk.update(k * kDt, {car(10, 0, 0)});
+  const Eigen::Vector3d before = trk.tracks()[0].output(0.9).center;
+  Detection face = car(8.0, 0, M_PI_2, 1.7, 0.5);
+  face.label = kClassCyclist;
+  for (int k = 10; k < 20; ++k)
+  {
+    const auto out = trk.update(k * kDt, {face});
+    ASSERT_EQ(trk.lastAssignment().matches.size(), 1u) << "sweep " << k;
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].label, kClassCar);
+    EXPECT_EQ(out[0].state, kTrackConfirmed);
+    EXPECT_LT((out[0].center - before).head<2>().norm(), 0.05);
+  }
+  Detection beside = face;
+  beside.center.y() = 3.0;
+  trk.update(2.0, {beside});
+  EXPECT_EQ(trk.lastAssignment().matches.size(), 0u);
+  EXPECT_EQ(trk.numTracks(), 2u);
 }
 
 TEST(TrackerScenario, GateRejectsFarDetection)

@@ -52,6 +52,10 @@ public:
   /// @brief True when the track has been missed too often for its state.
   bool expired(const TrackerConfig& cfg) const;
 
+  /// Whether @p det may update this track although their classes differ: see
+  /// TrackerConfig::vehicle_partial_views.
+  bool takesPartialView(const Detection& det, const TrackerConfig& cfg) const;
+
   /// @brief Snapshot for the caller, stamp is the current sweep's time.
   TrackOutput output(double stamp) const;
 

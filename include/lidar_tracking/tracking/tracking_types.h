@@ -83,6 +83,12 @@ struct TrackerConfig
   /// obstacle. Measured on the default scenario and KITTI 0000 (README): vehicle MOTA 0.31 ->
   /// 0.37 and -0.38 -> 0.35, speed RMSE 0.40 -> 0.27 m/s on the scenario.
   bool track_unknown = false;
+  /// A confirmed vehicle track may take a cyclist- or pedestrian-sized detection that lies
+  /// inside its box and is no larger than it (plus partial_view_margin): a car's rear face or a
+  /// slice of its side, seen from afar, fits the cyclist bounds. Such a detection keeps the
+  /// track alive (a hit, not a miss) without updating its state, size or class.
+  bool vehicle_partial_views = true;
+  double partial_view_margin = 0.3;
   /// Association cost adds this times the squared heading innovation (modulo pi, over its
   /// variance, capped at 9): it only breaks ties between gated pairs, e.g. two cars crossing at
   /// the same point with different headings. 0 disables.

@@ -55,8 +55,9 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
     {
       // Cheap tests first: most pairs of a busy scene fail the distance gate.
       const Eigen::Vector2d d = detections[j].center.head<2>() - p;
+      const bool untracked = detections[j].label == kClassUnknown && !cfg_.track_unknown;
       if (d.squaredNorm() > max_d2 ||
-          !(labelsCompatible(label, detections[j].label) || t.takesPartialView(detections[j], cfg_)))
+          !((!untracked && labelsCompatible(label, detections[j].label)) || t.takesPartialView(detections[j], cfg_)))
         continue;
       const double m2 = t.gateDistance(detections[j], sensor, cfg_);
       if (m2 <= cfg_.gate_chi2)
@@ -70,8 +71,10 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
                                                   const Eigen::Vector3d* sensor)
 {
   // Unknown-class detections (walls, poles, fragments) are left out unless configured in.
+  // With vehicle_unknown_views they stay in, as partial views of vehicle tracks only.
   const std::vector<Detection>* input = &all_detections;
-  if (!cfg_.track_unknown)
+  const bool unknown_views = !cfg_.track_unknown && cfg_.vehicle_partial_views && cfg_.vehicle_unknown_views;
+  if (!cfg_.track_unknown && !unknown_views)
   {
     known_.clear();
     for (const auto& d : all_detections)
@@ -116,7 +119,8 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
                                [this](const Track& t) { return t.expired(cfg_); }),
                 tracks_.end());
   for (int j : last_assignment_.unmatched_cols)
-    tracks_.emplace_back(next_id_++, stamp, detections[j], cfg_);
+    if (detections[j].label != kClassUnknown || cfg_.track_unknown)
+      tracks_.emplace_back(next_id_++, stamp, detections[j], cfg_);
 
   std::vector<TrackOutput> out;
   out.reserve(tracks_.size());

@@ -38,10 +38,20 @@ bool labelsCompatible(uint8_t a, uint8_t b)
   return ga == 0 || gb == 0 || ga == gb;
 }
 
+bool Track::isPartialView(const Detection& det, const TrackerConfig& cfg) const
+{
+  return labelGroup(label()) == 1 &&
+         (labelGroup(det.label) == 2 || (det.label == kClassUnknown && !cfg.track_unknown));
+}
+
 bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) const
 {
-  if (!cfg.vehicle_partial_views || state_ == kTrackTentative || labelGroup(label()) != 1 ||
-      labelGroup(det.label) != 2)
+  if (!cfg.vehicle_partial_views || state_ == kTrackTentative || !isPartialView(det, cfg))
+    return false;
+  // Unknown fragments only for a still vehicle: a moving track fed a parked car's fragments was
+  // dragged along beside it.
+  if (det.label == kClassUnknown &&
+      !(cfg.vehicle_unknown_views && filter_.velocity().norm() < cfg.still_speed))
     return false;
   const double m = cfg.partial_view_margin;
   if (std::max(det.dimensions.x(), det.dimensions.y()) > dims_.x() + m ||
@@ -169,7 +179,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // its state and is not counted as missed. A moving vehicle's track takes it as a measurement
   // (its motion model needs the position: coasting instead raised the scenario's vehicle speed
   // RMSE 0.27 -> 0.38 m/s); the view never votes for its small class.
-  const bool partial = labelGroup(det.label) == 2 && labelGroup(label()) == 1;
+  const bool partial = isPartialView(det, cfg);
   const bool still = filter_.velocity().norm() < cfg.still_speed;
   if (!(partial && still))
   {

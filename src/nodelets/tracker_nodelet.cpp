@@ -54,6 +54,7 @@ private:
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
+    pnh.param("vehicle_unknown_views", cfg.vehicle_unknown_views, cfg.vehicle_unknown_views);
     // Noise model (start-up only): measurement and process standard deviations.
     pnh.param("meas_pos_std", cfg.meas_pos_std, cfg.meas_pos_std);
     pnh.param("meas_yaw_std", cfg.meas_yaw_std, cfg.meas_yaw_std);
@@ -116,6 +117,7 @@ private:
     next.still_speed = c.still_speed;
     next.vehicle_partial_views = c.vehicle_partial_views;
     next.partial_view_margin = c.partial_view_margin;
+    next.vehicle_unknown_views = c.vehicle_unknown_views;
     next.gate_chi2 = c.gate_chi2;
     next.max_gate_distance = c.max_gate_distance;
     next.max_dt = c.max_dt;

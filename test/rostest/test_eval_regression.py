@@ -40,14 +40,18 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # (vehicle_partial_views): scenario vehicle MOTA 0.418 -> 0.450, HOTA 0.517 -> 0.545, parked
 # speed p95 0.078 -> 0.069; KITTI vehicle MOTA 0.485 -> 0.531, but KITTI vehicle HOTA 0.504 ->
 # 0.483, MOTP 0.36 -> 0.46 m and speed RMSE 0.455 -> 0.488 m/s (under their thresholds).
+# Then unknown-class fragments inside a still vehicle track's box became hits for it
+# (vehicle_unknown_views): scenario vehicle MOTA 0.450 -> 0.462, HOTA 0.545 -> 0.641, IDS 21 ->
+# 8, vehicle speed RMSE 0.271 -> 0.217 m/s; KITTI MOTA 0.531 -> 0.515, HOTA 0.483 -> 0.516.
+# Scenario HOTA / IDS and vehicle speed thresholds tightened.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.42, "tracking.vehicle.HOTA": 0.50,
+                "tracking.vehicle.MOTA": 0.42, "tracking.vehicle.HOTA": 0.58,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
-                "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.28, "state.vehicle_yaw_rate_rmse": 0.08,
+                "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
-                "tracking.vehicle.IDS": 26}
+                "tracking.vehicle.IDS": 12}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.48,
              "tracking.vehicle.HOTA": 0.47, "tracking.cyclist.HOTA": 0.40,
              "detection_targets.vehicle_recall_40m": 0.97,

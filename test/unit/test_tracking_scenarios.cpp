@@ -397,6 +397,44 @@ TEST(TrackerScenario, VehicleTrackTakesItsOwnPartialViewOnly)
   EXPECT_EQ(trk.numTracks(), 2u);
 }
 
+TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
+{
+  // Unknown-class fragments are not tracked, but one inside a parked car's box keeps the car's
+  // track alive past still_max_misses; the same fragment never starts a track of its own, and a
+  // moving car's track does not take it (it is deleted at max_misses).
+  MultiObjectTracker trk;
+  const TrackerConfig cfg = trk.config();
+  int k = 0;
+  for (; k < 30; ++k)
+    trk.update(k * kDt, {car(20, -8, 0), car(10 * k * kDt, 5, 0)});
+  ASSERT_EQ(trk.numTracks(), 2u);
+  for (int g = 0; g < cfg.still_max_misses + 5; ++g, ++k)
+  {
+    Detection parked_piece = car(21.5, -8.5, 0, 0.6, 0.1);
+    parked_piece.label = kClassUnknown;
+    Detection moving_piece = car(10 * k * kDt, 5.2, 0, 0.6, 0.1);
+    moving_piece.label = kClassUnknown;
+    trk.update(k * kDt, {parked_piece, moving_piece});
+  }
+  ASSERT_EQ(trk.numTracks(), 1u);
+  EXPECT_EQ(trk.tracks()[0].label(), kClassCar);
+  EXPECT_LT(trk.tracks()[0].filter().velocity().norm(), 0.2);
+  EXPECT_LT((trk.tracks()[0].filter().position() - Eigen::Vector2d(20, -8)).norm(), 0.1);
+  // Off: the fragments are left out and the parked car's track goes at still_max_misses.
+  TrackerConfig off = cfg;
+  off.vehicle_unknown_views = false;
+  MultiObjectTracker strict(off);
+  for (k = 0; k < 30; ++k)
+    strict.update(k * kDt, {car(20, -8, 0)});
+  for (int g = 0; g < cfg.still_max_misses; ++g, ++k)
+  {
+    Detection parked_piece = car(21.5, -8.5, 0, 0.6, 0.1);
+    parked_piece.label = kClassUnknown;
+    strict.update(k * kDt, {parked_piece});
+  }
+  EXPECT_EQ(strict.numTracks(), 0u);
+}
+
 TEST(TrackerScenario, GateRejectsFarDetection)
 {
   MultiObjectTracker trk;

@@ -55,6 +55,9 @@ public:
   /// Whether @p det may update this track although their classes differ: see
   /// TrackerConfig::vehicle_partial_views.
   bool takesPartialView(const Detection& det, const TrackerConfig& cfg) const;
+  /// A detection of another class group than this vehicle track's (or unknown, when unknown
+  /// detections are not tracked): what takesPartialView() lets through is such a view.
+  bool isPartialView(const Detection& det, const TrackerConfig& cfg) const;
 
   /// @brief Snapshot for the caller, stamp is the current sweep's time.
   TrackOutput output(double stamp) const;

@@ -89,6 +89,9 @@ struct TrackerConfig
   /// track alive (a hit, not a miss) without updating its state, size or class.
   bool vehicle_partial_views = true;
   double partial_view_margin = 0.3;
+  /// With track_unknown false: unknown-class detections reach the association too, but only as
+  /// such partial views of a vehicle track (they never start a track).
+  bool vehicle_unknown_views = true;
   /// Association cost adds this times the squared heading innovation (modulo pi, over its
   /// variance, capped at 9): it only breaks ties between gated pairs, e.g. two cars crossing at
   /// the same point with different headings. 0 disables.

@@ -17,6 +17,12 @@ bool isVehicle(uint8_t l)
   return l == kClassCar || l == kClassTruck || l == kClassBus;
 }
 
+/// No larger than the largest car (the envelope of a car's fragments).
+bool withinCar(const Eigen::Vector3f& d, const ClassifierConfig& cfg)
+{
+  return d.x() <= cfg.car.max_length && d.y() <= cfg.car.max_width && d.z() <= cfg.car.max_height;
+}
+
 bool isPersonLike(uint8_t l)
 {
   return l == kClassPedestrian || l == kClassCyclist;
@@ -177,6 +183,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   Clusters members(std::move(clusters));  // points of each group, at its root
   for (const Pair& p : pairs)
   {
+    bool unknown_pair = false;  // two unknown fragments that together fit inside a car's size
     const int ra = sets.find(p.a), rb = sets.find(p.b);
     if (ra == rb || isPersonLike(out[ra].label) || isPersonLike(out[rb].label) ||
         (isVehicle(out[ra].label) && isVehicle(out[rb].label)) ||
@@ -193,7 +200,9 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       FittedBox trial;
       trial.dimensions = Eigen::Vector3f(lw.x(), lw.y(), z_hi - z_lo);
       float confidence;
-      if (!isVehicle(classify(trial, cfg, confidence)))
+      unknown_pair = cfg.join_unknown_fragments && out[ra].label == kClassUnknown &&
+                     out[rb].label == kClassUnknown && withinCar(trial.dimensions, cfg);
+      if (!isVehicle(classify(trial, cfg, confidence)) && !unknown_pair)
         continue;
     }
     std::vector<int> joined(members[ra]);
@@ -202,7 +211,8 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     ClassifiedBox merged;
     merged.box = fitBox(cloud, joined, angle_step_deg);
     merged.label = classify(merged.box, cfg, merged.confidence);
-    if (!isVehicle(merged.label))
+    if (!isVehicle(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
+                                      withinCar(merged.box.dimensions, cfg)))
       continue;
     sets.unite(ra, rb);
     const int root = sets.find(ra);

@@ -602,6 +602,37 @@ TEST(DetectObjects, FarFragmentsJoinAcrossARangeAdaptiveGap)
   }
 }
 
+TEST(DetectObjects, UnknownSliversOfOneCarSideJoinUpToACarsLength)
+{
+  // A parked car's side at 40 m seen through its windows: three thin slivers 1.0 m apart along
+  // 3.8 m. No class fits them alone or joined (one side only), but joined they are one unknown
+  // box. A row of five (7.0 m, longer than any car: a fence, a wall) ends as two boxes.
+  Cloud c;
+  for (const float x0 : { 40.0f, 41.6f, 43.2f })
+    addSlab(c, x0, x0 + 0.6f, 2.0f, 2.05f, 0.3f, 1.3f);
+  ClassifierConfig cfg;
+  Clusters clusters = fixedThresholdClusters(c);
+  ASSERT_EQ(clusters.size(), 3u);
+  std::vector<ClassifiedBox> boxes;
+  Clusters apart = clusters;
+  cfg.join_unknown_fragments = false;
+  detectObjects(c, apart, cfg, 1.0f, 0.8f, boxes, 0.04f);
+  EXPECT_EQ(boxes.size(), 3u);
+  cfg.join_unknown_fragments = true;
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassUnknown);
+  EXPECT_NEAR(boxes[0].box.dimensions.x(), 3.8f, 0.1f);
+  addSlab(c, 44.8f, 45.4f, 2.0f, 2.05f, 0.3f, 1.3f);
+  addSlab(c, 46.4f, 47.0f, 2.0f, 2.05f, 0.3f, 1.3f);
+  clusters = fixedThresholdClusters(c);
+  ASSERT_EQ(clusters.size(), 5u);
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f);
+  ASSERT_EQ(boxes.size(), 2u);
+  for (const auto& b : boxes)
+    EXPECT_LE(b.box.dimensions.x(), cfg.car.max_length);
+}
+
 TEST(DetectObjects, TwoParkedCarsStayTwo)
 {
   // Two car-sized L-shapes 0.6 m apart nose to tail: both are cars already, never merged.

@@ -58,6 +58,10 @@ struct ClassifierConfig
   /// clusters are poles and posts) and at most a long stride (0.9 m).
   ClassBounds pedestrian{ 0.3f, 0.9f, 0.1f, 1.2f, 0.9f, 2.2f };
   bool keep_unknown = true;  ///< publish clusters that fit no class as CLASS_UNKNOWN
+  /// Fragment joining also joins two unknown fragments whose joined box is no larger than the
+  /// largest car (it stays unknown unless it then fits a class): a far parked car seen side-on
+  /// through its windows breaks into slivers that fit no class alone or together.
+  bool join_unknown_fragments = true;
 };
 
 /// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.
@@ -78,7 +82,8 @@ struct ClassifiedBox
  * @brief Fits and classifies a box per cluster, then joins fragments: two clusters whose
  * footprints (convex hulls) are within @p merge_gap m of each other and whose height ranges
  * overlap are merged when neither is a pedestrian or cyclist, at most one is already a vehicle,
- * and the merged box fits a vehicle class (car, truck, bus). Pairs are tried closest first.
+ * and the merged box fits a vehicle class (car, truck, bus), or (join_unknown_fragments) both are
+ * unknown and the merged box is no larger than the largest car. Pairs are tried closest first.
  * A car seen through sparse rings breaks up into roof, trunk and side slabs more than the
  * clustering tolerance apart; this puts it back together. @p clusters is updated (merged
  * clusters concatenated, in order of their smallest point index) and @p out holds one entry per

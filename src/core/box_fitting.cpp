@@ -103,13 +103,25 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
     min2 = std::min(min2, b);
     max2 = std::max(max2, b);
   }
+  // Extent of the base (points in the lowest kBaseBand) along each axis of the box.
+  float base_lo1 = std::numeric_limits<float>::max(), base_hi1 = -base_lo1, base_lo2 = base_lo1, base_hi2 = -base_lo1;
+  for (std::size_t k = 0; k < bev.size(); ++k)
+    if (cloud.points[indices[k]].z < min_z + kBaseBand)
+    {
+      const float a = c * bev[k].x() + s * bev[k].y(), b = -s * bev[k].x() + c * bev[k].y();
+      base_lo1 = std::min(base_lo1, a), base_hi1 = std::max(base_hi1, a);
+      base_lo2 = std::min(base_lo2, b), base_hi2 = std::max(base_hi2, b);
+    }
   const float mid1 = 0.5f * (min1 + max1), mid2 = 0.5f * (min2 + max2);
   float length = max1 - min1, width = max2 - min2, yaw = best_theta;
+  float base_length = base_hi1 - base_lo1;
   if (width > length)
   {
     std::swap(length, width);
     yaw += static_cast<float>(M_PI_2);
+    base_length = base_hi2 - base_lo2;
   }
+  box.base_fraction = length > 1e-3f ? std::max(0.0f, base_length) / length : 1.0f;
   if (yaw > static_cast<float>(M_PI_2))
     yaw -= static_cast<float>(M_PI);
   box.yaw = yaw;
@@ -125,12 +137,15 @@ uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confi
     return kClassPedestrian;
   if (cfg.cyclist.fits(box.dimensions))
     return kClassCyclist;
-  if (cfg.car.fits(box.dimensions))
-    return kClassCar;
-  if (cfg.truck.fits(box.dimensions))
-    return kClassTruck;
-  if (cfg.bus.fits(box.dimensions))
-    return kClassBus;
+  if (box.base_fraction >= cfg.vehicle_min_base_fraction)
+  {
+    if (cfg.car.fits(box.dimensions))
+      return kClassCar;
+    if (cfg.truck.fits(box.dimensions))
+      return kClassTruck;
+    if (cfg.bus.fits(box.dimensions))
+      return kClassBus;
+  }
   confidence = 0.0f;
   return kClassUnknown;
 }

@@ -52,6 +52,7 @@ private:
     }
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
+    classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     readBounds(pnh, "car_bounds", classifier_.car);
     readBounds(pnh, "truck_bounds", classifier_.truck);
     readBounds(pnh, "bus_bounds", classifier_.bus);
@@ -112,6 +113,7 @@ private:
     cfg_ = next;
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
+    classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
     merge_gap_ = static_cast<float>(c.merge_gap);
     merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);

@@ -47,16 +47,20 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # Then two unknown fragments started joining when no larger than a car (join_unknown_fragments):
 # scenario vehicle MOTA 0.462 -> 0.471, parked split 0.247 -> 0.212 (a ceiling added); detection
 # recall 0.813 -> 0.801 (over its threshold); KITTI unchanged.
+# Then a vehicle box needed a base (vehicle_min_base_fraction 0.3: roadside trees seen as trunk
+# plus canopy underside had passed as cars): scenario vehicle MOTA 0.471 -> 0.649, HOTA 0.643
+# -> 0.692, FP frames 1211 -> 493; KITTI vehicle MOTA 0.515 -> 0.592, HOTA 0.516 -> 0.531.
+# Vehicle MOTA / HOTA thresholds raised on both.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.44, "tracking.vehicle.HOTA": 0.58,
+                "tracking.vehicle.MOTA": 0.60, "tracking.vehicle.HOTA": 0.65,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
-                "tracking.vehicle.IDS": 12, "detection_targets.parked_split_rate": 0.23}
-KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.48,
-             "tracking.vehicle.HOTA": 0.47, "tracking.cyclist.HOTA": 0.40,
+                "tracking.vehicle.IDS": 10, "detection_targets.parked_split_rate": 0.23}
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.55,
+             "tracking.vehicle.HOTA": 0.50, "tracking.cyclist.HOTA": 0.40,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,

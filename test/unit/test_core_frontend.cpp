@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <numeric>
 #include <random>
 
 #include "lidar_tracking/core/box_fitting.h"
@@ -631,6 +632,33 @@ TEST(DetectObjects, UnknownSliversOfOneCarSideJoinUpToACarsLength)
   ASSERT_EQ(boxes.size(), 2u);
   for (const auto& b : boxes)
     EXPECT_LE(b.box.dimensions.x(), cfg.car.max_length);
+}
+
+TEST(BoxFitting, ATreeHasACarsSizeButNoBase)
+{
+  // Seen from 20 m, a roadside tree is its trunk (0.3 m wide, from the ground) and the underside
+  // of its canopy (2.6 m x 1.8 m, 1.6-2.1 m up): 2.6 x 1.8 x 2.1 m, a car's size. Its base (the
+  // lowest 0.8 m) is the trunk alone, so it is not a car; a car's L-shape of the same size is.
+  Cloud tree;
+  addSlab(tree, 20.0f, 20.3f, 0.0f, 0.3f, 0.0f, 2.1f);
+  addSlab(tree, 18.85f, 21.45f, -0.75f, 1.05f, 1.6f, 2.1f);
+  std::vector<int> all(tree.size());
+  std::iota(all.begin(), all.end(), 0);
+  const FittedBox tb = fitBox(tree, all);
+  EXPECT_LT(tb.base_fraction, 0.3f);
+  ClassifierConfig cfg;
+  float confidence;
+  EXPECT_EQ(classify(tb, cfg, confidence), kClassUnknown);
+  cfg.vehicle_min_base_fraction = 0.0f;  // the test off: the tree passes as a car
+  EXPECT_EQ(classify(tb, cfg, confidence), kClassCar);
+  Cloud car;
+  addSlab(car, 20.0f, 22.6f, 0.0f, 0.0f, 0.3f, 1.5f);
+  addSlab(car, 20.0f, 20.0f, 0.0f, 1.8f, 0.3f, 1.5f);
+  std::vector<int> car_idx(car.size());
+  std::iota(car_idx.begin(), car_idx.end(), 0);
+  const FittedBox cb = fitBox(car, car_idx);
+  EXPECT_GT(cb.base_fraction, 0.9f);
+  EXPECT_EQ(classify(cb, ClassifierConfig(), confidence), kClassCar);
 }
 
 TEST(DetectObjects, TwoParkedCarsStayTwo)

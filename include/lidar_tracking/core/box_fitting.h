@@ -25,7 +25,14 @@ struct FittedBox
   std::vector<Eigen::Vector2f> footprint;                ///< convex hull in x-y, counter-clockwise
   float min_z = 0.0f;                                    ///< lowest point
   uint32_t num_points = 0;
+  /// Extent along the box's length of the points in its lowest base_band metres, over the
+  /// length: about 1 for a car (its body spans it just above the wheels), small for a tree whose
+  /// trunk is all that reaches down below a canopy slice. 1 when not computed.
+  float base_fraction = 1.0f;
 };
+
+/// Height band above a box's lowest point that FittedBox::base_fraction looks at (m).
+constexpr float kBaseBand = 0.8f;
 
 /**
  * @brief Search-based rectangle fitting on the bird's-eye points: of the headings in
@@ -62,6 +69,9 @@ struct ClassifierConfig
   /// largest car (it stays unknown unless it then fits a class): a far parked car seen side-on
   /// through its windows breaks into slivers that fit no class alone or together.
   bool join_unknown_fragments = true;
+  /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen
+  /// through its trunk and the underside of its canopy has a car's size but no base.
+  float vehicle_min_base_fraction = 0.3f;
 };
 
 /// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.

@@ -176,18 +176,27 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // A vehicle's partial view (see takesPartialView). On a still vehicle it is only a sign that
   // the vehicle is still there: the fragment's centre moved a parked car's track by up to half a
   // car length (parked speed p95 0.078 -> 0.119 m/s on the default scenario), so the track keeps
-  // its state and is not counted as missed. A moving vehicle's track takes it as a measurement
-  // (its motion model needs the position: coasting instead raised the scenario's vehicle speed
-  // RMSE 0.27 -> 0.38 m/s); the view never votes for its small class.
+  // its state and is not counted as missed. A moving vehicle's track takes its position, with 4x
+  // the noise, as a measurement (its motion model needs the position: coasting instead raised
+  // the scenario's vehicle speed RMSE 0.27 -> 0.38 m/s), but not its heading or size (KITTI
+  // vehicle MOTP 0.45 -> 0.42 m); the view never votes for its small class.
   const bool partial = isPartialView(det, cfg);
   const bool still = filter_.velocity().norm() < cfg.still_speed;
   if (!(partial && still))
   {
-    const Measurement m = measure(det, sensor, cfg);
+    Measurement m = measure(det, sensor, cfg);
+    if (partial)
+    {
+      // A moving vehicle's face: its heading is the face's, not the vehicle's, and its size is
+      // not the vehicle's; the position is a weaker fix than a full view's.
+      m.use_yaw = false;
+      m.R *= 4.0;
+    }
     filter_.shiftPosition(m.shift);
     filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
     filter_.resolveHeading(cfg);
-    dims_ = m.dims;
+    if (!partial)
+      dims_ = m.dims;
     z_ += cfg.z_gain * (det.center.z() - z_);
     // Steady-state variance of a first-order low-pass with gain g on white noise: g / (2 - g).
     z_var_ = cfg.z_gain / (2.0 - cfg.z_gain) * cfg.meas_pos_std * cfg.meas_pos_std;

@@ -51,6 +51,8 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # plus canopy underside had passed as cars): scenario vehicle MOTA 0.471 -> 0.649, HOTA 0.643
 # -> 0.692, FP frames 1211 -> 493; KITTI vehicle MOTA 0.515 -> 0.592, HOTA 0.516 -> 0.531.
 # Vehicle MOTA / HOTA thresholds raised on both.
+# Then a moving vehicle's partial view stopped setting its heading and size: KITTI vehicle HOTA
+# 0.531 -> 0.545, MOTP 0.448 -> 0.421 m; scenario IDS 7 -> 8; other figures within 0.01.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.60, "tracking.vehicle.HOTA": 0.65,

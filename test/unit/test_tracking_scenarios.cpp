@@ -397,6 +397,27 @@ TEST(TrackerScenario, VehicleTrackTakesItsOwnPartialViewOnly)
   EXPECT_EQ(trk.numTracks(), 2u);
 }
 
+TEST(TrackerScenario, MovingVehicleKeepsItsSizeAndHeadingThroughItsRearFace)
+{
+  // A car driving east at 8 m/s, then seen only by its rear face (1.7 x 0.4 m, yawed 90 deg,
+  // cyclist-sized): the track follows it but keeps the car's length and heading.
+  MultiObjectTracker trk;
+  int k = 0;
+  for (; k < 20; ++k)
+    trk.update(k * kDt, {car(8 * k * kDt, 3, 0)});
+  for (; k < 35; ++k)
+  {
+    Detection face = car(8 * k * kDt - 2.1, 3, M_PI_2, 1.7, 0.4);
+    face.label = kClassCyclist;
+    const auto out = trk.update(k * kDt, {face});
+    ASSERT_EQ(out.size(), 1u) << "sweep " << k;
+    EXPECT_EQ(out[0].label, kClassCar);
+    EXPECT_NEAR(out[0].dimensions.x(), 4.5, 0.05);
+    EXPECT_NEAR(std::remainder(out[0].yaw, M_PI), 0.0, 0.05);
+    EXPECT_NEAR(out[0].velocity.x(), 8.0, 1.0);
+  }
+}
+
 TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
 {
   // Unknown-class fragments are not tracked, but one inside a parked car's box keeps the car's

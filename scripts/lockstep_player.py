@@ -187,6 +187,17 @@ class Player:
             want = self.tracks if sync_tracks else self.dets
             with self.cv:
                 ok = self.cv.wait_for(lambda: skey in want, timeout=a.timeout)
+            if not ok and frames_in == 1 and tf_pub is not None:
+                # Start-up race: a stage that subscribed to /tf after the first transforms went
+                # out never sees them. Send them, and the first sweep, once more.
+                rospy.logwarn("lockstep_player: no output for the first sweep; sending it and its tf again")
+                for j in range(tf_i):
+                    tf_pub.publish(self.tf_class(tf_msgs[j][1][1]))
+                time.sleep(0.2)
+                points_pub.publish(points_cls(raw[1]))
+                with self.cv:
+                    ok = self.cv.wait_for(lambda: skey in want, timeout=a.timeout)
+            with self.cv:
                 if ok:  # the other outputs of this sweep are published before the tracks
                     self.cv.wait_for(lambda: skey in self.dets and all(
                         skey in self.clouds[c] for c in CLOUD_TOPICS), timeout=a.side_timeout)

@@ -74,6 +74,14 @@ private:
     pnh.param("queue_size", queue, queue);
 
     diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
+    // The tf listener comes before the outputs are advertised: a player that starts once
+    // `tracks` has a publisher must not send the first transforms before this listener exists
+    // (they are not sent again, and the first sweep would wait for them in vain).
+    if (!fixed_frame_.empty())
+    {
+      tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
+      tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    }
     pub_tracks_ = nh.advertise<TrackedObjectArray>("tracks", queue);
     pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("track_markers", queue);
     if (fixed_frame_.empty())
@@ -85,8 +93,6 @@ private:
     }
     double tf_timeout = 0.5;
     pnh.param("tf_timeout", tf_timeout, tf_timeout);
-    tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
-    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     waiting_ = std::make_unique<TransformWaitQueue<DetectedObjectArrayConstPtr>>(
         nh, *tf_buffer_, tf_timeout, static_cast<std::size_t>(queue),
         [](const DetectedObjectArrayConstPtr& m) { return m->header.stamp; },

@@ -145,6 +145,14 @@ void segmentGround(const Cloud& cloud, const GroundConfig& cfg, std::vector<uint
 
 namespace
 {
+std::size_t groundCount(const std::vector<uint8_t>& is_ground, std::size_t n)
+{
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    count += is_ground[i] != 0;
+  return count;
+}
+
 void finish(Cloud& c)
 {
   c.width = static_cast<uint32_t>(c.points.size());
@@ -157,10 +165,7 @@ void extractNonGround(const Cloud& in, const std::vector<uint8_t>& is_ground, Cl
 {
   nonground.clear();
   nonground.header = in.header;
-  std::size_t n_ground = 0;
-  for (std::size_t i = 0; i < in.points.size(); ++i)
-    n_ground += is_ground[i] != 0;
-  nonground.points.reserve(in.points.size() - n_ground);
+  nonground.points.reserve(in.points.size() - groundCount(is_ground, in.points.size()));
   for (std::size_t i = 0; i < in.points.size(); ++i)
     if (!is_ground[i])
       nonground.points.push_back(in.points[i]);
@@ -174,9 +179,7 @@ void splitByMask(const Cloud& in, const std::vector<uint8_t>& is_ground, Cloud& 
   ground.header = nonground.header = in.header;
   // Exact sizes first: growing two clouds of 32-byte points by push_back reallocated and copied
   // them several times per sweep (a fifth of the ground stage's time).
-  std::size_t n_ground = 0;
-  for (std::size_t i = 0; i < in.points.size(); ++i)
-    n_ground += is_ground[i] != 0;
+  const std::size_t n_ground = groundCount(is_ground, in.points.size());
   ground.points.reserve(n_ground);  // reserve, not resize: resize would zero 4 MB first
   nonground.points.reserve(in.points.size() - n_ground);
   for (std::size_t i = 0; i < in.points.size(); ++i)

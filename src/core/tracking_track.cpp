@@ -44,6 +44,11 @@ bool Track::isPartialView(const Detection& det, const TrackerConfig& cfg) const
          (labelGroup(det.label) == 2 || (det.label == kClassUnknown && !cfg.track_unknown));
 }
 
+bool Track::isStill(const TrackerConfig& cfg) const
+{
+  return filter_.velocity().norm() < cfg.still_speed;
+}
+
 bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) const
 {
   if (!cfg.vehicle_partial_views || state_ == kTrackTentative || !isPartialView(det, cfg))
@@ -51,7 +56,7 @@ bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) con
   // Unknown fragments only for a still vehicle: a moving track fed a parked car's fragments was
   // dragged along beside it.
   if (det.label == kClassUnknown &&
-      !(cfg.vehicle_unknown_views && filter_.velocity().norm() < cfg.still_speed))
+      !(cfg.vehicle_unknown_views && isStill(cfg)))
     return false;
   const double m = cfg.partial_view_margin;
   if (std::max(det.dimensions.x(), det.dimensions.y()) > dims_.x() + m ||
@@ -181,8 +186,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // the scenario's vehicle speed RMSE 0.27 -> 0.38 m/s), but not its heading or size (KITTI
   // vehicle MOTP 0.45 -> 0.42 m); the view never votes for its small class.
   const bool partial = isPartialView(det, cfg);
-  const bool still = filter_.velocity().norm() < cfg.still_speed;
-  if (!(partial && still))
+  if (!(partial && isStill(cfg)))
   {
     Measurement m = measure(det, sensor, cfg);
     if (partial)
@@ -224,7 +228,7 @@ void Track::markMissed()
 bool Track::expired(const TrackerConfig& cfg) const
 {
   int limit = state_ == kTrackTentative ? cfg.tentative_max_misses : cfg.max_misses;
-  if (state_ != kTrackTentative && cfg.still_max_misses > 0 && filter_.velocity().norm() < cfg.still_speed)
+  if (state_ != kTrackTentative && cfg.still_max_misses > 0 && isStill(cfg))
     limit = std::max(limit, cfg.still_max_misses);
   return static_cast<int>(misses_) >= std::max(limit, 1);
 }

@@ -110,20 +110,18 @@ private:
         return;
       }
       segmenter_.segment(*cloud, cfg_, mask_);
-      CloudPtr nonground(new Cloud);
+      // Lazy: the ground cloud is only built for a subscriber (rviz, a recorder).
+      CloudPtr nonground(new Cloud), ground;
       if (pub_ground_.getNumSubscribers() > 0)
       {
-        CloudPtr ground(new Cloud);
+        ground.reset(new Cloud);
         splitByMask(*cloud, mask_, *ground, *nonground);
-        pub_nonground_.publish(CloudConstPtr(nonground));
-        pub_ground_.publish(CloudConstPtr(ground));
       }
       else
-      {
-        // Lazy: the ground cloud is only built for a subscriber (rviz, a recorder).
         extractNonGround(*cloud, mask_, *nonground);
-        pub_nonground_.publish(CloudConstPtr(nonground));
-      }
+      pub_nonground_.publish(CloudConstPtr(nonground));
+      if (ground)
+        pub_ground_.publish(CloudConstPtr(ground));
       diagnostics_->processed(watch.ms());
     }
     catch (const std::exception& e)

@@ -116,8 +116,8 @@ struct FrontEndOutput
 
 /// One pass of prefilter -> ground (mask + non-ground cloud) -> cluster -> boxes, fresh buffers
 /// as a nodelet has. The ground nodelet builds the ground cloud only for a subscriber, as PCL's
-/// ExtractIndices baseline below builds only the non-ground one; timeGroundBothClouds() times
-/// the stage with a ground subscriber.
+/// ExtractIndices baseline below builds only the non-ground one; timeGround(..., true, ...)
+/// times the stage with a ground subscriber.
 StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput& result)
 {
   StageTimes t;

@@ -429,14 +429,14 @@ TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
   for (; k < 30; ++k)
     trk.update(k * kDt, {car(20, -8, 0), car(10 * k * kDt, 5, 0)});
   ASSERT_EQ(trk.numTracks(), 2u);
+  // A 0.6 m x 0.1 m unknown-class fragment at (x, y).
+  const auto piece = [](double x, double y) {
+    Detection d = car(x, y, 0, 0.6, 0.1);
+    d.label = kClassUnknown;
+    return d;
+  };
   for (int g = 0; g < cfg.still_max_misses + 5; ++g, ++k)
-  {
-    Detection parked_piece = car(21.5, -8.5, 0, 0.6, 0.1);
-    parked_piece.label = kClassUnknown;
-    Detection moving_piece = car(10 * k * kDt, 5.2, 0, 0.6, 0.1);
-    moving_piece.label = kClassUnknown;
-    trk.update(k * kDt, {parked_piece, moving_piece});
-  }
+    trk.update(k * kDt, {piece(21.5, -8.5), piece(10 * k * kDt, 5.2)});
   ASSERT_EQ(trk.numTracks(), 1u);
   EXPECT_EQ(trk.tracks()[0].label(), kClassCar);
   EXPECT_LT(trk.tracks()[0].filter().velocity().norm(), 0.2);
@@ -448,11 +448,7 @@ TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
   for (k = 0; k < 30; ++k)
     strict.update(k * kDt, {car(20, -8, 0)});
   for (int g = 0; g < cfg.still_max_misses; ++g, ++k)
-  {
-    Detection parked_piece = car(21.5, -8.5, 0, 0.6, 0.1);
-    parked_piece.label = kClassUnknown;
-    strict.update(k * kDt, {parked_piece});
-  }
+    strict.update(k * kDt, {piece(21.5, -8.5)});
   EXPECT_EQ(strict.numTracks(), 0u);
 }
 

@@ -76,8 +76,8 @@ public:
 
   /// @brief The association result of the last update (rows: tracks before births, cols:
   ///        detections), for diagnostics and tests.
-  /// (Detection indices count the tracked detections only: without track_unknown, the
-  /// known-class ones in their input order.)
+  /// (Detection indices count the detections that reach the association: all of them, except
+  /// with track_unknown and vehicle_unknown_views both off, the known-class ones in input order.)
   const Assignment& lastAssignment() const { return last_assignment_; }
 
 private:

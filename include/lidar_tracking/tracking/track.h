@@ -58,6 +58,8 @@ public:
   /// A detection of another class group than this vehicle track's (or unknown, when unknown
   /// detections are not tracked): what takesPartialView() lets through is such a view.
   bool isPartialView(const Detection& det, const TrackerConfig& cfg) const;
+  /// Slower than cfg.still_speed: coasts for still_max_misses, takes unknown fragments as views.
+  bool isStill(const TrackerConfig& cfg) const;
 
   /// @brief Snapshot for the caller, stamp is the current sweep's time.
   TrackOutput output(double stamp) const;

@@ -85,8 +85,9 @@ struct TrackerConfig
   bool track_unknown = false;
   /// A confirmed vehicle track may take a cyclist- or pedestrian-sized detection that lies
   /// inside its box and is no larger than it (plus partial_view_margin): a car's rear face or a
-  /// slice of its side, seen from afar, fits the cyclist bounds. Such a detection keeps the
-  /// track alive (a hit, not a miss) without updating its state, size or class.
+  /// slice of its side, seen from afar, fits the cyclist bounds. Such a detection is a hit that
+  /// never votes for its class: a still track keeps its state, a moving one takes the position
+  /// (with 4x the noise) but not the heading or size.
   bool vehicle_partial_views = true;
   double partial_view_margin = 0.3;
   /// With track_unknown false: unknown-class detections reach the association too, but only as

@@ -8,9 +8,73 @@ namespace lidar_tracking
 {
 namespace
 {
-/// Andrew's monotone chain; returns the hull counter-clockwise without repeating the first point.
-std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts)
+/// Points strictly inside the polygon of a cloud's extreme points in eight directions (the
+/// Akl-Toussaint heuristic) cannot be hull vertices; dropping them first leaves the hull exactly
+/// as it was while the sort below sees a fraction of the points. Margin 1 mm: a point that close
+/// to the polygon's edge is kept, so float rounding in the chain cannot make the result differ.
+void dropInterior(std::vector<Eigen::Vector2f>& pts)
 {
+  if (pts.size() < 32)
+    return;
+  // Extremes in the directions 0, 45, ..., 315 degrees, counter-clockwise around the hull.
+  const auto scores = [](const Eigen::Vector2f& p, float* out) {
+    out[0] = p.x(), out[1] = p.x() + p.y(), out[2] = p.y(), out[3] = p.y() - p.x();
+    for (int d = 4; d < 8; ++d)
+      out[d] = -out[d - 4];
+  };
+  std::size_t ext[8] = { 0, 0, 0, 0, 0, 0, 0, 0 };
+  float best[8], s[8];
+  scores(pts[0], best);
+  for (std::size_t i = 1; i < pts.size(); ++i)
+  {
+    scores(pts[i], s);
+    for (int d = 0; d < 8; ++d)
+      if (s[d] > best[d])
+        best[d] = s[d], ext[d] = i;
+  }
+  // The polygon, relative to its first vertex, in double; edges of zero length skipped.
+  const Eigen::Vector2d o = pts[ext[0]].cast<double>();
+  Eigen::Vector2d v[8];
+  int m = 0;
+  for (int d = 0; d < 8; ++d)
+  {
+    const Eigen::Vector2d q = pts[ext[d]].cast<double>() - o;
+    if (m == 0 || (q - v[m - 1]).norm() > 1e-6)
+      v[m++] = q;
+  }
+  while (m > 1 && (v[m - 1] - v[0]).norm() <= 1e-6)
+    --m;
+  if (m < 3)
+    return;
+  Eigen::Vector2d edge[8], normal[8];
+  double offset[8];
+  for (int k = 0; k < m; ++k)
+  {
+    edge[k] = v[(k + 1) % m] - v[k];
+    normal[k] = Eigen::Vector2d(-edge[k].y(), edge[k].x()) / edge[k].norm();  // points inwards
+    offset[k] = normal[k].dot(v[k]) + 1e-3;
+  }
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+  {
+    const Eigen::Vector2d q = pts[i].cast<double>() - o;
+    bool inside = true;
+    for (int k = 0; k < m && inside; ++k)
+      inside = normal[k].dot(q) > offset[k];
+    if (!inside)
+      pts[kept++] = pts[i];
+  }
+  pts.resize(kept);
+}
+
+}  // namespace
+
+namespace detail
+{
+std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool drop_interior)
+{
+  if (drop_interior)
+    dropInterior(pts);
   std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
@@ -37,7 +101,7 @@ std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts)
   hull.resize(k - 1);
   return hull;
 }
-}  // namespace
+}  // namespace detail
 
 FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
 {
@@ -59,7 +123,7 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
   }
   box.centroid = sum / static_cast<float>(indices.size());
   box.min_z = min_z;
-  box.footprint = convexHull(bev);
+  box.footprint = detail::convexHull(bev);
   // The extreme points of the hull carry the rectangle's extent, so the extent at each heading
   // is taken over the hull only. The closeness score needs the points themselves, but a strided
   // subsample of a few hundred judges a wall of thousands just as well (KITTI eval unchanged).

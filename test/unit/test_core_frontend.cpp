@@ -243,6 +243,41 @@ TEST(BoxFitting, LShapeGivesHeadingAndSize)
   EXPECT_GE(box.footprint.size(), 3u);
 }
 
+// The interior filter before the hull's sort must not change the hull: blobs (most points
+// dropped), car L-shapes with noise, a wall seen end-on (collinear), grids with duplicates and
+// ties in x, far from the origin as a distant cluster is.
+TEST(BoxFitting, HullWithInteriorDroppedIsTheSame)
+{
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.02f);
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  for (int trial = 0; trial < 400; ++trial)
+  {
+    const int kind = trial % 4;
+    const std::size_t n = 3 + (trial * 37) % 2000;
+    const Eigen::Vector2f origin(40.0f * uni(rng), 40.0f * uni(rng));
+    std::vector<Eigen::Vector2f> pts;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      Eigen::Vector2f p;
+      if (kind == 0)  // blob
+        p = Eigen::Vector2f(2.0f * uni(rng), 1.5f * uni(rng));
+      else if (kind == 1)  // noisy L
+        p = i % 2 ? Eigen::Vector2f(2.3f * uni(rng), -0.95f + noise(rng)) : Eigen::Vector2f(-2.3f + noise(rng), 0.95f * uni(rng));
+      else if (kind == 2)  // exactly collinear
+        p = Eigen::Vector2f(0.5f, 0.25f) * static_cast<float>(i % 97);
+      else  // 5 cm grid: duplicates and equal x everywhere
+        p = Eigen::Vector2f(0.05f * static_cast<float>(rng() % 30), 0.05f * static_cast<float>(rng() % 20));
+      pts.push_back(origin + p);
+    }
+    const auto fast = detail::convexHull(pts, true);
+    const auto full = detail::convexHull(pts, false);
+    ASSERT_EQ(fast.size(), full.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < full.size(); ++k)
+      ASSERT_EQ(fast[k], full[k]) << "trial " << trial << " vertex " << k;
+  }
+}
+
 TEST(DrivableArea, GridLookupMarginAndTransform)
 {
   // 10 x 10 cells of 1 m, origin at (-5, -5); only column x = 5 (world x in [0, 1)) drivable.

@@ -42,6 +42,16 @@ constexpr float kBaseBand = 0.8f;
  */
 FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg = 1.0f);
 
+namespace detail
+{
+/**
+ * @brief Convex hull (Andrew's monotone chain), counter-clockwise from the lowest-x point,
+ * strict vertices only. With @p drop_interior, points well inside the polygon of the extreme
+ * points in eight directions are dropped before the sort (Akl-Toussaint); the hull is the same.
+ */
+std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool drop_interior = true);
+}  // namespace detail
+
 /// Size bounds of one class; a box fits when each dimension lies within its bounds.
 struct ClassBounds
 {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -104,36 +105,84 @@ private:
   std::size_t mask_ = 0;
 };
 
+/// Column (x-y cell) -> column index as a dense array over the cloud's bounding rectangle in
+/// cells: one read per look-up instead of a hashed probe. Used when the rectangle holds at most
+/// kMaxDenseCells cells or 16 per point (the hash table takes over for clouds spread wider).
+class DenseColumns
+{
+public:
+  static constexpr int64_t kMaxDenseCells = int64_t(1) << 22;
+  static bool fits(int64_t nx, int64_t ny, std::size_t points)
+  {
+    return nx * ny <= std::max<int64_t>(kMaxDenseCells, 16 * static_cast<int64_t>(points));
+  }
+  DenseColumns(int32_t x0, int32_t y0, int32_t nx, int32_t ny)
+    : x0_(x0), y0_(y0), nx_(nx), ny_(ny), index_(static_cast<std::size_t>(nx) * ny, -1)
+  {
+  }
+  int insert(int32_t x, int32_t y, int value)
+  {
+    int& slot = index_[static_cast<std::size_t>(x - x0_) * ny_ + (y - y0_)];
+    if (slot < 0)
+      slot = value;
+    return slot;
+  }
+  int find(int32_t x, int32_t y) const
+  {
+    const int32_t i = x - x0_, j = y - y0_;
+    if (i < 0 || j < 0 || i >= nx_ || j >= ny_)
+      return -1;
+    return index_[static_cast<std::size_t>(i) * ny_ + j];
+  }
+
+private:
+  int32_t x0_, y0_, nx_, ny_;
+  std::vector<int> index_;
+};
+
+/// The hash table with the same interface, for clouds too spread out for DenseColumns.
+class HashedColumns
+{
+public:
+  explicit HashedColumns(std::size_t expected) : table_(expected) {}
+  int insert(int32_t x, int32_t y, int value) { return table_.insert(packCell(x, y, 0), value); }
+  int find(int32_t x, int32_t y) const { return table_.find(packCell(x, y, 0)); }
+
+private:
+  CellTable table_;
+};
+
 /**
  * Cells have side tolerance / sqrt(3), so any two points of one cell are within the tolerance
  * and belong together; two cells are joined when any pair of their points is. Cells are kept
- * per vertical column (x-y cell) sorted by z, so a neighbourhood costs one hash look-up per
- * column instead of one per cell. A point's neighbours within a threshold t lie at most
+ * per vertical column (x-y cell) sorted by z, so a neighbourhood costs one look-up per column
+ * (in @p columns: a dense array or a hash table) instead of one per cell, and the occupied
+ * neighbour columns are listed once per column for all of its cells. A point's neighbours within a threshold t lie at most
  * ceil(t / side) cells away along each axis (2 at the base tolerance, more for far cells when
  * the threshold grows with range); each unordered pair of cells is examined once. The cells'
  * bounding boxes settle most pairs without looking at their points: too far apart, or so close
  * that every pair of points is within the threshold.
  */
-void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
+template <class Columns>
+void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns& columns,
+                          const std::vector<std::array<int32_t, 3>>& point_cell_xyz, Clusters& out)
 {
   const std::size_t n = cloud.points.size();
   const float side = cfg.tolerance / std::sqrt(3.0f);
   const float inv = 1.0f / side;
 
   // Column of every point (numbered in order of first appearance) and its z cell.
-  CellTable columns(n);
   std::vector<int> point_col(n), point_z(n);
   std::vector<std::array<int32_t, 2>> col_xy;
   col_xy.reserve(n / 4 + 16);
   for (std::size_t i = 0; i < n; ++i)
   {
-    const auto& p = cloud.points[i];
-    const int32_t cx = static_cast<int32_t>(std::floor(p.x * inv)), cy = static_cast<int32_t>(std::floor(p.y * inv));
-    const int idx = columns.insert(packCell(cx, cy, 0), static_cast<int>(col_xy.size()));
+    const int32_t cx = point_cell_xyz[i][0], cy = point_cell_xyz[i][1];
+    const int idx = columns.insert(cx, cy, static_cast<int>(col_xy.size()));
     if (idx == static_cast<int>(col_xy.size()))
       col_xy.push_back({ cx, cy });
     point_col[i] = idx;
-    point_z[i] = static_cast<int32_t>(std::floor(p.z * inv));
+    point_z[i] = point_cell_xyz[i][2];
   }
   // Points sorted by column, then by z cell inside a column: two counting sorts (z first, then a
   // stable one by column), coordinates copied alongside for cache locality.
@@ -262,20 +311,28 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
     cell_threshold[c] = threshold(cells[c]);
     cell_radius[c] = std::max(2, static_cast<int>(std::ceil(cell_threshold[c] * inv - 1e-4f)));
   }
-  std::vector<int> neighbour_cols;  // column index per offset (-1: empty), one column at a time
-  std::vector<int> neighbour_from;  // per offset: the first cell of that column still in reach
+  // Per column, its occupied neighbour columns in order of Chebyshev radius: the column, the
+  // offset's rank (a cell of radius r reaches the ranks below half_count[r]) and the first cell
+  // of that column still in reach.
+  struct Neighbour
+  {
+    int col;
+    std::size_t rank;
+    int from;
+  };
+  std::vector<Neighbour> neighbours;
   for (std::size_t col = 0; col < ncol; ++col)
   {
     const auto& xy = col_xy[col];
     const int first = col_first_cell[col], last = col_first_cell[col + 1];
     const int col_radius = *std::max_element(cell_radius.begin() + first, cell_radius.begin() + last);
     grow(col_radius);
-    neighbour_cols.resize(half_count[col_radius]);
-    neighbour_from.resize(half_count[col_radius]);
+    neighbours.clear();
     for (std::size_t o = 0; o < half_count[col_radius]; ++o)
     {
-      neighbour_cols[o] = columns.find(packCell(xy[0] + offsets[o][0], xy[1] + offsets[o][1], 0));
-      neighbour_from[o] = neighbour_cols[o] < 0 ? 0 : col_first_cell[neighbour_cols[o]];
+      const int other = columns.find(xy[0] + offsets[o][0], xy[1] + offsets[o][1]);
+      if (other >= 0)
+        neighbours.push_back({ other, o, col_first_cell[other] });
     }
     for (int ci = first; ci < last; ++ci)
     {
@@ -289,18 +346,17 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
         if (sets.find(ci) != sets.find(cj) && linked(a, cells[cj], t * t))
           sets.unite(ci, cj);
       }
-      for (std::size_t o = 0; o < half_count[radius]; ++o)
+      const std::size_t reach = half_count[radius];
+      for (Neighbour& nb : neighbours)
       {
-        const int other = neighbour_cols[o];
-        if (other < 0)
-          continue;
+        if (nb.rank >= reach)
+          break;
         // Both columns are sorted by z and a's z only grows: the neighbour column's cells below
         // reach of this column's cells are skipped once, not once per cell of a tall column.
-        const int end = col_first_cell[other + 1];
-        int& from = neighbour_from[o];
-        while (from < end && cells[from].z < a.z - col_radius)
-          ++from;
-        for (int cj = from; cj < end; ++cj)
+        const int end = col_first_cell[nb.col + 1];
+        while (nb.from < end && cells[nb.from].z < a.z - col_radius)
+          ++nb.from;
+        for (int cj = nb.from; cj < end; ++cj)
         {
           const Cell& b = cells[cj];
           if (b.z < a.z - radius)
@@ -318,6 +374,36 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
   for (std::size_t i = 0; i < n; ++i)
     labels[i] = sets.find(point_cell[i]);
   clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);
+}
+
+/// Cells of every point, then the grid clustering with a dense column index when the cloud's
+/// extent allows, else the hash table.
+void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
+{
+  const std::size_t n = cloud.points.size();
+  const float inv = std::sqrt(3.0f) / cfg.tolerance;
+  std::vector<std::array<int32_t, 3>> cell(n);
+  int32_t lo[2] = { std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::max() };
+  int32_t hi[2] = { std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::min() };
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const auto& p = cloud.points[i];
+    cell[i] = { static_cast<int32_t>(std::floor(p.x * inv)), static_cast<int32_t>(std::floor(p.y * inv)),
+                static_cast<int32_t>(std::floor(p.z * inv)) };
+    for (int a = 0; a < 2; ++a)
+      lo[a] = std::min(lo[a], cell[i][a]), hi[a] = std::max(hi[a], cell[i][a]);
+  }
+  const int64_t nx = n ? int64_t(hi[0]) - lo[0] + 1 : 0, ny = n ? int64_t(hi[1]) - lo[1] + 1 : 0;
+  if (DenseColumns::fits(nx, ny, n))
+  {
+    DenseColumns columns(lo[0], lo[1], static_cast<int32_t>(nx), static_cast<int32_t>(ny));
+    clusterEuclideanGrid(cloud, cfg, columns, cell, out);
+  }
+  else
+  {
+    HashedColumns columns(n);
+    clusterEuclideanGrid(cloud, cfg, columns, cell, out);
+  }
 }
 }  // namespace
 

@@ -173,6 +173,13 @@ TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
     Cloud c;
     for (int i = 0; i < 400; ++i)
       c.points.push_back(pt(u(rng), u(rng), 0.3f * u(rng)));
+    // Half the seeds add two far points, so that the cloud spans more columns than a dense
+    // column index takes and the hashed one is used.
+    if (seed % 2)
+    {
+      c.points.push_back(pt(5000.0f, -5000.0f, 0.0f));
+      c.points.push_back(pt(5000.3f, -5000.2f, 0.1f));
+    }
     ClusterConfig cfg;
     cfg.tolerance = 0.6f;
     cfg.range_factor = 0.0f;  // exact Euclidean clustering

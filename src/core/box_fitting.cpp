@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace lidar_tracking
@@ -103,6 +104,71 @@ std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool d
 }
 }  // namespace detail
 
+namespace
+{
+/// The headings of the search and their sines and cosines, for one step (computed once per step:
+/// the search is the same for every box of a sweep).
+struct HeadingTable
+{
+  float step = -1.0f;
+  std::vector<float> theta, cos, sin;
+};
+
+const HeadingTable& headingTable(float step)
+{
+  thread_local HeadingTable table;
+  if (table.step != step)
+  {
+    table.step = step;
+    table.theta.clear(), table.cos.clear(), table.sin.clear();
+    for (float theta = 0.0f; theta < static_cast<float>(M_PI_2) - 1e-6f; theta += step)
+    {
+      table.theta.push_back(theta);
+      table.cos.push_back(std::cos(theta));
+      table.sin.push_back(std::sin(theta));
+    }
+  }
+  return table;
+}
+}  // namespace
+
+namespace detail
+{
+// Eight lanes at a time with GCC vector types: AVX where the CPU has it (a clone chosen at load
+// time), two SSE halves otherwise; the lanes, and so the sum, are the same either way.
+__attribute__((target_clones("avx2", "default")))
+float closenessScore(const float* x, const float* y, std::size_t n, float c, float s, float min1, float max1,
+                     float min2, float max2)
+{
+  typedef float v8f __attribute__((vector_size(32)));
+  const auto term = [&](float px, float py) {
+    const float a = c * px + s * py, b = c * py - s * px;
+    const float d = std::min(std::min(max1 - a, a - min1), std::min(max2 - b, b - min2));
+    return 1.0f / std::max(d, 0.05f);
+  };
+  v8f acc = {};
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+  {
+    v8f px, py;
+    std::memcpy(&px, x + i, sizeof(px));
+    std::memcpy(&py, y + i, sizeof(py));
+    const v8f a = c * px + s * py, b = c * py - s * px;
+    const v8f d1 = max1 - a, d2 = a - min1, d3 = max2 - b, d4 = b - min2;
+    const v8f m12 = d1 < d2 ? d1 : d2, m34 = d3 < d4 ? d3 : d4;
+    v8f d = m12 < m34 ? m12 : m34;
+    d = d > 0.05f ? d : 0.05f;
+    acc += 1.0f / d;
+  }
+  float sum = 0.0f;
+  for (int l = 0; l < 8; ++l)
+    sum += acc[l];
+  for (; i < n; ++i)
+    sum += term(x[i], y[i]);
+  return sum;
+}
+}  // namespace detail
+
 FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
 {
   FittedBox box;
@@ -130,32 +196,31 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
   constexpr std::size_t kMaxScorePoints = 256;
   const std::size_t stride = std::max<std::size_t>(1, bev.size() / kMaxScorePoints);
   const std::vector<Eigen::Vector2f>& extent_pts = box.footprint.size() >= 3 ? box.footprint : bev;
-  // Structure-of-arrays copies so that Eigen evaluates each heading with SIMD packets.
-  Eigen::ArrayXf ex(extent_pts.size()), ey(extent_pts.size());
+  std::vector<float> ex(extent_pts.size()), ey(extent_pts.size());
   for (std::size_t k = 0; k < extent_pts.size(); ++k)
     ex[k] = extent_pts[k].x(), ey[k] = extent_pts[k].y();
   const std::size_t samples = (bev.size() + stride - 1) / stride;
-  Eigen::ArrayXf sx(samples), sy(samples);
+  std::vector<float> sx(samples), sy(samples);
   for (std::size_t k = 0; k < samples; ++k)
     sx[k] = bev[k * stride].x(), sy[k] = bev[k * stride].y();
-  const auto closeness = [&](float theta) {
-    const float c = std::cos(theta), s = std::sin(theta);
-    const float min1 = (c * ex + s * ey).minCoeff(), max1 = (c * ex + s * ey).maxCoeff();
-    const float min2 = (c * ey - s * ex).minCoeff(), max2 = (c * ey - s * ex).maxCoeff();
-    const auto a = c * sx + s * sy;
-    const auto b = c * sy - s * sx;
-    const auto d = (max1 - a).min(a - min1).min((max2 - b).min(b - min2));
-    return (1.0f / d.max(0.05f)).sum();
-  };
   // An exhaustive search at angle_step_deg: a coarse-to-fine search was measured to pick worse
   // headings on KITTI (speed RMSE 0.41 -> 0.58 m/s through the tracker).
   const float step = std::max(0.1f, angle_step_deg) * static_cast<float>(M_PI) / 180.0f;
+  const HeadingTable& headings = headingTable(step);
   float best_score = -1.0f, best_theta = 0.0f;
-  for (float theta = 0.0f; theta < static_cast<float>(M_PI_2) - 1e-6f; theta += step)
+  for (std::size_t h = 0; h < headings.theta.size(); ++h)
   {
-    const float score = closeness(theta);
+    const float c = headings.cos[h], s = headings.sin[h];
+    float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
+    for (std::size_t k = 0; k < ex.size(); ++k)
+    {
+      const float a = c * ex[k] + s * ey[k], b = c * ey[k] - s * ex[k];
+      min1 = std::min(min1, a), max1 = std::max(max1, a);
+      min2 = std::min(min2, b), max2 = std::max(max2, b);
+    }
+    const float score = detail::closenessScore(sx.data(), sy.data(), samples, c, s, min1, max1, min2, max2);
     if (score > best_score)
-      best_score = score, best_theta = theta;
+      best_score = score, best_theta = headings.theta[h];
   }
   const float c = std::cos(best_theta), s = std::sin(best_theta);
   float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;

@@ -118,7 +118,10 @@ Track::Measurement Track::measure(const Detection& det, const Eigen::Vector3d* s
   const Eigen::Vector2d c_det = det.center.head<2>();
   const double l = det.dimensions.x(), w = det.dimensions.y();
   const double L0 = dims_.x(), W0 = dims_.y();
-  const double L1 = smoothSize(L0, l, cfg), W1 = smoothSize(W0, w, cfg);
+  double L1 = smoothSize(L0, l, cfg), W1 = smoothSize(W0, w, cfg);
+  // The vehicle size floor needs the sensor: it says which way the unseen part extends.
+  if (sensor && labelGroup(label()) == 1)
+    L1 = std::max(L1, cfg.vehicle_min_length), W1 = std::max(W1, cfg.vehicle_min_width);
   m.dims = Eigen::Vector3d(L1, W1, smoothSize(dims_.z(), det.dimensions.z(), cfg));
 
   // Side of the visible corner along u and n (+1: toward +u / +n).

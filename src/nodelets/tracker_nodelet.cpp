@@ -55,6 +55,8 @@ private:
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
     pnh.param("vehicle_unknown_views", cfg.vehicle_unknown_views, cfg.vehicle_unknown_views);
+    pnh.param("vehicle_min_length", cfg.vehicle_min_length, cfg.vehicle_min_length);
+    pnh.param("vehicle_min_width", cfg.vehicle_min_width, cfg.vehicle_min_width);
     // Noise model (start-up only): measurement and process standard deviations.
     pnh.param("meas_pos_std", cfg.meas_pos_std, cfg.meas_pos_std);
     pnh.param("meas_yaw_std", cfg.meas_yaw_std, cfg.meas_yaw_std);
@@ -124,6 +126,8 @@ private:
     next.vehicle_partial_views = c.vehicle_partial_views;
     next.partial_view_margin = c.partial_view_margin;
     next.vehicle_unknown_views = c.vehicle_unknown_views;
+    next.vehicle_min_length = c.vehicle_min_length;
+    next.vehicle_min_width = c.vehicle_min_width;
     next.gate_chi2 = c.gate_chi2;
     next.max_gate_distance = c.max_gate_distance;
     next.max_dt = c.max_dt;

@@ -418,6 +418,35 @@ TEST(TrackerScenario, MovingVehicleKeepsItsSizeAndHeadingThroughItsRearFace)
   }
 }
 
+// A parked car seen from behind, only an L of its rear (2.4 x 1.2 m box, centre 1.0 m in front of
+// the car's): with the vehicle size floor the track's box is at least 3.8 x 1.6 m and extends
+// away from the sensor, so its centre comes within 0.3 m of the car's; without the floor it stays
+// on the visible part.
+TEST(TrackerScenario, VehicleSizeFloorExtendsAPartialViewAwayFromTheSensor)
+{
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  const double car_x = 30.0;  // true centre; the car is 4.4 m long, its rear faces the sensor
+  auto run = [&](double min_length, double min_width) {
+    MultiObjectTracker trk;
+    TrackerConfig cfg;
+    cfg.vehicle_min_length = min_length;
+    cfg.vehicle_min_width = min_width;
+    trk.setConfig(cfg);
+    std::vector<TrackOutput> out;
+    for (int k = 0; k < 15; ++k)
+      out = trk.update(k * kDt, { car(car_x - 2.2 + 1.2, 0.2, 0.0, 2.4, 1.2) }, sensor);
+    EXPECT_EQ(out.size(), 1u);
+    return out.empty() ? TrackOutput() : out[0];
+  };
+  const TrackOutput floored = run(3.8, 1.6), plain = run(0.0, 0.0);
+  EXPECT_GE(floored.dimensions.x(), 3.8 - 1e-6);
+  EXPECT_GE(floored.dimensions.y(), 1.6 - 1e-6);
+  EXPECT_NEAR(floored.center.x(), car_x - 2.2 + 1.9, 0.3);  // rear face + half the floor length
+  EXPECT_NEAR(plain.center.x(), car_x - 1.0, 0.2);
+  EXPECT_NEAR(plain.dimensions.x(), 2.4, 0.1);
+  EXPECT_LT(floored.velocity.head<2>().norm(), 0.2);
+}
+
 TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
 {
   // Unknown-class fragments are not tracked, but one inside a parked car's box keeps the car's

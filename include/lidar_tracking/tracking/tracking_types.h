@@ -93,6 +93,13 @@ struct TrackerConfig
   /// With track_unknown false: unknown-class detections reach the association too, but only as
   /// such partial views of a vehicle track (they never start a track).
   bool vehicle_unknown_views = true;
+  /// A vehicle track's box is never shorter or narrower than this (m; 0 = no floor): a car seen
+  /// end-on or through one face is a 1-2.5 m box whose centre lies on that face, half a car
+  /// length from the car's. With the floor the box extends away from the sensor from the
+  /// visible corner, as it does when a partial view follows a full one. Applied only when the
+  /// update is given the sensor position (the nodelet always gives it).
+  double vehicle_min_length = 3.8;
+  double vehicle_min_width = 1.6;
   /// Association cost adds this times the squared heading innovation (modulo pi, over its
   /// variance, capped at 9): it only breaks ties between gated pairs, e.g. two cars crossing at
   /// the same point with different headings. 0 disables.

@@ -95,6 +95,8 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
     z_var_(cfg.meas_pos_std * cfg.meas_pos_std)
 {
   min_class_share_ = cfg.min_class_share;
+  cyclist_min_travel_ = cfg.cyclist_min_travel;
+  birth_position_ = det.center.head<2>();
   const double yaw_var = yawObservable(det) ? cfg.meas_yaw_std * cfg.meas_yaw_std : M_PI * M_PI;
   filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
   votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
@@ -181,6 +183,7 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
 void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg)
 {
   min_class_share_ = cfg.min_class_share;
+  cyclist_min_travel_ = cfg.cyclist_min_travel;
   // A vehicle's partial view (see takesPartialView). On a still vehicle it is only a sign that
   // the vehicle is still there: the fragment's centre moved a parked car's track by up to half a
   // car length (parked speed p95 0.078 -> 0.119 m/s on the default scenario), so the track keeps
@@ -214,6 +217,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
       votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
   }
 
+  max_travel_ = std::max(max_travel_, (filter_.position() - birth_position_).norm());
   ++hits_;
   misses_ = 0;
   if (state_ == kTrackCoasting || (state_ == kTrackTentative && hits_ >= static_cast<uint32_t>(
@@ -257,6 +261,8 @@ TrackOutput Track::output(double stamp) const
   TrackOutput o;
   o.id = id_;
   o.label = label();
+  if (o.label == kClassCyclist && max_travel_ < cyclist_min_travel_)
+    o.label = kClassUnknown;  // a cyclist that has not moved yet (TrackerConfig::cyclist_min_travel)
   float total = 0;
   for (float v : votes_)
     total += v;

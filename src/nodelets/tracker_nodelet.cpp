@@ -51,6 +51,7 @@ private:
     pnh.param("max_dt", cfg.max_dt, cfg.max_dt);
     pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
     pnh.param("min_class_share", cfg.min_class_share, cfg.min_class_share);
+    pnh.param("cyclist_min_travel", cfg.cyclist_min_travel, cfg.cyclist_min_travel);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
@@ -133,6 +134,7 @@ private:
     next.max_dt = c.max_dt;
     next.publish_tentative = c.publish_tentative;
     next.min_class_share = c.min_class_share;
+    next.cyclist_min_travel = c.cyclist_min_travel;
     next.track_unknown = c.track_unknown;
     tracker_->setConfig(next);
   }

@@ -547,6 +547,40 @@ TEST(TrackerScenario, CtrvTurningTrackReportsYawRate)
   EXPECT_LT(std::sqrt(sv / cnt), 0.3);
 }
 
+// A cyclist-sized cluster that never moves (a post, a parked bicycle, a slice of a parked car) is
+// reported unknown; a riding cyclist is reported a cyclist once it is cyclist_min_travel from
+// where its track was born; with the option off the still one is a cyclist too.
+TEST(TrackClass, CyclistIsReportedOnceItHasMoved)
+{
+  auto cyclist = [](double x, double y) {
+    Detection d = car(x, y, 0.0, 1.8, 0.6);
+    d.label = kClassCyclist;
+    return d;
+  };
+  for (const double min_travel : { 3.0, 0.0 })
+  {
+    TrackerConfig cfg;
+    cfg.cyclist_min_travel = min_travel;
+    MultiObjectTracker trk(cfg);
+    for (int k = 0; k < 30; ++k)
+    {
+      const double x_riding = 20.0 + 5.0 * k * kDt;  // 5 m/s: 3 m after 0.6 s
+      const auto out = trk.update(100.0 + k * kDt, { cyclist(10.0, 5.0), cyclist(x_riding, -5.0) });
+      for (const auto& o : out)
+      {
+        const bool still = o.center.x() < 15.0;
+        const bool moved_enough = !still && o.center.x() - 20.0 >= 3.0 + 0.5;
+        if (min_travel == 0.0 || moved_enough)
+          EXPECT_EQ(o.label, kClassCyclist) << "sweep " << k << " still " << still;
+        else if (still || o.center.x() - 20.0 < 3.0 - 0.5)
+          EXPECT_EQ(o.label, kClassUnknown) << "sweep " << k << " still " << still;
+      }
+      if (k == 29)
+        EXPECT_EQ(out.size(), 2u);
+    }
+  }
+}
+
 TEST(TrackClass, KnownClassNeedsItsShareOfVotes)
 {
   // A static object detected 20 times: mostly as unknown (a wall fragment) with an occasional

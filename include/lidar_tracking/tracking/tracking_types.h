@@ -78,6 +78,11 @@ struct TrackerConfig
   /// of all its (decaying) class votes, "unknown" included; else it reports unknown. Keeps a
   /// wall fragment that once looked car-sized from being reported as a car.
   double min_class_share = 0.34;
+  /// A track is reported as a cyclist only once it has been seen this far (m) from where it was
+  /// born; before that it is reported unknown (0 = off). A cyclist rides: cyclist-sized clusters
+  /// that never move are posts, signs, parked bicycles and slices of parked cars, which were
+  /// 766 of the default scenario's 794 false-positive cyclist frames.
+  double cyclist_min_travel = 3.0;
   /// false: detections of unknown class (walls, poles, hedges, fragments) are not tracked at
   /// all; the clustering stage still publishes them on `detections` for whoever wants every
   /// obstacle. Measured on the default scenario and KITTI 0000 (README): vehicle MOTA 0.31 ->

@@ -14,6 +14,8 @@ namespace
 {
 /// Stand-in for a forbidden pair; anything at or above it is never assigned.
 constexpr double kForbidden = 1e9;
+
+bool isVehicleLabel(uint8_t l) { return l == kClassCar || l == kClassTruck || l == kClassBus; }
 }  // namespace
 
 MultiObjectTracker::MultiObjectTracker(const TrackerConfig& cfg) : cfg_(cfg) {}
@@ -23,6 +25,7 @@ void MultiObjectTracker::setConfig(const TrackerConfig& cfg) { cfg_ = cfg; }
 void MultiObjectTracker::reset()
 {
   tracks_.clear();
+  lost_.clear();
   has_stamp_ = false;
   last_assignment_ = Assignment{};
 }
@@ -97,6 +100,7 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
     else if (dt > cfg_.max_dt)
     {
       tracks_.clear();
+      lost_.clear();
       last_reason_ = ResetReason::TimeGap;
       dt = 0;
     }
@@ -115,20 +119,85 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
   for (int i : last_assignment_.unmatched_rows)
     tracks_[i].markMissed();
 
-  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
-                               [this](const Track& t) { return t.expired(cfg_); }),
-                tracks_.end());
-  for (int j : last_assignment_.unmatched_cols)
+  // Expired tracks go, except still confirmed ones of a known class, which are kept as lost.
+  std::vector<Track> live;
+  live.reserve(tracks_.size());
+  for (Track& t : tracks_)
+  {
+    if (!t.expired(cfg_))
+      live.push_back(std::move(t));
+    else if (cfg_.lost_max_age > 0 && t.state() != kTrackTentative && isVehicleLabel(t.label()) &&
+             (t.isStill(cfg_) || t.maxTravel() < cfg_.lost_max_travel))
+      lost_.emplace_back(std::move(t), stamp);
+  }
+  tracks_ = std::move(live);
+  lost_.erase(std::remove_if(lost_.begin(), lost_.end(),
+                             [&](const std::pair<Track, double>& l) { return stamp - l.second > cfg_.lost_max_age; }),
+              lost_.end());
+  std::vector<int> unmatched = last_assignment_.unmatched_cols;
+  reviveLost(detections, unmatched, sensor);
+  for (int j : unmatched)
     if (detections[j].label != kClassUnknown || cfg_.track_unknown)
       tracks_.emplace_back(next_id_++, stamp, detections[j], cfg_);
+  std::sort(tracks_.begin(), tracks_.end(), [](const Track& a, const Track& b) { return a.id() < b.id(); });
 
   std::vector<TrackOutput> out;
   out.reserve(tracks_.size());
   for (const Track& t : tracks_)
     if (t.state() != kTrackTentative || cfg_.publish_tentative)
       out.push_back(t.output(stamp));
-  // Tracks are created with increasing ids and erased in place, so out is sorted by id.
-  return out;
+  return out;  // sorted by id (revived tracks are sorted back in)
+}
+
+void MultiObjectTracker::reviveLost(const std::vector<Detection>& detections, std::vector<int>& unmatched,
+                                    const Eigen::Vector3d* sensor)
+{
+  if (lost_.empty() || unmatched.empty())
+    return;
+  // Lost tracks x unmatched known-class detections of a compatible class, by squared distance
+  // within lost_gate; the same assignment solver as the live tracks.
+  const int nl = static_cast<int>(lost_.size()), nu = static_cast<int>(unmatched.size());
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(nl, nu, kForbidden);
+  const double gate2 = cfg_.lost_gate * cfg_.lost_gate;
+  for (int i = 0; i < nl; ++i)
+  {
+    const Track& t = lost_[i].first;
+    for (int k = 0; k < nu; ++k)
+    {
+      const Detection& d = detections[unmatched[k]];
+      if (d.label == kClassUnknown || !labelsCompatible(t.label(), d.label))
+        continue;
+      const double d2 = (d.center.head<2>() - t.filter().position()).squaredNorm();
+      if (d2 <= gate2)
+        cost(i, k) = d2;
+    }
+  }
+  const Assignment a = solveAssignment(cost, kForbidden);
+  if (a.matches.empty())
+    return;
+  std::vector<bool> revived(nl, false), taken(nu, false);
+  for (const auto& m : a.matches)
+  {
+    // No prediction over the gap (the track was still), and the view counts with
+    // partial_view_noise_scale times the noise: after the misses the filter's covariance is
+    // wide and a plain update turned the view's offset into a velocity (parked speed p95 0.08
+    // -> 0.10 m/s on the default scenario).
+    Track& t = lost_[m.first].first;
+    t.update(detections[unmatched[m.second]], sensor, cfg_, cfg_.partial_view_noise_scale);
+    tracks_.push_back(std::move(t));
+    revived[m.first] = true;
+    taken[m.second] = true;
+  }
+  std::vector<std::pair<Track, double>> still_lost;
+  for (int i = 0; i < nl; ++i)
+    if (!revived[i])
+      still_lost.push_back(std::move(lost_[i]));
+  lost_ = std::move(still_lost);
+  std::vector<int> rest;
+  for (int k = 0; k < nu; ++k)
+    if (!taken[k])
+      rest.push_back(unmatched[k]);
+  unmatched = std::move(rest);
 }
 
 }  // namespace lidar_tracking

@@ -180,7 +180,7 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
   return nu.dot(filter_.innovationCovariance(m.R).inverse() * nu);
 }
 
-void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg)
+void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg, double noise_scale)
 {
   min_class_share_ = cfg.min_class_share;
   cyclist_min_travel_ = cfg.cyclist_min_travel;
@@ -195,6 +195,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   if (!(partial && isStill(cfg)))
   {
     Measurement m = measure(det, sensor, cfg);
+    m.R *= noise_scale * noise_scale;
     if (partial)
     {
       // A moving vehicle's face: its heading is the face's, not the vehicle's, and its size is

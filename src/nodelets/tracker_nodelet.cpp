@@ -52,6 +52,9 @@ private:
     pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
     pnh.param("min_class_share", cfg.min_class_share, cfg.min_class_share);
     pnh.param("cyclist_min_travel", cfg.cyclist_min_travel, cfg.cyclist_min_travel);
+    pnh.param("lost_max_age", cfg.lost_max_age, cfg.lost_max_age);
+    pnh.param("lost_gate", cfg.lost_gate, cfg.lost_gate);
+    pnh.param("lost_max_travel", cfg.lost_max_travel, cfg.lost_max_travel);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
@@ -135,6 +138,9 @@ private:
     next.publish_tentative = c.publish_tentative;
     next.min_class_share = c.min_class_share;
     next.cyclist_min_travel = c.cyclist_min_travel;
+    next.lost_max_age = c.lost_max_age;
+    next.lost_gate = c.lost_gate;
+    next.lost_max_travel = c.lost_max_travel;
     next.track_unknown = c.track_unknown;
     tracker_->setConfig(next);
   }

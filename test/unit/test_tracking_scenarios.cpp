@@ -481,6 +481,44 @@ TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
   EXPECT_EQ(strict.numTracks(), 0u);
 }
 
+// A parked car hidden for longer than still_max_misses: its track leaves the output but is kept
+// as lost, and the car's next detection revives it with its id; with lost_max_age 0, or once the
+// gap exceeds lost_max_age, it comes back as a new track. A moving car is never kept.
+TEST(TrackerScenario, LostStillVehicleIsRevivedWithItsId)
+{
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  auto run = [&](double lost_max_age, int gap, double speed) {
+    TrackerConfig cfg;
+    cfg.lost_max_age = lost_max_age;
+    MultiObjectTracker trk(cfg);
+    uint32_t first_id = 0;
+    int k = 0;
+    for (; k < 20; ++k)
+    {
+      const auto out = trk.update(k * kDt, { car(20 + speed * k * kDt, 5, 0) }, sensor);
+      if (out.size() == 1)
+        first_id = out[0].id;
+    }
+    for (; k < 20 + gap; ++k)
+    {
+      const auto out = trk.update(k * kDt, {}, sensor);
+      if (k >= 20 + cfg.still_max_misses)
+        EXPECT_TRUE(out.empty()) << "sweep " << k;  // lost: out of sight
+    }
+    // Seen again where it was last seen (a moving car that stopped there, say).
+    const auto out = trk.update(k * kDt, { car(20 + speed * 19 * kDt, 5.3, 0) }, sensor);
+    EXPECT_NE(first_id, 0u);
+    // Revived: published at once with its old id. Otherwise only a tentative track exists.
+    return out.size() == 1 ? out[0].id : 0u;
+  };
+  const uint32_t revived = run(10.0, 30, 0.0);
+  EXPECT_NE(revived, 0u);
+  EXPECT_EQ(revived, 1u);                 // the first track's id
+  EXPECT_EQ(run(0.0, 30, 0.0), 0u);       // off: a new, tentative track
+  EXPECT_EQ(run(2.0, 40, 0.0), 0u);       // lost for longer than lost_max_age
+  EXPECT_EQ(run(10.0, 30, 8.0), 0u);      // a moving car is not kept: its track is deleted
+}
+
 TEST(TrackerScenario, GateRejectsFarDetection)
 {
   MultiObjectTracker trk;

@@ -33,7 +33,10 @@ enum class ResetReason
  * term (yaw_cost_weight) breaks ties between gated pairs; solveAssignment() picks the pairs.
  * Matched tracks are updated, unmatched tracks count a miss (confirmed -> coasting, deleted at
  * max_misses; tentative deleted at tentative_max_misses, default 1 = at the first miss), each
- * unmatched detection births a tentative track, confirmed after confirm_hits hits.
+ * unmatched detection births a tentative track, confirmed after confirm_hits hits. A still
+ * confirmed vehicle track that runs out of misses is kept out of sight for lost_max_age
+ * seconds: a known-class detection within lost_gate of it that no live track took revives it
+ * (same id, confirmed at once) instead of starting a new track.
  *
  * Time: a stamp older than the previous one resets the tracker (ResetReason::StampBackwards);
  * a gap above max_dt drops every track (ResetReason::TimeGap), because a prediction that far
@@ -94,6 +97,10 @@ private:
   Eigen::MatrixXd cost_;
   Assignment last_assignment_;
   std::vector<Detection> known_;  ///< the detections used when unknown ones are left out
+  /// Still confirmed tracks past their misses (TrackerConfig::lost_max_age): not published,
+  /// revived by a detection at their place. Each with the stamp it was lost at.
+  std::vector<std::pair<Track, double>> lost_;
+  void reviveLost(const std::vector<Detection>& detections, std::vector<int>& unmatched, const Eigen::Vector3d* sensor);
 };
 
 }  // namespace lidar_tracking

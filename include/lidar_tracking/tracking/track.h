@@ -40,7 +40,7 @@ public:
   void predict(double dt, const TrackerConfig& cfg);
 
   /// @brief Measurement update with an associated detection; sensor may be null.
-  void update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg);
+  void update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg, double noise_scale = 1.0);
 
   /// @brief Squared Mahalanobis distance of the detection's (re-anchored) centre.
   double gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
@@ -48,6 +48,7 @@ public:
 
   /// @brief No detection this sweep: counts the miss, confirmed tracks start coasting.
   void markMissed();
+
 
   /// @brief True when the track has been missed too often for its state.
   bool expired(const TrackerConfig& cfg) const;
@@ -65,6 +66,8 @@ public:
   TrackOutput output(double stamp) const;
 
   uint32_t id() const { return id_; }
+  /// Farthest distance (m) the track has been seen from where it was born.
+  double maxTravel() const { return max_travel_; }
   uint8_t label() const;
   uint8_t state() const { return state_; }
   TrackFilter& filter() { return filter_; }

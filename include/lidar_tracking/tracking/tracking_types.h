@@ -83,6 +83,17 @@ struct TrackerConfig
   /// that never move are posts, signs, parked bicycles and slices of parked cars, which were
   /// 766 of the default scenario's 794 false-positive cyclist frames.
   double cyclist_min_travel = 3.0;
+  /// A still confirmed vehicle track that runs out of misses is not forgotten at once:
+  /// for lost_max_age seconds (0 = off) it is kept out of sight, and a known-class detection
+  /// within lost_gate m of it that no live track took revives it with its id (its filter
+  /// restarts there, still). A parked car lost
+  /// for a few seconds behind a passing bus, or seen only as unclassifiable fragments, keeps
+  /// its id instead of coming back as a new track after confirm_hits sweeps.
+  double lost_max_age = 10.0;
+  double lost_gate = 1.0;
+  /// "Still" for lost_max_age: slower than still_speed, or never seen farther than this (m)
+  /// from where it was born (a parked car's speed estimate can be noisy while it is fed views).
+  double lost_max_travel = 2.0;
   /// false: detections of unknown class (walls, poles, hedges, fragments) are not tracked at
   /// all; the clustering stage still publishes them on `detections` for whoever wants every
   /// obstacle. Measured on the default scenario and KITTI 0000 (README): vehicle MOTA 0.31 ->

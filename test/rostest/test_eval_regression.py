@@ -53,16 +53,21 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # Vehicle MOTA / HOTA thresholds raised on both.
 # Then a moving vehicle's partial view stopped setting its heading and size: KITTI vehicle HOTA
 # 0.531 -> 0.545, MOTP 0.448 -> 0.421 m; scenario IDS 7 -> 8; other figures within 0.01.
+# Then a vehicle size floor (vehicle_min_length / _width), cyclists reported only once they have
+# moved (cyclist_min_travel) and lost still vehicle tracks revived with their id (lost_max_age):
+# scenario vehicle MOTA 0.649 -> 0.666, HOTA 0.692 -> 0.728, IDS 8 -> 4, cyclist HOTA 0.170 ->
+# 0.467, parked speed p95 0.073 -> 0.091 (under its threshold); KITTI cyclist HOTA 0.426 -> 0.699,
+# vehicles unchanged. Scenario MOTA / HOTA / IDS and both cyclist thresholds tightened.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.60, "tracking.vehicle.HOTA": 0.65,
+                "tracking.vehicle.MOTA": 0.63, "tracking.vehicle.HOTA": 0.70, "tracking.cyclist.HOTA": 0.40,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
-                "tracking.vehicle.IDS": 10, "detection_targets.parked_split_rate": 0.23}
+                "tracking.vehicle.IDS": 6, "detection_targets.parked_split_rate": 0.23}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.55,
-             "tracking.vehicle.HOTA": 0.50, "tracking.cyclist.HOTA": 0.40,
+             "tracking.vehicle.HOTA": 0.50, "tracking.cyclist.HOTA": 0.60,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,

@@ -100,7 +100,40 @@ Extent extentOf(const FittedBox& b)
 }
 }  // namespace
 
-void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
+namespace
+{
+/// A car seen end-on (ClassifierConfig::end_face_as_car): turns the box into a car along the
+/// viewing ray. True when it did.
+bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
+{
+  if (!cfg.end_face_as_car || isVehicle(b.label))
+    return false;
+  const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
+  if (d.x() < 1.4f || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
+      d.z() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
+      b.box.base_fraction < cfg.vehicle_min_base_fraction)
+    return false;
+  const Eigen::Vector2f ray = b.box.center.head<2>();
+  const float range = ray.norm();
+  if (range < 1e-3f)
+    return false;
+  const Eigen::Vector2f along(std::cos(b.box.yaw), std::sin(b.box.yaw));  // the face's long side
+  if (std::fabs(along.dot(ray / range)) > std::sin(30.0f * static_cast<float>(M_PI) / 180.0f))
+    return false;
+  float yaw = b.box.yaw + static_cast<float>(M_PI_2);
+  if (yaw > static_cast<float>(M_PI_2))
+    yaw -= static_cast<float>(M_PI);
+  b.box.yaw = yaw;
+  const float length = std::max(d.y(), cfg.end_face_length);
+  b.box.center.head<2>() += (0.5f * (length - d.y()) / range) * ray;  // away from the sensor
+  b.box.dimensions = Eigen::Vector3f(length, d.x(), d.z());
+  b.label = kClassCar;
+  b.confidence = 0.3f;
+  return true;
+}
+
+/// Boxes for every cluster, then the joining of fragments (see detectObjects).
+void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
                    float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor)
 {
   const std::size_t n = clusters.size();
@@ -232,4 +265,14 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   clusters = std::move(merged_clusters);
   out = std::move(merged_out);
 }
+}  // namespace
+
+void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
+                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor)
+{
+  joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor);
+  for (ClassifiedBox& b : out)
+    endFaceToCar(b, cfg);
+}
+
 }  // namespace lidar_tracking

@@ -53,6 +53,10 @@ private:
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
+    pnh.param("end_face_as_car", classifier_.end_face_as_car, classifier_.end_face_as_car);
+    classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
+    classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
+    classifier_.end_face_length = paramFloat(pnh, "end_face_length", classifier_.end_face_length);
     readBounds(pnh, "car_bounds", classifier_.car);
     readBounds(pnh, "truck_bounds", classifier_.truck);
     readBounds(pnh, "bus_bounds", classifier_.bus);
@@ -114,6 +118,10 @@ private:
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
+    classifier_.end_face_as_car = c.end_face_as_car;
+    classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
+    classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);
+    classifier_.end_face_length = static_cast<float>(c.end_face_length);
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
     merge_gap_ = static_cast<float>(c.merge_gap);
     merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);

@@ -64,6 +64,8 @@ private:
     // Noise model (start-up only): measurement and process standard deviations.
     pnh.param("meas_pos_std", cfg.meas_pos_std, cfg.meas_pos_std);
     pnh.param("meas_yaw_std", cfg.meas_yaw_std, cfg.meas_yaw_std);
+    pnh.param("partial_view_area_ratio", cfg.partial_view_area_ratio, cfg.partial_view_area_ratio);
+    pnh.param("partial_view_noise_scale", cfg.partial_view_noise_scale, cfg.partial_view_noise_scale);
     pnh.param("accel_std", cfg.accel_std, cfg.accel_std);
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0))

@@ -703,6 +703,41 @@ TEST(BoxFitting, ATreeHasACarsSizeButNoBase)
   EXPECT_EQ(classify(cb, ClassifierConfig(), confidence), kClassCar);
 }
 
+// A car 20 m ahead seen from behind: only its rear face, 1.8 m wide and 0.3 m deep, 1.3 m tall.
+// It fits no class as it is (a cyclist at most); with end_face_as_car it is a car heading along
+// the ray, end_face_length long, its face where it was. The same face seen edge-on (its long side
+// along the ray) and a taller face (a cyclist's height) stay what they were.
+TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
+{
+  auto detect = [](const Cloud& c, bool end_face) {
+    Clusters clusters = fixedThresholdClusters(c);
+    EXPECT_EQ(clusters.size(), 1u);
+    ClassifierConfig cfg;
+    cfg.end_face_as_car = end_face;
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+    EXPECT_EQ(boxes.size(), 1u);
+    return boxes.empty() ? ClassifiedBox() : boxes[0];
+  };
+  Cloud rear;
+  addSlab(rear, 20.0f, 20.3f, -0.9f, 0.9f, 0.3f, 1.6f);
+  const ClassifiedBox off = detect(rear, false), on = detect(rear, true);
+  EXPECT_NE(off.label, kClassCar);
+  EXPECT_EQ(on.label, kClassCar);
+  EXPECT_NEAR(std::remainder(on.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);  // along the ray (x)
+  EXPECT_NEAR(on.box.dimensions.x(), 4.0f, 1e-3f);
+  EXPECT_NEAR(on.box.dimensions.y(), 1.8f, 0.1f);
+  EXPECT_NEAR(on.box.center.x(), 20.0f + 2.0f, 0.1f);  // the face stays, the box extends away
+  EXPECT_NEAR(on.box.center.y(), 0.0f, 0.1f);
+
+  Cloud edge_on;  // the same slab turned 90 deg: its long side points at the sensor
+  addSlab(edge_on, 20.0f, 21.8f, -0.15f, 0.15f, 0.3f, 1.6f);
+  EXPECT_NE(detect(edge_on, true).label, kClassCar);
+  Cloud tall;  // a cyclist seen side-on: as wide, but 1.9 m tall
+  addSlab(tall, 20.0f, 20.3f, -0.9f, 0.9f, 0.0f, 1.9f);
+  EXPECT_EQ(detect(tall, true).label, detect(tall, false).label);
+}
+
 TEST(DetectObjects, TwoParkedCarsStayTwo)
 {
   // Two car-sized L-shapes 0.6 m apart nose to tail: both are cars already, never merged.

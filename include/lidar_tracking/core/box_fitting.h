@@ -82,6 +82,16 @@ struct ClassifierConfig
   /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen
   /// through its trunk and the underside of its canopy has a car's size but no base.
   float vehicle_min_base_fraction = 0.3f;
+  /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the
+  /// car's max width) but at most end_face_max_depth deep, no taller than end_face_max_height,
+  /// with a vehicle base, whose long side faces the sensor (within 30 deg of square to the ray
+  /// from the cloud's origin). With end_face_as_car such a box becomes a car whose heading is
+  /// along the ray, end_face_length long: the visible face stays where it is and the box
+  /// extends away from the sensor (a typical car's length; the rest of the car is hidden).
+  bool end_face_as_car = true;
+  float end_face_max_depth = 0.8f;
+  float end_face_max_height = 1.6f;
+  float end_face_length = 4.0f;
 };
 
 /// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.

@@ -58,18 +58,22 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # scenario vehicle MOTA 0.649 -> 0.666, HOTA 0.692 -> 0.728, IDS 8 -> 4, cyclist HOTA 0.170 ->
 # 0.467, parked speed p95 0.073 -> 0.091 (under its threshold); KITTI cyclist HOTA 0.426 -> 0.699,
 # vehicles unchanged. Scenario MOTA / HOTA / IDS and both cyclist thresholds tightened.
+# Then a car seen end-on became a car along the viewing ray (end_face_as_car): KITTI vehicle
+# MOTA 0.592 -> 0.694, HOTA 0.545 -> 0.574 (MOTP 0.42 -> 0.48 m); scenario MOTA 0.666 -> 0.680,
+# HOTA 0.728 -> 0.737. Vehicle MOTA / HOTA thresholds raised on both.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.63, "tracking.vehicle.HOTA": 0.70, "tracking.cyclist.HOTA": 0.40,
+                "tracking.vehicle.MOTA": 0.65, "tracking.vehicle.HOTA": 0.71, "tracking.cyclist.HOTA": 0.40,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
                 "tracking.vehicle.IDS": 6, "detection_targets.parked_split_rate": 0.23}
-KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.55,
-             "tracking.vehicle.HOTA": 0.50, "tracking.cyclist.HOTA": 0.60,
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.65,
+             "tracking.vehicle.HOTA": 0.54, "tracking.cyclist.HOTA": 0.60,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
+KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.70}  # issue 7's target; first met at 0.714
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,
              "state.yaw_rate_rmse": 0.16, "state.vehicle_yaw_rate_rmse": 0.14, "tracking.vehicle.IDS": 2}
 
@@ -131,6 +135,10 @@ class EvalRegression(unittest.TestCase):
         self.addCleanup(shutil.rmtree, tmp, True)
         r = evaluate(["--kitti", SHARED_KITTI, "--seq", "0000"], tmp)
         self.check(r, KITTI_MIN, KITTI_MAX)
+        # The tracker issue's KITTI target, in its own region: camera field of view, within 40 m.
+        r40 = evaluate(["--kitti", SHARED_KITTI, "--seq", "0000", "--range", "40",
+                        "--score-only", os.path.join(tmp, "pipeline_output.bag")], os.path.join(tmp, "r40"))
+        self.check(r40, KITTI_40M_MIN, {})
 
 
 if __name__ == "__main__":

@@ -110,6 +110,9 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
 
   for (Track& t : tracks_)
     t.predict(dt, cfg_);
+  for (LostTrack& l : lost_)
+    if (l.moving)
+      l.track.predict(dt, cfg_);
 
   buildCostMatrix(detections, sensor);
   last_assignment_ = solveAssignment(cost_, kForbidden);
@@ -119,20 +122,30 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
   for (int i : last_assignment_.unmatched_rows)
     tracks_[i].markMissed();
 
-  // Expired tracks go, except still confirmed ones of a known class, which are kept as lost.
+  // Expired tracks go, except confirmed vehicle ones, which are kept as lost for a while.
   std::vector<Track> live;
   live.reserve(tracks_.size());
   for (Track& t : tracks_)
   {
     if (!t.expired(cfg_))
+    {
       live.push_back(std::move(t));
-    else if (cfg_.lost_max_age > 0 && t.state() != kTrackTentative && isVehicleLabel(t.label()) &&
-             (t.isStill(cfg_) || t.maxTravel() < cfg_.lost_max_travel))
-      lost_.emplace_back(std::move(t), stamp);
+      continue;
+    }
+    if (t.state() == kTrackTentative || !isVehicleLabel(t.label()))
+      continue;
+    const bool still = t.isStill(cfg_) || t.maxTravel() < cfg_.lost_max_travel;
+    if (still && cfg_.lost_max_age > 0)
+      lost_.push_back({ std::move(t), stamp, false });
+    else if (!still && cfg_.lost_moving_max_age > 0 &&
+             t.hits() >= 2 * static_cast<uint32_t>(std::max(cfg_.confirm_hits, 1)))
+      lost_.push_back({ std::move(t), stamp, true });
   }
   tracks_ = std::move(live);
   lost_.erase(std::remove_if(lost_.begin(), lost_.end(),
-                             [&](const std::pair<Track, double>& l) { return stamp - l.second > cfg_.lost_max_age; }),
+                             [&](const LostTrack& l) {
+                               return stamp - l.since > (l.moving ? cfg_.lost_moving_max_age : cfg_.lost_max_age);
+                             }),
               lost_.end());
   std::vector<int> unmatched = last_assignment_.unmatched_cols;
   reviveLost(detections, unmatched, sensor);
@@ -155,13 +168,15 @@ void MultiObjectTracker::reviveLost(const std::vector<Detection>& detections, st
   if (lost_.empty() || unmatched.empty())
     return;
   // Lost tracks x unmatched known-class detections of a compatible class, by squared distance
-  // within lost_gate; the same assignment solver as the live tracks.
+  // within lost_gate (lost_moving_gate of the prediction for a moving one); the same assignment
+  // solver as the live tracks.
   const int nl = static_cast<int>(lost_.size()), nu = static_cast<int>(unmatched.size());
   Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(nl, nu, kForbidden);
-  const double gate2 = cfg_.lost_gate * cfg_.lost_gate;
   for (int i = 0; i < nl; ++i)
   {
-    const Track& t = lost_[i].first;
+    const Track& t = lost_[i].track;
+    const double gate = lost_[i].moving ? cfg_.lost_moving_gate : cfg_.lost_gate;
+    const double gate2 = gate * gate;
     for (int k = 0; k < nu; ++k)
     {
       const Detection& d = detections[unmatched[k]];
@@ -178,17 +193,18 @@ void MultiObjectTracker::reviveLost(const std::vector<Detection>& detections, st
   std::vector<bool> revived(nl, false), taken(nu, false);
   for (const auto& m : a.matches)
   {
-    // No prediction over the gap (the track was still), and the view counts with
+    // A still track: no prediction over the gap, and the view counts with
     // partial_view_noise_scale times the noise: after the misses the filter's covariance is
     // wide and a plain update turned the view's offset into a velocity (parked speed p95 0.08
-    // -> 0.10 m/s on the default scenario).
-    Track& t = lost_[m.first].first;
-    t.update(detections[unmatched[m.second]], sensor, cfg_, cfg_.partial_view_noise_scale);
+    // -> 0.10 m/s on the default scenario). A moving one was predicted all along.
+    LostTrack& l = lost_[m.first];
+    Track& t = l.track;
+    t.update(detections[unmatched[m.second]], sensor, cfg_, l.moving ? 1.0 : cfg_.partial_view_noise_scale);
     tracks_.push_back(std::move(t));
     revived[m.first] = true;
     taken[m.second] = true;
   }
-  std::vector<std::pair<Track, double>> still_lost;
+  std::vector<LostTrack> still_lost;
   for (int i = 0; i < nl; ++i)
     if (!revived[i])
       still_lost.push_back(std::move(lost_[i]));

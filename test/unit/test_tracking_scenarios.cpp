@@ -129,18 +129,29 @@ TEST(TrackerScenario, OcclusionShorterThanMaxMissesKeepsId)
 
 TEST(TrackerScenario, DeletedAfterMaxMisses)
 {
-  MultiObjectTracker trk;
-  const TrackerConfig cfg = trk.config();
-  int k = 0;
-  for (; k < 20; ++k)
+  // Deleted from the live tracks (and the output) at the max_misses-th miss. With the lost-track
+  // memory off (lost_max_age, lost_moving_max_age 0) the object coming back is a new track with
+  // a new id; with it on, LostMovingVehicleIsRevivedAtItsPrediction covers the comeback.
+  for (const bool memory : { true, false })
+  {
+    TrackerConfig cfg;
+    if (!memory)
+      cfg.lost_max_age = cfg.lost_moving_max_age = 0.0;
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 20; ++k)
+      trk.update(k * kDt, {car(10 * k * kDt, 5, 0)});
+    for (int g = 0; g < cfg.max_misses; ++g, ++k)
+      trk.update(k * kDt, {});
+    EXPECT_EQ(trk.numTracks(), 0u);
+    EXPECT_TRUE(trk.update(k * kDt, {}).empty());
+    ++k;
+    if (memory)
+      continue;
     trk.update(k * kDt, {car(10 * k * kDt, 5, 0)});
-  for (int g = 0; g < cfg.max_misses; ++g, ++k)
-    trk.update(k * kDt, {});
-  EXPECT_EQ(trk.numTracks(), 0u);
-  // The object comes back: a new track with a new id.
-  trk.update(k * kDt, {car(10 * k * kDt, 5, 0)});
-  ASSERT_EQ(trk.numTracks(), 1u);
-  EXPECT_EQ(trk.tracks()[0].id(), 2u);
+    ASSERT_EQ(trk.numTracks(), 1u);
+    EXPECT_EQ(trk.tracks()[0].id(), 2u);
+  }
 }
 
 TEST(TrackerScenario, StillTrackCoastsLongerThanAMovingOne)
@@ -517,6 +528,39 @@ TEST(TrackerScenario, LostStillVehicleIsRevivedWithItsId)
   EXPECT_EQ(run(0.0, 30, 0.0), 0u);       // off: a new, tentative track
   EXPECT_EQ(run(2.0, 40, 0.0), 0u);       // lost for longer than lost_max_age
   EXPECT_EQ(run(10.0, 30, 8.0), 0u);      // a moving car is not kept: its track is deleted
+}
+
+// A car driving at 8 m/s hidden for 1.5 s (longer than max_misses): its track leaves the output,
+// is predicted out of sight, and the car's reappearance where the prediction is revives it with
+// its id; with lost_moving_max_age 0, or reappearing 5 m off the prediction, it is a new track.
+TEST(TrackerScenario, LostMovingVehicleIsRevivedAtItsPrediction)
+{
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  auto run = [&](double lost_moving_max_age, double offset) {
+    TrackerConfig cfg;
+    cfg.lost_moving_max_age = lost_moving_max_age;
+    MultiObjectTracker trk(cfg);
+    uint32_t first_id = 0;
+    int k = 0;
+    for (; k < 30; ++k)
+    {
+      const auto out = trk.update(k * kDt, { car(8 * k * kDt, 3, 0) }, sensor);
+      if (out.size() == 1)
+        first_id = out[0].id;
+    }
+    for (; k < 45; ++k)
+    {
+      const auto out = trk.update(k * kDt, {}, sensor);
+      if (k >= 30 + cfg.max_misses)
+        EXPECT_TRUE(out.empty()) << "sweep " << k;
+    }
+    const auto out = trk.update(k * kDt, { car(8 * k * kDt + offset, 3, 0) }, sensor);
+    EXPECT_NE(first_id, 0u);
+    return out.size() == 1 ? out[0].id : 0u;
+  };
+  EXPECT_EQ(run(3.0, 0.0), 1u);  // revived with the first track's id
+  EXPECT_EQ(run(0.0, 0.0), 0u);  // off: a new, tentative track
+  EXPECT_EQ(run(3.0, 5.0), 0u);  // too far from the prediction
 }
 
 TEST(TrackerScenario, GateRejectsFarDetection)

@@ -36,7 +36,9 @@ enum class ResetReason
  * unmatched detection births a tentative track, confirmed after confirm_hits hits. A still
  * confirmed vehicle track that runs out of misses is kept out of sight for lost_max_age
  * seconds: a known-class detection within lost_gate of it that no live track took revives it
- * (same id, confirmed at once) instead of starting a new track.
+ * (same id, confirmed at once) instead of starting a new track. A moving one with at least
+ * 2 confirm_hits hits is kept for lost_moving_max_age seconds, predicted every sweep, and
+ * revived within lost_moving_gate of its prediction.
  *
  * Time: a stamp older than the previous one resets the tracker (ResetReason::StampBackwards);
  * a gap above max_dt drops every track (ResetReason::TimeGap), because a prediction that far
@@ -97,9 +99,15 @@ private:
   Eigen::MatrixXd cost_;
   Assignment last_assignment_;
   std::vector<Detection> known_;  ///< the detections used when unknown ones are left out
-  /// Still confirmed tracks past their misses (TrackerConfig::lost_max_age): not published,
-  /// revived by a detection at their place. Each with the stamp it was lost at.
-  std::vector<std::pair<Track, double>> lost_;
+  /// Confirmed vehicle tracks past their misses (TrackerConfig::lost_max_age,
+  /// lost_moving_max_age): not published, revived by a detection at their (predicted) place.
+  struct LostTrack
+  {
+    Track track;
+    double since;  ///< stamp it was lost at
+    bool moving;   ///< predicted every sweep, revived within lost_moving_gate
+  };
+  std::vector<LostTrack> lost_;
   void reviveLost(const std::vector<Detection>& detections, std::vector<int>& unmatched, const Eigen::Vector3d* sensor);
 };
 

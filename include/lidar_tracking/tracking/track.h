@@ -66,6 +66,7 @@ public:
   TrackOutput output(double stamp) const;
 
   uint32_t id() const { return id_; }
+  uint32_t hits() const { return hits_; }
   /// Farthest distance (m) the track has been seen from where it was born.
   double maxTravel() const { return max_travel_; }
   uint8_t label() const;

@@ -94,6 +94,12 @@ struct TrackerConfig
   /// "Still" for lost_max_age: slower than still_speed, or never seen farther than this (m)
   /// from where it was born (a parked car's speed estimate can be noisy while it is fed views).
   double lost_max_travel = 2.0;
+  /// A moving confirmed vehicle track with at least 2 confirm_hits hits that runs out of misses
+  /// is kept out of sight for lost_moving_max_age seconds (0 = off), predicted every sweep, and
+  /// revived by a known-class detection within lost_moving_gate m of its prediction: a car
+  /// hidden behind another for a second keeps its id without being published while hidden.
+  double lost_moving_max_age = 3.0;
+  double lost_moving_gate = 2.0;
   /// false: detections of unknown class (walls, poles, hedges, fragments) are not tracked at
   /// all; the clustering stage still publishes them on `detections` for whoever wants every
   /// obstacle. Measured on the default scenario and KITTI 0000 (README): vehicle MOTA 0.31 ->

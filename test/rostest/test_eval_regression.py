@@ -61,14 +61,16 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # Then a car seen end-on became a car along the viewing ray (end_face_as_car): KITTI vehicle
 # MOTA 0.592 -> 0.694, HOTA 0.545 -> 0.574 (MOTP 0.42 -> 0.48 m); scenario MOTA 0.666 -> 0.680,
 # HOTA 0.728 -> 0.737. Vehicle MOTA / HOTA thresholds raised on both.
+# Then lost moving vehicle tracks were revived at their prediction (lost_moving_max_age):
+# scenario MOTA 0.680 -> 0.690, HOTA 0.737 -> 0.743, IDS 4 -> 3; KITTI unchanged.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.65, "tracking.vehicle.HOTA": 0.71, "tracking.cyclist.HOTA": 0.40,
+                "tracking.vehicle.MOTA": 0.66, "tracking.vehicle.HOTA": 0.72, "tracking.cyclist.HOTA": 0.40,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
-                "tracking.vehicle.IDS": 6, "detection_targets.parked_split_rate": 0.23}
+                "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.23}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.65,
              "tracking.vehicle.HOTA": 0.54, "tracking.cyclist.HOTA": 0.60,
              "detection_targets.vehicle_recall_40m": 0.97,

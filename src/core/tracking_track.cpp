@@ -106,6 +106,16 @@ void Track::predict(double dt, const TrackerConfig& cfg)
 {
   if (filter_.model() != cfg.model)
     filter_.setModel(cfg.model, cfg);  // live reconfigure of the model
+  // A moving track whose recent innovations are much larger than the filter expects is
+  // manoeuvring (braking, accelerating): it is predicted with maneuver_accel_scale times the
+  // acceleration noise until they settle.
+  if (cfg.maneuver_nis > 0 && nis_ema_ > cfg.maneuver_nis && !isStill(cfg))
+  {
+    TrackerConfig agile = cfg;
+    agile.accel_std *= cfg.maneuver_accel_scale;
+    filter_.predict(dt, agile);
+    return;
+  }
   filter_.predict(dt, cfg);
 }
 
@@ -204,6 +214,13 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
       m.R *= 4.0;
     }
     filter_.shiftPosition(m.shift);
+    if (!partial)
+    {
+      // Normalised innovation squared (2 dof: 2 on average for a consistent filter), smoothed.
+      const Eigen::Vector2d nu = m.z - filter_.position();
+      const double nis = nu.dot(filter_.innovationCovariance(m.R).inverse() * nu);
+      nis_ema_ += 0.3 * (std::min(nis, 100.0) - nis_ema_);
+    }
     filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
     filter_.resolveHeading(cfg);
     if (!partial)

@@ -57,6 +57,8 @@ private:
     pnh.param("lost_max_travel", cfg.lost_max_travel, cfg.lost_max_travel);
     pnh.param("lost_moving_max_age", cfg.lost_moving_max_age, cfg.lost_moving_max_age);
     pnh.param("lost_moving_gate", cfg.lost_moving_gate, cfg.lost_moving_gate);
+    pnh.param("maneuver_nis", cfg.maneuver_nis, cfg.maneuver_nis);
+    pnh.param("maneuver_accel_scale", cfg.maneuver_accel_scale, cfg.maneuver_accel_scale);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
@@ -147,6 +149,8 @@ private:
     next.lost_max_travel = c.lost_max_travel;
     next.lost_moving_max_age = c.lost_moving_max_age;
     next.lost_moving_gate = c.lost_moving_gate;
+    next.maneuver_nis = c.maneuver_nis;
+    next.maneuver_accel_scale = c.maneuver_accel_scale;
     next.track_unknown = c.track_unknown;
     tracker_->setConfig(next);
   }

@@ -563,6 +563,51 @@ TEST(TrackerScenario, LostMovingVehicleIsRevivedAtItsPrediction)
   EXPECT_EQ(run(3.0, 5.0), 0u);  // too far from the prediction
 }
 
+// A car at 13 m/s that brakes to 6 m/s at 4 m/s^2 (noiseless detections, 10 Hz): the track's
+// speed lags while it brakes. With the manoeuvre adaptation (maneuver_nis) it catches up sooner
+// once the lag shows in the innovations: a smaller speed error summed over the manoeuvre, and
+// the speed settles to the truth either way.
+TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
+{
+  struct Lag
+  {
+    double worst = 0, rms = 0, last = 1e9;
+  };
+  auto run = [](double maneuver_nis) {
+    TrackerConfig cfg;
+    cfg.maneuver_nis = maneuver_nis;
+    MultiObjectTracker trk(cfg);
+    const Eigen::Vector3d sensor(0, 0, 1.7);
+    double x = 10, v = 13, sum2 = 0;
+    int n = 0;
+    Lag lag;
+    for (int k = 0; k < 80; ++k)
+    {
+      const double t = k * kDt;
+      const auto out = trk.update(t, { car(x, 3.5, 0) }, sensor);
+      if (k > 20 && out.size() == 1)
+      {
+        lag.last = std::abs(out[0].velocity.x() - v);
+        lag.worst = std::max(lag.worst, lag.last);
+        sum2 += lag.last * lag.last;
+        ++n;
+      }
+      const double a = (t >= 3.0 && v > 6.0) ? -4.0 : 0.0;
+      x += v * kDt + 0.5 * a * kDt * kDt;
+      v = std::max(6.0, v + a * kDt);
+    }
+    lag.rms = n ? std::sqrt(sum2 / n) : 1e9;
+    EXPECT_LT(lag.last, 0.2) << "maneuver_nis " << maneuver_nis;
+    return lag;
+  };
+  const Lag adaptive = run(3.0), fixed = run(0.0);
+  std::printf("braking 4 m/s^2: speed error RMS %.2f / worst %.2f m/s adaptive, %.2f / %.2f fixed\n",
+              adaptive.rms, adaptive.worst, fixed.rms, fixed.worst);
+  EXPECT_GT(fixed.worst, 1.0);
+  EXPECT_LT(adaptive.rms, 0.85 * fixed.rms);
+  EXPECT_LE(adaptive.worst, fixed.worst + 1e-6);
+}
+
 TEST(TrackerScenario, GateRejectsFarDetection)
 {
   MultiObjectTracker trk;

@@ -108,7 +108,8 @@ private:
   double min_class_share_ = 0.0;  ///< TrackerConfig::min_class_share, refreshed on every update
   double cyclist_min_travel_ = 0.0;  ///< TrackerConfig::cyclist_min_travel, likewise
   Eigen::Vector2d birth_position_ = Eigen::Vector2d::Zero();
-  double max_travel_ = 0.0;  ///< farthest distance from birth_position_ after an update (m)
+  double max_travel_ = 0.0;
+  double nis_ema_ = 2.0;  ///< smoothed normalised innovation squared of full views  ///< farthest distance from birth_position_ after an update (m)
   uint8_t state_ = kTrackTentative;
   uint32_t hits_ = 1, misses_ = 0;
 };

@@ -492,42 +492,52 @@ TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
   EXPECT_EQ(strict.numTracks(), 0u);
 }
 
-// A parked car hidden for longer than still_max_misses: its track leaves the output but is kept
-// as lost, and the car's next detection revives it with its id; with lost_max_age 0, or once the
-// gap exceeds lost_max_age, it comes back as a new track. A moving car is never kept.
-TEST(TrackerScenario, LostStillVehicleIsRevivedWithItsId)
+namespace
+{
+/// A car seen for @p seen sweeps at @p speed along x, then hidden for @p gap sweeps (the output
+/// must be empty from sweep @p out_of_sight_from on), then detected once at (@p x_again, y + 0.3).
+/// Returns the id published for it then, 0 when nothing is published (a new, tentative track).
+uint32_t idAfterGap(const TrackerConfig& cfg, int seen, double speed, double y, int gap, double x_again,
+                    int out_of_sight_from)
 {
   const Eigen::Vector3d sensor(0, 0, 1.7);
-  auto run = [&](double lost_max_age, int gap, double speed) {
+  MultiObjectTracker trk(cfg);
+  uint32_t first_id = 0;
+  int k = 0;
+  for (; k < seen; ++k)
+  {
+    const auto out = trk.update(k * kDt, { car(20 + speed * k * kDt, y, 0) }, sensor);
+    if (out.size() == 1)
+      first_id = out[0].id;
+  }
+  for (; k < seen + gap; ++k)
+  {
+    const auto out = trk.update(k * kDt, {}, sensor);
+    if (k >= out_of_sight_from)
+      EXPECT_TRUE(out.empty()) << "sweep " << k;  // lost: out of sight
+  }
+  const auto out = trk.update(k * kDt, { car(x_again, y + 0.3, 0) }, sensor);
+  EXPECT_EQ(first_id, 1u);
+  return out.size() == 1 ? out[0].id : 0u;
+}
+}  // namespace
+
+// A parked car hidden for longer than still_max_misses: its track leaves the output but is kept
+// as lost, and the car's next detection revives it with its id (published at once); with
+// lost_max_age 0, or once the gap exceeds lost_max_age, it comes back as a new track.
+TEST(TrackerScenario, LostStillVehicleIsRevivedWithItsId)
+{
+  auto run = [](double lost_max_age, int gap, double speed) {
     TrackerConfig cfg;
     cfg.lost_max_age = lost_max_age;
-    MultiObjectTracker trk(cfg);
-    uint32_t first_id = 0;
-    int k = 0;
-    for (; k < 20; ++k)
-    {
-      const auto out = trk.update(k * kDt, { car(20 + speed * k * kDt, 5, 0) }, sensor);
-      if (out.size() == 1)
-        first_id = out[0].id;
-    }
-    for (; k < 20 + gap; ++k)
-    {
-      const auto out = trk.update(k * kDt, {}, sensor);
-      if (k >= 20 + cfg.still_max_misses)
-        EXPECT_TRUE(out.empty()) << "sweep " << k;  // lost: out of sight
-    }
-    // Seen again where it was last seen (a moving car that stopped there, say).
-    const auto out = trk.update(k * kDt, { car(20 + speed * 19 * kDt, 5.3, 0) }, sensor);
-    EXPECT_NE(first_id, 0u);
-    // Revived: published at once with its old id. Otherwise only a tentative track exists.
-    return out.size() == 1 ? out[0].id : 0u;
+    // Seen again where it was last seen (for the moving car: one that stopped there, say).
+    return idAfterGap(cfg, 20, speed, 5.0, gap, 20 + speed * 19 * kDt, 20 + cfg.still_max_misses);
   };
-  const uint32_t revived = run(10.0, 30, 0.0);
-  EXPECT_NE(revived, 0u);
-  EXPECT_EQ(revived, 1u);                 // the first track's id
-  EXPECT_EQ(run(0.0, 30, 0.0), 0u);       // off: a new, tentative track
-  EXPECT_EQ(run(2.0, 40, 0.0), 0u);       // lost for longer than lost_max_age
-  EXPECT_EQ(run(10.0, 30, 8.0), 0u);      // a moving car is not kept: its track is deleted
+  EXPECT_EQ(run(10.0, 30, 0.0), 1u);  // revived with the first track's id
+  EXPECT_EQ(run(0.0, 30, 0.0), 0u);   // off: a new, tentative track
+  EXPECT_EQ(run(2.0, 40, 0.0), 0u);   // lost for longer than lost_max_age
+  // A moving car's lost track is predicted onwards, so it is not revived where it was last seen.
+  EXPECT_EQ(run(10.0, 30, 8.0), 0u);
 }
 
 // A car driving at 8 m/s hidden for 1.5 s (longer than max_misses): its track leaves the output,
@@ -535,28 +545,10 @@ TEST(TrackerScenario, LostStillVehicleIsRevivedWithItsId)
 // its id; with lost_moving_max_age 0, or reappearing 5 m off the prediction, it is a new track.
 TEST(TrackerScenario, LostMovingVehicleIsRevivedAtItsPrediction)
 {
-  const Eigen::Vector3d sensor(0, 0, 1.7);
-  auto run = [&](double lost_moving_max_age, double offset) {
+  auto run = [](double lost_moving_max_age, double offset) {
     TrackerConfig cfg;
     cfg.lost_moving_max_age = lost_moving_max_age;
-    MultiObjectTracker trk(cfg);
-    uint32_t first_id = 0;
-    int k = 0;
-    for (; k < 30; ++k)
-    {
-      const auto out = trk.update(k * kDt, { car(8 * k * kDt, 3, 0) }, sensor);
-      if (out.size() == 1)
-        first_id = out[0].id;
-    }
-    for (; k < 45; ++k)
-    {
-      const auto out = trk.update(k * kDt, {}, sensor);
-      if (k >= 30 + cfg.max_misses)
-        EXPECT_TRUE(out.empty()) << "sweep " << k;
-    }
-    const auto out = trk.update(k * kDt, { car(8 * k * kDt + offset, 3, 0) }, sensor);
-    EXPECT_NE(first_id, 0u);
-    return out.size() == 1 ? out[0].id : 0u;
+    return idAfterGap(cfg, 30, 8.0, 3.0, 15, 20 + 8.0 * 45 * kDt + offset, 30 + cfg.max_misses);
   };
   EXPECT_EQ(run(3.0, 0.0), 1u);  // revived with the first track's id
   EXPECT_EQ(run(0.0, 0.0), 0u);  // off: a new, tentative track

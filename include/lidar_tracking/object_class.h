@@ -19,4 +19,9 @@ enum ObjectClass : uint8_t
   kClassPedestrian = 5,
   kNumObjectClasses = 6
 };
+
+/// Car, truck or bus.
+inline bool isVehicleClass(uint8_t l) { return l == kClassCar || l == kClassTruck || l == kClassBus; }
+/// Cyclist or pedestrian.
+inline bool isPersonClass(uint8_t l) { return l == kClassCyclist || l == kClassPedestrian; }
 }  // namespace lidar_tracking

@@ -12,20 +12,10 @@ namespace lidar_tracking
 {
 namespace
 {
-bool isVehicle(uint8_t l)
-{
-  return l == kClassCar || l == kClassTruck || l == kClassBus;
-}
-
 /// No larger than the largest car (the envelope of a car's fragments).
 bool withinCar(const Eigen::Vector3f& d, const ClassifierConfig& cfg)
 {
   return d.x() <= cfg.car.max_length && d.y() <= cfg.car.max_width && d.z() <= cfg.car.max_height;
-}
-
-bool isPersonLike(uint8_t l)
-{
-  return l == kClassPedestrian || l == kClassCyclist;
 }
 
 float pointSegmentDistance(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b)
@@ -106,7 +96,7 @@ namespace
 /// viewing ray. True when it did.
 bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
 {
-  if (!cfg.end_face_as_car || isVehicle(b.label))
+  if (!cfg.end_face_as_car || isVehicleClass(b.label))
     return false;
   const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
   if (d.x() < 1.4f || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
@@ -177,13 +167,13 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   for (std::size_t ia = 0; ia < n; ++ia)
   {
     const std::size_t a = order[ia];
-    if (isPersonLike(out[a].label))
+    if (isPersonClass(out[a].label))
       continue;
     // The pair's limit is that of the nearer box, so at most a's own.
     for (std::size_t ib = ia + 1; ib < n && ext[order[ib]].lo.x() <= ext[a].hi.x() + gap_limit[a]; ++ib)
     {
       const std::size_t b = order[ib];
-      if (isPersonLike(out[b].label) || (isVehicle(out[a].label) && isVehicle(out[b].label)))
+      if (isPersonClass(out[b].label) || (isVehicleClass(out[a].label) && isVehicleClass(out[b].label)))
         continue;
       const float limit = std::min(gap_limit[a], gap_limit[b]);
       const Extent &ea = ext[a], &eb = ext[b];
@@ -218,8 +208,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   {
     bool unknown_pair = false;  // two unknown fragments that together fit inside a car's size
     const int ra = sets.find(p.a), rb = sets.find(p.b);
-    if (ra == rb || isPersonLike(out[ra].label) || isPersonLike(out[rb].label) ||
-        (isVehicle(out[ra].label) && isVehicle(out[rb].label)) ||
+    if (ra == rb || isPersonClass(out[ra].label) || isPersonClass(out[rb].label) ||
+        (isVehicleClass(out[ra].label) && isVehicleClass(out[rb].label)) ||
         !footprintsWithin(footprints[p.a], footprints[p.b], p.limit))
       continue;
     // A cheap trial first: the minimum-area rectangle of the two footprints must already fit a
@@ -235,7 +225,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       float confidence;
       unknown_pair = cfg.join_unknown_fragments && out[ra].label == kClassUnknown &&
                      out[rb].label == kClassUnknown && withinCar(trial.dimensions, cfg);
-      if (!isVehicle(classify(trial, cfg, confidence)) && !unknown_pair)
+      if (!isVehicleClass(classify(trial, cfg, confidence)) && !unknown_pair)
         continue;
     }
     std::vector<int> joined(members[ra]);
@@ -244,7 +234,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     ClassifiedBox merged;
     merged.box = fitBox(cloud, joined, angle_step_deg);
     merged.label = classify(merged.box, cfg, merged.confidence);
-    if (!isVehicle(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
+    if (!isVehicleClass(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
                                       withinCar(merged.box.dimensions, cfg)))
       continue;
     sets.unite(ra, rb);

@@ -14,8 +14,6 @@ namespace
 {
 /// Stand-in for a forbidden pair; anything at or above it is never assigned.
 constexpr double kForbidden = 1e9;
-
-bool isVehicleLabel(uint8_t l) { return l == kClassCar || l == kClassTruck || l == kClassBus; }
 }  // namespace
 
 MultiObjectTracker::MultiObjectTracker(const TrackerConfig& cfg) : cfg_(cfg) {}
@@ -132,7 +130,7 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
       live.push_back(std::move(t));
       continue;
     }
-    if (t.state() == kTrackTentative || !isVehicleLabel(t.label()))
+    if (t.state() == kTrackTentative || !isVehicleClass(t.label()))
       continue;
     const bool still = t.isStill(cfg_) || t.maxTravel() < cfg_.lost_max_travel;
     if (still && cfg_.lost_max_age > 0)

@@ -15,9 +15,9 @@ namespace
 {
 int labelGroup(uint8_t l)
 {
-  if (l == kClassCar || l == kClassTruck || l == kClassBus)
+  if (isVehicleClass(l))
     return 1;
-  if (l == kClassCyclist || l == kClassPedestrian)
+  if (isPersonClass(l))
     return 2;
   return 0;
 }
@@ -185,7 +185,11 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
                            const TrackerConfig& cfg) const
 {
   // The same anchored innovation the update will see, so gate and update agree.
-  const Measurement m = measure(det, sensor, cfg);
+  return innovationNis(measure(det, sensor, cfg));
+}
+
+double Track::innovationNis(const Measurement& m) const
+{
   const Eigen::Vector2d nu = m.z - (filter_.position() + m.shift);
   return nu.dot(filter_.innovationCovariance(m.R).inverse() * nu);
 }
@@ -213,14 +217,10 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
       m.use_yaw = false;
       m.R *= 4.0;
     }
-    filter_.shiftPosition(m.shift);
+    // Normalised innovation squared (2 dof: 2 on average for a consistent filter), smoothed.
     if (!partial)
-    {
-      // Normalised innovation squared (2 dof: 2 on average for a consistent filter), smoothed.
-      const Eigen::Vector2d nu = m.z - filter_.position();
-      const double nis = nu.dot(filter_.innovationCovariance(m.R).inverse() * nu);
-      nis_ema_ += 0.3 * (std::min(nis, 100.0) - nis_ema_);
-    }
+      nis_ema_ += 0.3 * (std::min(innovationNis(m), 100.0) - nis_ema_);
+    filter_.shiftPosition(m.shift);
     filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
     filter_.resolveHeading(cfg);
     if (!partial)

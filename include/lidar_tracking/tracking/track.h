@@ -49,7 +49,6 @@ public:
   /// @brief No detection this sweep: counts the miss, confirmed tracks start coasting.
   void markMissed();
 
-
   /// @brief True when the track has been missed too often for its state.
   bool expired(const TrackerConfig& cfg) const;
 
@@ -94,6 +93,8 @@ private:
   };
   Measurement measure(const Detection& det, const Eigen::Vector3d* sensor,
                       const TrackerConfig& cfg) const;
+  /// Squared Mahalanobis distance of the measurement's anchored innovation (before the shift).
+  double innovationNis(const Measurement& m) const;
 
   /// Whether the detector's heading is worth measuring (elongated, not a pedestrian).
   static bool yawObservable(const Detection& det);
@@ -108,8 +109,8 @@ private:
   double min_class_share_ = 0.0;  ///< TrackerConfig::min_class_share, refreshed on every update
   double cyclist_min_travel_ = 0.0;  ///< TrackerConfig::cyclist_min_travel, likewise
   Eigen::Vector2d birth_position_ = Eigen::Vector2d::Zero();
-  double max_travel_ = 0.0;
-  double nis_ema_ = 2.0;  ///< smoothed normalised innovation squared of full views  ///< farthest distance from birth_position_ after an update (m)
+  double max_travel_ = 0.0;  ///< farthest distance from birth_position_ after an update (m)
+  double nis_ema_ = 2.0;     ///< smoothed normalised innovation squared of full views
   uint8_t state_ = kTrackTentative;
   uint32_t hits_ = 1, misses_ = 0;
 };

@@ -9,73 +9,276 @@ namespace lidar_tracking
 {
 namespace
 {
-/// Points strictly inside the polygon of a cloud's extreme points in eight directions (the
-/// Akl-Toussaint heuristic) cannot be hull vertices; dropping them first leaves the hull exactly
-/// as it was while the sort below sees a fraction of the points. Margin 1 mm: a point that close
-/// to the polygon's edge is kept, so float rounding in the chain cannot make the result differ.
-void dropInterior(std::vector<Eigen::Vector2f>& pts)
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
+
+inline v8f load8(const float* p)
 {
-  if (pts.size() < 32)
-    return;
-  // Extremes in the directions 0, 45, ..., 315 degrees, counter-clockwise around the hull.
-  const auto scores = [](const Eigen::Vector2f& p, float* out) {
-    out[0] = p.x(), out[1] = p.x() + p.y(), out[2] = p.y(), out[3] = p.y() - p.x();
-    for (int d = 4; d < 8; ++d)
-      out[d] = -out[d - 4];
-  };
-  std::size_t ext[8] = { 0, 0, 0, 0, 0, 0, 0, 0 };
-  float best[8], s[8];
-  scores(pts[0], best);
-  for (std::size_t i = 1; i < pts.size(); ++i)
+  v8f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+/// A broadcast (scalar-to-vector conversion); brace initialisation of eight copies compiles to
+/// eight inserts.
+inline v8f splat8(float v) { return v8f{} + v; }
+}  // namespace
+
+namespace detail
+{
+/**
+ * Per point of x, y [0, n): -1 when it is not inside every edge of the polygon (normals nx, ny
+ * pointing inwards, offsets off, m edges) by the margin built into off, else 0. Coordinates are
+ * taken relative to (ox, oy). Eight points at a time; AVX where the CPU has it.
+ */
+__attribute__((target_clones("avx2", "default")))
+void outsidePolygon(const float* x, const float* y, std::size_t n, float ox, float oy, const float* nx, const float* ny,
+                    const float* off, int m, int32_t* outside)
+{
+  const v8f vox = splat8(ox), voy = splat8(oy);
+  v8f vnx[8], vny[8], voff[8];
+  for (int k = 0; k < m; ++k)
+    vnx[k] = splat8(nx[k]), vny[k] = splat8(ny[k]), voff[k] = splat8(off[k]);
+  for (std::size_t i = 0; i < n; i += 8)  // x, y are padded: the last load stays inside them
   {
-    scores(pts[i], s);
-    for (int d = 0; d < 8; ++d)
-      if (s[d] > best[d])
-        best[d] = s[d], ext[d] = i;
+    const v8f qx = load8(x + i) - vox, qy = load8(y + i) - voy;
+    v8i out = {};
+    for (int k = 0; k < m; ++k)
+      out |= (vnx[k] * qx + vny[k] * qy) <= voff[k];
+    std::memcpy(outside + i, &out, sizeof out);
   }
-  // The polygon, relative to its first vertex, in double; edges of zero length skipped.
-  const Eigen::Vector2d o = pts[ext[0]].cast<double>();
+}
+
+
+/// Maxima over the points x, y [0, n) (padded to a multiple of 8) of the scores x, x + y, y,
+/// y - x and their negatives, into best[8].
+__attribute__((target_clones("avx2", "default")))
+void extremeScores(const float* x, const float* y, std::size_t n, float* best)
+{
+  const v8f lowest = splat8(-std::numeric_limits<float>::infinity());
+  v8f hi[4] = { lowest, lowest, lowest, lowest }, lo[4] = { -lowest, -lowest, -lowest, -lowest };
+  const std::size_t full = n / 8 * 8;
+  for (std::size_t i = 0; i < full; i += 8)
+  {
+    const v8f px = load8(x + i), py = load8(y + i);
+    const v8f sc[4] = { px, px + py, py, py - px };
+    for (int d = 0; d < 4; ++d)
+      hi[d] = sc[d] > hi[d] ? sc[d] : hi[d], lo[d] = sc[d] < lo[d] ? sc[d] : lo[d];
+  }
+  float h[4], l[4];
+  for (int d = 0; d < 4; ++d)
+  {
+    h[d] = hi[d][0], l[d] = lo[d][0];
+    for (int k = 1; k < 8; ++k)
+      h[d] = std::max(h[d], hi[d][k]), l[d] = std::min(l[d], lo[d][k]);
+  }
+  for (std::size_t i = full; i < n; ++i)
+  {
+    const float sc[4] = { x[i], x[i] + y[i], y[i], y[i] - x[i] };
+    for (int d = 0; d < 4; ++d)
+      h[d] = std::max(h[d], sc[d]), l[d] = std::min(l[d], sc[d]);
+  }
+  for (int d = 0; d < 4; ++d)
+    best[d] = h[d], best[d + 4] = -l[d];
+}
+}  // namespace detail
+
+namespace
+{
+
+/// Working memory of the fits of one thread, reused from box to box: a sweep fits hundreds of
+/// boxes, and fresh vectors for each cost more than the small ones' fits.
+struct Scratch
+{
+  std::vector<float> x, y, z;        // the cluster's points, structure of arrays (padded by 8)
+  std::vector<float> ex, ey;         // extent points: the hull (padded by 8)
+  std::vector<float> sx, sy;         // closeness sample (padded by 8)
+  std::vector<int32_t> outside;      // interior filter's verdict per point
+  std::vector<Eigen::Vector2f> pts;  // hull candidates
+  std::vector<float> score;          // one per heading
+};
+
+Scratch& scratch()
+{
+  thread_local Scratch s;
+  return s;
+}
+
+template <class V>
+void reserveFor(V& v, std::size_t n)
+{
+  if (v.size() < n + 8)
+    v.resize(n + 8);
+}
+
+/**
+ * Akl-Toussaint: the points of x, y [0, n) that are not well inside the polygon of the extreme
+ * points in eight directions (points inside cannot be hull vertices), appended to @p pts.
+ * The polygon's edges are computed in double from the exact input floats; the point test runs
+ * in float with a margin of 1 mm, far above its rounding (1e-4 m at 500 m from the first
+ * extreme point), so a point that might be a vertex is always kept. Clouds more than 500 m
+ * across keep every point.
+ */
+void hullCandidates(const float* x, const float* y, std::size_t n, Scratch& s, std::vector<Eigen::Vector2f>& pts)
+{
+  const auto keepAll = [&] {
+    for (std::size_t i = 0; i < n; ++i)
+      pts.emplace_back(x[i], y[i]);
+  };
+  if (n < 32)
+    return keepAll();
+  // Extremes in the directions 0, 45, ..., 315 degrees, counter-clockwise around the hull: the
+  // maxima first, eight points at a time, then the first point reaching each.
+  float best[8];
+  detail::extremeScores(x, y, n, best);
+  std::size_t ext[8];
+  int found = 0;
+  bool have[8] = { false, false, false, false, false, false, false, false };
+  for (std::size_t i = 0; i < n && found < 8; ++i)
+  {
+    const float sc[8] = { x[i], x[i] + y[i], y[i], y[i] - x[i], -x[i], -(x[i] + y[i]), -y[i], -(y[i] - x[i]) };
+    for (int d = 0; d < 8; ++d)
+      if (!have[d] && sc[d] == best[d])
+        have[d] = true, ext[d] = i, ++found;
+  }
+  if (best[0] + best[4] > 500.0f || best[2] + best[6] > 500.0f)
+    return keepAll();
+  // The polygon, relative to its first vertex; edges of zero length skipped.
+  const double ox = x[ext[0]], oy = y[ext[0]];
   Eigen::Vector2d v[8];
   int m = 0;
   for (int d = 0; d < 8; ++d)
   {
-    const Eigen::Vector2d q = pts[ext[d]].cast<double>() - o;
+    const Eigen::Vector2d q(x[ext[d]] - ox, y[ext[d]] - oy);
     if (m == 0 || (q - v[m - 1]).norm() > 1e-6)
       v[m++] = q;
   }
   while (m > 1 && (v[m - 1] - v[0]).norm() <= 1e-6)
     --m;
   if (m < 3)
-    return;
-  Eigen::Vector2d edge[8], normal[8];
-  double offset[8];
+    return keepAll();
+  float nx[8], ny[8], off[8];
   for (int k = 0; k < m; ++k)
   {
-    edge[k] = v[(k + 1) % m] - v[k];
-    normal[k] = Eigen::Vector2d(-edge[k].y(), edge[k].x()) / edge[k].norm();  // points inwards
-    offset[k] = normal[k].dot(v[k]) + 1e-3;
+    const Eigen::Vector2d edge = v[(k + 1) % m] - v[k];
+    const Eigen::Vector2d normal = Eigen::Vector2d(-edge.y(), edge.x()) / edge.norm();  // points inwards
+    nx[k] = static_cast<float>(normal.x()), ny[k] = static_cast<float>(normal.y());
+    off[k] = static_cast<float>(normal.dot(v[k]) + 1e-3);
   }
+  reserveFor(s.outside, n);
+  detail::outsidePolygon(x, y, n, static_cast<float>(ox), static_cast<float>(oy), nx, ny, off, m, s.outside.data());
+  // Branch-free compaction: every point is written, the kept ones advance.
+  const std::size_t first = pts.size();
+  pts.resize(first + n);
+  Eigen::Vector2f* out = pts.data() + first;
   std::size_t kept = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i)
+  for (std::size_t i = 0; i < n; ++i)
   {
-    const Eigen::Vector2d q = pts[i].cast<double>() - o;
-    bool inside = true;
-    for (int k = 0; k < m && inside; ++k)
-      inside = normal[k].dot(q) > offset[k];
-    if (!inside)
-      pts[kept++] = pts[i];
+    out[kept] = Eigen::Vector2f(x[i], y[i]);
+    kept += static_cast<std::size_t>(s.outside[i] & 1);
   }
-  pts.resize(kept);
+  pts.resize(first + kept);
 }
 
-}  // namespace
+/// Signed distance of @p q to the directed line a -> b (positive on the left), in double.
+inline double leftOf(const Eigen::Vector2d& a, const Eigen::Vector2d& u, const Eigen::Vector2f& q)
+{
+  return u.x() * (q.y() - a.y()) - u.y() * (q.x() - a.x());
+}
 
-namespace detail
+/**
+ * One quickhull step as a filter: of @p set (points left of a -> b by more than -margin), the
+ * farthest point p from the line is a hull vertex, and the points inside the triangle a, p, b by
+ * more than the margin are not; the rest go on to the edges a -> p and p -> b. Small or flat
+ * sets are kept whole.
+ */
+void quickFilterStep(std::vector<Eigen::Vector2f>& set, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                     std::vector<Eigen::Vector2f>& out, int depth)
 {
-std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool drop_interior)
+  constexpr double kMargin = 1e-3;
+  const double len = (b - a).norm();
+  if (set.size() <= 16 || depth > 48 || len < 1e-6)
+  {
+    out.insert(out.end(), set.begin(), set.end());
+    return;
+  }
+  const Eigen::Vector2d u = (b - a) / len;
+  double far = -1.0;
+  std::size_t ip = 0;
+  for (std::size_t i = 0; i < set.size(); ++i)
+  {
+    const double d = leftOf(a, u, set[i]);
+    if (d > far)
+      far = d, ip = i;
+  }
+  if (far <= 2 * kMargin)
+  {
+    out.insert(out.end(), set.begin(), set.end());
+    return;
+  }
+  const Eigen::Vector2d p = set[ip].cast<double>();
+  const double l1 = (p - a).norm(), l2 = (b - p).norm();
+  const Eigen::Vector2d u1 = (p - a) / l1, u2 = (b - p) / l2;
+  std::vector<Eigen::Vector2f> s1, s2;
+  for (const auto& q : set)
+  {
+    if (leftOf(a, u1, q) > -kMargin)
+      s1.push_back(q);
+    if (leftOf(p, u2, q) > -kMargin)
+      s2.push_back(q);
+  }
+  out.push_back(set[ip]);
+  set.clear();
+  set.shrink_to_fit();
+  quickFilterStep(s1, a, p, out, depth + 1);
+  quickFilterStep(s2, p, b, out, depth + 1);
+}
+
+/**
+ * Drops points of @p pts that cannot be hull vertices, quickhull-style (each step drops the
+ * points inside a triangle of input points by more than 1 mm). Cheaper than the sort it saves
+ * for the many points of a wall or a near car side, which lie close to the hull's edges where
+ * the eight-direction polygon keeps them all. The hull of what is left is the same.
+ */
+void quickFilter(std::vector<Eigen::Vector2f>& pts)
 {
-  if (drop_interior)
-    dropInterior(pts);
+  if (pts.size() <= 64)
+    return;
+  const auto less = [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  };
+  std::size_t il = 0, ir = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i)
+  {
+    if (less(pts[i], pts[il]))
+      il = i;
+    if (less(pts[ir], pts[i]))
+      ir = i;
+  }
+  const Eigen::Vector2d l = pts[il].cast<double>(), r = pts[ir].cast<double>();
+  const double len = (r - l).norm();
+  if (len < 1e-6)
+    return;
+  const Eigen::Vector2d u = (r - l) / len;
+  std::vector<Eigen::Vector2f> upper, lower, out{ pts[il], pts[ir] };
+  for (const auto& q : pts)
+  {
+    const double d = leftOf(l, u, q);
+    if (d > -1e-3)
+      upper.push_back(q);
+    if (d < 1e-3)
+      lower.push_back(q);
+  }
+  quickFilterStep(upper, l, r, out, 0);
+  quickFilterStep(lower, r, l, out, 0);
+  pts.swap(out);
+}
+
+/// Andrew's monotone chain over @p pts (reordered), counter-clockwise from the lowest-x point,
+/// strict vertices only.
+std::vector<Eigen::Vector2f> monotoneChain(std::vector<Eigen::Vector2f>& pts)
+{
+  quickFilter(pts);
   std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
@@ -102,12 +305,30 @@ std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool d
   hull.resize(k - 1);
   return hull;
 }
+}  // namespace
+
+namespace detail
+{
+std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool drop_interior)
+{
+  if (drop_interior)
+  {
+    std::vector<float> x(pts.size() + 8, 0.0f), y(pts.size() + 8, 0.0f);
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      x[i] = pts[i].x(), y[i] = pts[i].y();
+    std::vector<Eigen::Vector2f> candidates;
+    hullCandidates(x.data(), y.data(), pts.size(), scratch(), candidates);
+    return monotoneChain(candidates);
+  }
+  return monotoneChain(pts);
+}
 }  // namespace detail
 
 namespace
 {
 /// The headings of the search and their sines and cosines, for one step (computed once per step:
-/// the search is the same for every box of a sweep).
+/// the search is the same for every box of a sweep). cos / sin are padded to a multiple of 8
+/// with copies of the first heading.
 struct HeadingTable
 {
   float step = -1.0f;
@@ -127,6 +348,8 @@ const HeadingTable& headingTable(float step)
       table.cos.push_back(std::cos(theta));
       table.sin.push_back(std::sin(theta));
     }
+    while (table.cos.size() % 8)
+      table.cos.push_back(table.cos[0]), table.sin.push_back(table.sin[0]);
   }
   return table;
 }
@@ -134,113 +357,107 @@ const HeadingTable& headingTable(float step)
 
 namespace detail
 {
-// Eight lanes at a time with GCC vector types: AVX where the CPU has it (a clone chosen at load
-// time), two SSE halves otherwise; the lanes, and so the sum, are the same either way.
+// Eight headings at a time with GCC vector types: AVX where the CPU has it (a clone chosen at
+// load time), two SSE halves otherwise; the lanes, and so the scores, are the same either way.
 __attribute__((target_clones("avx2", "default")))
-float closenessScore(const float* x, const float* y, std::size_t n, float c, float s, float min1, float max1,
-                     float min2, float max2)
+void closenessScores(const float* ex, const float* ey, std::size_t n_extent, const float* x, const float* y,
+                     std::size_t n, const float* cos, const float* sin, std::size_t headings, float* score)
 {
-  typedef float v8f __attribute__((vector_size(32)));
-  const auto term = [&](float px, float py) {
-    const float a = c * px + s * py, b = c * py - s * px;
-    const float d = std::min(std::min(max1 - a, a - min1), std::min(max2 - b, b - min2));
-    return 1.0f / std::max(d, 0.05f);
-  };
-  v8f acc = {};
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8)
+  for (std::size_t h = 0; h < headings; h += 8)
   {
-    v8f px, py;
-    std::memcpy(&px, x + i, sizeof(px));
-    std::memcpy(&py, y + i, sizeof(py));
-    const v8f a = c * px + s * py, b = c * py - s * px;
-    const v8f d1 = max1 - a, d2 = a - min1, d3 = max2 - b, d4 = b - min2;
-    const v8f m12 = d1 < d2 ? d1 : d2, m34 = d3 < d4 ? d3 : d4;
-    v8f d = m12 < m34 ? m12 : m34;
-    d = d > 0.05f ? d : 0.05f;
-    acc += 1.0f / d;
+    const v8f c = load8(cos + h), s = load8(sin + h);
+    // The rectangle at each heading: the extent of the hull along its two axes.
+    v8f min1 = splat8(std::numeric_limits<float>::max()), max1 = -min1, min2 = min1, max2 = -min1;
+    for (std::size_t k = 0; k < n_extent; ++k)
+    {
+      const v8f px = splat8(ex[k]), py = splat8(ey[k]);
+      const v8f a = c * px + s * py, b = c * py - s * px;
+      min1 = a < min1 ? a : min1, max1 = a > max1 ? a : max1;
+      min2 = b < min2 ? b : min2, max2 = b > max2 ? b : max2;
+    }
+    // Closeness: every sample point scores 1 / its distance to the nearest edge (at least 5 cm).
+    v8f acc = {};
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const v8f px = splat8(x[i]), py = splat8(y[i]);
+      const v8f a = c * px + s * py, b = c * py - s * px;
+      const v8f d1 = max1 - a, d2 = a - min1, d3 = max2 - b, d4 = b - min2;
+      const v8f m12 = d1 < d2 ? d1 : d2, m34 = d3 < d4 ? d3 : d4;
+      v8f d = m12 < m34 ? m12 : m34;
+      d = d > 0.05f ? d : 0.05f;
+      acc += 1.0f / d;
+    }
+    std::memcpy(score + h, &acc, sizeof acc);
   }
-  float sum = 0.0f;
-  for (int l = 0; l < 8; ++l)
-    sum += acc[l];
-  for (; i < n; ++i)
-    sum += term(x[i], y[i]);
-  return sum;
 }
 }  // namespace detail
 
-FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
+namespace
+{
+/**
+ * fitBox() given the cluster's points in the scratch buffers (s.x, s.y, s.z [0, n)) and its hull
+ * candidates in s.pts (every point, the interior-filtered points, or the vertices of hulls whose
+ * union holds the cluster).
+ */
+FittedBox fitGathered(std::size_t n, float min_z, float max_z, const Eigen::Vector3f& sum, float angle_step_deg,
+                      Scratch& s)
 {
   FittedBox box;
-  box.num_points = static_cast<uint32_t>(indices.size());
-  if (indices.empty())
-    return box;
-  std::vector<Eigen::Vector2f> bev;
-  bev.reserve(indices.size());
-  float min_z = std::numeric_limits<float>::max(), max_z = -min_z;
-  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-  for (int i : indices)
-  {
-    const auto& p = cloud.points[i];
-    bev.emplace_back(p.x, p.y);
-    min_z = std::min(min_z, p.z);
-    max_z = std::max(max_z, p.z);
-    sum += p.getVector3fMap();
-  }
-  box.centroid = sum / static_cast<float>(indices.size());
+  box.num_points = static_cast<uint32_t>(n);
+  box.centroid = sum / static_cast<float>(n);
   box.min_z = min_z;
-  box.footprint = detail::convexHull(bev);
+  box.footprint = monotoneChain(s.pts);
   // The extreme points of the hull carry the rectangle's extent, so the extent at each heading
   // is taken over the hull only. The closeness score needs the points themselves, but a strided
   // subsample of a few hundred judges a wall of thousands just as well (KITTI eval unchanged).
   constexpr std::size_t kMaxScorePoints = 256;
-  const std::size_t stride = std::max<std::size_t>(1, bev.size() / kMaxScorePoints);
-  const std::vector<Eigen::Vector2f>& extent_pts = box.footprint.size() >= 3 ? box.footprint : bev;
-  std::vector<float> ex(extent_pts.size()), ey(extent_pts.size());
-  for (std::size_t k = 0; k < extent_pts.size(); ++k)
-    ex[k] = extent_pts[k].x(), ey[k] = extent_pts[k].y();
-  const std::size_t samples = (bev.size() + stride - 1) / stride;
-  std::vector<float> sx(samples), sy(samples);
+  const std::size_t stride = std::max<std::size_t>(1, n / kMaxScorePoints);
+  std::size_t n_extent;
+  if (box.footprint.size() >= 3)
+  {
+    n_extent = box.footprint.size();
+    reserveFor(s.ex, n_extent), reserveFor(s.ey, n_extent);
+    for (std::size_t k = 0; k < n_extent; ++k)
+      s.ex[k] = box.footprint[k].x(), s.ey[k] = box.footprint[k].y();
+  }
+  else
+  {
+    n_extent = n;
+    reserveFor(s.ex, n), reserveFor(s.ey, n);
+    std::copy(s.x.begin(), s.x.begin() + n, s.ex.begin());
+    std::copy(s.y.begin(), s.y.begin() + n, s.ey.begin());
+  }
+  const std::size_t samples = (n + stride - 1) / stride;
+  reserveFor(s.sx, samples), reserveFor(s.sy, samples);
   for (std::size_t k = 0; k < samples; ++k)
-    sx[k] = bev[k * stride].x(), sy[k] = bev[k * stride].y();
+    s.sx[k] = s.x[k * stride], s.sy[k] = s.y[k * stride];
   // An exhaustive search at angle_step_deg: a coarse-to-fine search was measured to pick worse
   // headings on KITTI (speed RMSE 0.41 -> 0.58 m/s through the tracker).
   const float step = std::max(0.1f, angle_step_deg) * static_cast<float>(M_PI) / 180.0f;
   const HeadingTable& headings = headingTable(step);
+  s.score.resize(headings.cos.size());
+  detail::closenessScores(s.ex.data(), s.ey.data(), n_extent, s.sx.data(), s.sy.data(), samples, headings.cos.data(),
+                          headings.sin.data(), headings.cos.size(), s.score.data());
   float best_score = -1.0f, best_theta = 0.0f;
   for (std::size_t h = 0; h < headings.theta.size(); ++h)
-  {
-    const float c = headings.cos[h], s = headings.sin[h];
-    float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
-    for (std::size_t k = 0; k < ex.size(); ++k)
-    {
-      const float a = c * ex[k] + s * ey[k], b = c * ey[k] - s * ex[k];
-      min1 = std::min(min1, a), max1 = std::max(max1, a);
-      min2 = std::min(min2, b), max2 = std::max(max2, b);
-    }
-    const float score = detail::closenessScore(sx.data(), sy.data(), samples, c, s, min1, max1, min2, max2);
-    if (score > best_score)
-      best_score = score, best_theta = headings.theta[h];
-  }
-  const float c = std::cos(best_theta), s = std::sin(best_theta);
+    if (s.score[h] > best_score)
+      best_score = s.score[h], best_theta = headings.theta[h];
+  const float c = std::cos(best_theta), sn = std::sin(best_theta);
   float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
-  for (const auto& q : bev)
-  {
-    const float a = c * q.x() + s * q.y(), b = -s * q.x() + c * q.y();
-    min1 = std::min(min1, a);
-    max1 = std::max(max1, a);
-    min2 = std::min(min2, b);
-    max2 = std::max(max2, b);
-  }
   // Extent of the base (points in the lowest kBaseBand) along each axis of the box.
-  float base_lo1 = std::numeric_limits<float>::max(), base_hi1 = -base_lo1, base_lo2 = base_lo1, base_hi2 = -base_lo1;
-  for (std::size_t k = 0; k < bev.size(); ++k)
-    if (cloud.points[indices[k]].z < min_z + kBaseBand)
+  float base_lo1 = min1, base_hi1 = -min1, base_lo2 = min1, base_hi2 = -min1;
+  const float base_top = min_z + kBaseBand;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const float a = c * s.x[k] + sn * s.y[k], b = -sn * s.x[k] + c * s.y[k];
+    min1 = std::min(min1, a), max1 = std::max(max1, a);
+    min2 = std::min(min2, b), max2 = std::max(max2, b);
+    if (s.z[k] < base_top)
     {
-      const float a = c * bev[k].x() + s * bev[k].y(), b = -s * bev[k].x() + c * bev[k].y();
       base_lo1 = std::min(base_lo1, a), base_hi1 = std::max(base_hi1, a);
       base_lo2 = std::min(base_lo2, b), base_hi2 = std::max(base_hi2, b);
     }
+  }
   const float mid1 = 0.5f * (min1 + max1), mid2 = 0.5f * (min2 + max2);
   float length = max1 - min1, width = max2 - min2, yaw = best_theta;
   float base_length = base_hi1 - base_lo1;
@@ -255,9 +472,60 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
     yaw -= static_cast<float>(M_PI);
   box.yaw = yaw;
   box.dimensions = Eigen::Vector3f(length, width, max_z - min_z);
-  box.center = Eigen::Vector3f(c * mid1 - s * mid2, s * mid1 + c * mid2, 0.5f * (min_z + max_z));
+  box.center = Eigen::Vector3f(c * mid1 - sn * mid2, sn * mid1 + c * mid2, 0.5f * (min_z + max_z));
   return box;
 }
+
+/// The cluster's points into the scratch buffers; z range and sum.
+void gather(const Cloud& cloud, const std::vector<int>& indices, Scratch& s, float& min_z, float& max_z,
+            Eigen::Vector3f& sum)
+{
+  const std::size_t n = indices.size();
+  reserveFor(s.x, n), reserveFor(s.y, n), reserveFor(s.z, n);
+  min_z = std::numeric_limits<float>::max(), max_z = -min_z;
+  sum = Eigen::Vector3f::Zero();
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const auto& p = cloud.points[indices[k]];
+    s.x[k] = p.x, s.y[k] = p.y, s.z[k] = p.z;
+    min_z = std::min(min_z, p.z);
+    max_z = std::max(max_z, p.z);
+    sum += p.getVector3fMap();
+  }
+  std::fill(s.x.begin() + n, s.x.begin() + n + 8, 0.0f);  // the filter's padded loads
+  std::fill(s.y.begin() + n, s.y.begin() + n + 8, 0.0f);
+}
+}  // namespace
+
+FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
+{
+  if (indices.empty())
+    return FittedBox();
+  Scratch& s = scratch();
+  float min_z, max_z;
+  Eigen::Vector3f sum;
+  gather(cloud, indices, s, min_z, max_z, sum);
+  s.pts.clear();
+  hullCandidates(s.x.data(), s.y.data(), indices.size(), s, s.pts);
+  return fitGathered(indices.size(), min_z, max_z, sum, angle_step_deg, s);
+}
+
+namespace detail
+{
+FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, const std::vector<Eigen::Vector2f>& hull_a,
+                          const std::vector<Eigen::Vector2f>& hull_b, float angle_step_deg)
+{
+  if (indices.empty())
+    return FittedBox();
+  Scratch& s = scratch();
+  float min_z, max_z;
+  Eigen::Vector3f sum;
+  gather(cloud, indices, s, min_z, max_z, sum);
+  s.pts.assign(hull_a.begin(), hull_a.end());
+  s.pts.insert(s.pts.end(), hull_b.begin(), hull_b.end());
+  return fitGathered(indices.size(), min_z, max_z, sum, angle_step_deg, s);
+}
+}  // namespace detail
 
 uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence)
 {

@@ -27,50 +27,66 @@ float pointSegmentDistance(const Eigen::Vector2f& p, const Eigen::Vector2f& a, c
 }
 
 /// True when two footprints come within @p gap of each other (vertex to edge, both ways; hulls
-/// of 1-2 points degenerate to points and segments).
+/// of 1-2 points degenerate to points and segments). A vertex farther than the gap from the
+/// other footprint's bounding box along x or y is farther from all of its edges and is skipped.
 bool footprintsWithin(const std::vector<Eigen::Vector2f>& a, const std::vector<Eigen::Vector2f>& b, float gap)
 {
   for (int pass = 0; pass < 2; ++pass)
   {
     const auto& p = pass == 0 ? a : b;
     const auto& q = pass == 0 ? b : a;
+    if (q.empty())
+      continue;
+    Eigen::Vector2f lo = q[0], hi = q[0];
+    for (const auto& w : q)
+      lo = lo.cwiseMin(w), hi = hi.cwiseMax(w);
+    lo.array() -= gap, hi.array() += gap;
     for (const auto& v : p)
+    {
+      if (v.x() < lo.x() || v.x() > hi.x() || v.y() < lo.y() || v.y() > hi.y())
+        continue;
       for (std::size_t k = 0; k < q.size(); ++k)
         if (pointSegmentDistance(v, q[k], q[(k + 1) % q.size()]) <= gap)
           return true;
+    }
   }
   return false;
 }
 
-/// Length >= width of the minimum-area rectangle around a set of points (a side of that
-/// rectangle lies along an edge of their convex hull; every pair direction is tried, which
-/// covers the hull's edges: the points here are two small hulls).
-Eigen::Vector2f minAreaRectangle(const std::vector<Eigen::Vector2f>& pts)
+/// Length >= width of the minimum-area rectangle around a set of points: a side of that
+/// rectangle lies along an edge of their convex hull, so the hull's edges are the directions
+/// tried (every pair of points when the hull degenerates to fewer than three).
+Eigen::Vector2f minAreaRectangle(const std::vector<Eigen::Vector2f>& points)
 {
+  const std::vector<Eigen::Vector2f> pts = detail::convexHull(points, false);
   float best_area = std::numeric_limits<float>::max();
   Eigen::Vector2f best(0.0f, 0.0f);
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    for (std::size_t j = i + 1; j < pts.size(); ++j)
+  const auto tryDirection = [&](Eigen::Vector2f u) {
+    const float len = u.norm();
+    if (len < 1e-4f)
+      return;
+    u /= len;
+    float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
+    for (const auto& q : pts)
     {
-      Eigen::Vector2f u = pts[j] - pts[i];
-      const float len = u.norm();
-      if (len < 1e-4f)
-        continue;
-      u /= len;
-      float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
-      for (const auto& q : pts)
-      {
-        const float a = u.dot(q), b = u.x() * q.y() - u.y() * q.x();
-        min1 = std::min(min1, a), max1 = std::max(max1, a);
-        min2 = std::min(min2, b), max2 = std::max(max2, b);
-      }
-      const float area = (max1 - min1) * (max2 - min2);
-      if (area < best_area)
-      {
-        best_area = area;
-        best = Eigen::Vector2f(std::max(max1 - min1, max2 - min2), std::min(max1 - min1, max2 - min2));
-      }
+      const float a = u.dot(q), b = u.x() * q.y() - u.y() * q.x();
+      min1 = std::min(min1, a), max1 = std::max(max1, a);
+      min2 = std::min(min2, b), max2 = std::max(max2, b);
     }
+    const float area = (max1 - min1) * (max2 - min2);
+    if (area < best_area)
+    {
+      best_area = area;
+      best = Eigen::Vector2f(std::max(max1 - min1, max2 - min2), std::min(max1 - min1, max2 - min2));
+    }
+  };
+  if (pts.size() >= 3)
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      tryDirection(pts[(i + 1) % pts.size()] - pts[i]);
+  else
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      for (std::size_t j = i + 1; j < pts.size(); ++j)
+        tryDirection(pts[j] - pts[i]);
   return best;
 }
 
@@ -228,11 +244,11 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       if (!isVehicleClass(classify(trial, cfg, confidence)) && !unknown_pair)
         continue;
     }
-    std::vector<int> joined(members[ra]);
-    joined.insert(joined.end(), members[rb].begin(), members[rb].end());
-    std::sort(joined.begin(), joined.end());
+    // Both groups' indices are sorted: a linear merge keeps the union sorted.
+    std::vector<int> joined(members[ra].size() + members[rb].size());
+    std::merge(members[ra].begin(), members[ra].end(), members[rb].begin(), members[rb].end(), joined.begin());
     ClassifiedBox merged;
-    merged.box = fitBox(cloud, joined, angle_step_deg);
+    merged.box = detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg);
     merged.label = classify(merged.box, cfg, merged.confidence);
     if (!isVehicleClass(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
                                       withinCar(merged.box.dimensions, cfg)))

@@ -50,6 +50,25 @@ namespace detail
  * points in eight directions are dropped before the sort (Akl-Toussaint); the hull is the same.
  */
 std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool drop_interior = true);
+
+/// fitBox() of a cluster whose hull is known to lie within the union of two hulls (two
+/// fragments being joined): the hull comes from their vertices instead of every point.
+FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, const std::vector<Eigen::Vector2f>& hull_a,
+                          const std::vector<Eigen::Vector2f>& hull_b, float angle_step_deg);
+
+/// Closeness scores of @p headings headings (a multiple of 8; cosines and sines given): at each,
+/// the rectangle spans the extent points ex, ey along the heading and its normal, and each
+/// point x, y scores 1 / max(distance to the nearest edge, 0.05 m).
+void closenessScores(const float* ex, const float* ey, std::size_t n_extent, const float* x, const float* y,
+                     std::size_t n, const float* cos, const float* sin, std::size_t headings, float* score);
+
+/// Maxima over the points x, y [0, n) of x, x + y, y, y - x and of their negatives, into best[8].
+void extremeScores(const float* x, const float* y, std::size_t n, float* best);
+
+/// Per point of x, y [0, n) (arrays padded to a multiple of 8): -1 unless it lies inside every
+/// edge k of a convex polygon, nx[k] * (x - ox) + ny[k] * (y - oy) > off[k] (normals inwards).
+void outsidePolygon(const float* x, const float* y, std::size_t n, float ox, float oy, const float* nx, const float* ny,
+                    const float* off, int m, int32_t* outside);
 }  // namespace detail
 
 /// Size bounds of one class; a box fits when each dimension lies within its bounds.

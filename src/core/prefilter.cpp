@@ -1,5 +1,6 @@
 #include "lidar_tracking/core/prefilter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_set>
 
@@ -52,6 +53,21 @@ void prefilter(const Cloud& in, const PrefilterConfig& cfg, Cloud& out)
   const float inv_voxel = cfg.thinning == Thinning::Voxel ? 1.0f / cfg.voxel_size : 0.0f;
   std::size_t kept_before_uniform = 0;
   const Eigen::Matrix<float, 3, 4> ego_from_cloud = cfg.cloud_to_ego.matrix().topRows<3>();
+  // The ego box's horizontal reach from the cloud's origin (its corners in the cloud's frame,
+  // padded by 1 cm): a point farther out cannot be inside it and skips the transform.
+  float ego_reach2 = 0.0f;
+  if (cfg.ego_enabled)
+  {
+    const Eigen::Isometry3f ego_to_cloud = cfg.cloud_to_ego.inverse();
+    for (int k = 0; k < 8; ++k)
+    {
+      const Eigen::Vector3f corner(k & 1 ? cfg.ego.max_x : cfg.ego.min_x, k & 2 ? cfg.ego.max_y : cfg.ego.min_y,
+                                   k & 4 ? cfg.ego.max_z : cfg.ego.min_z);
+      const Eigen::Vector3f q = ego_to_cloud * corner;
+      const float reach = std::hypot(q.x(), q.y()) + 0.01f;
+      ego_reach2 = std::max(ego_reach2, reach * reach);
+    }
+  }
   for (const auto& p : in.points)
   {
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
@@ -61,7 +77,7 @@ void prefilter(const Cloud& in, const PrefilterConfig& cfg, Cloud& out)
       continue;
     if (cfg.crop_enabled && !cfg.crop.contains(p.x, p.y, p.z))
       continue;
-    if (cfg.ego_enabled)
+    if (cfg.ego_enabled && r2 <= ego_reach2)
     {
       const Eigen::Vector3f q = ego_from_cloud * Eigen::Vector4f(p.x, p.y, p.z, 1.0f);
       if (cfg.ego.contains(q.x(), q.y(), q.z()))

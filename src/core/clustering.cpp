@@ -105,9 +105,45 @@ private:
   std::size_t mask_ = 0;
 };
 
-/// Column (x-y cell) -> column index as a dense array over the cloud's bounding rectangle in
-/// cells: one read per look-up instead of a hashed probe. Used when the rectangle holds at most
-/// kMaxDenseCells cells or 16 per point (the hash table takes over for clouds spread wider).
+/// Working memory of the grid clustering, kept per thread from sweep to sweep: a sweep's dozen
+/// arrays of tens of thousands of entries are otherwise allocated, zeroed and page-faulted anew.
+struct GridWorkspace
+{
+  struct Cell
+  {
+    int begin, end, z;
+    float lo[3], hi[3];
+  };
+  struct Neighbour
+  {
+    int col;
+    std::size_t rank;
+    int from;
+  };
+  std::vector<std::array<int32_t, 3>> cell_xyz;
+  std::vector<int> point_col, point_z, col_start, order, by_z, zstart, fill, col_first_cell, point_cell, cell_radius,
+      cell_z, labels;
+  std::vector<std::array<int32_t, 2>> col_xy;
+  std::vector<float> xyz, cell_threshold;
+  std::vector<Cell> cells;
+  std::vector<Neighbour> neighbours;
+  std::vector<int> dense_index;  // DenseColumns' array, all -1 between sweeps
+  bool dense_clean = true;       // false while a sweep is using dense_index
+  DisjointSet sets{ 0 };
+};
+
+GridWorkspace& gridWorkspace()
+{
+  thread_local GridWorkspace ws;
+  return ws;
+}
+
+/**
+ * Column (x-y cell) -> column index as a dense array over the cloud's bounding rectangle in
+ * cells: one read per look-up instead of a hashed probe. Used when the rectangle holds at most
+ * kMaxDenseCells cells or 16 per point (the hash table takes over for clouds spread wider). The
+ * array lives in the workspace; the columns used are reset to -1 afterwards.
+ */
 class DenseColumns
 {
 public:
@@ -116,9 +152,15 @@ public:
   {
     return nx * ny <= std::max<int64_t>(kMaxDenseCells, 16 * static_cast<int64_t>(points));
   }
-  DenseColumns(int32_t x0, int32_t y0, int32_t nx, int32_t ny)
-    : x0_(x0), y0_(y0), nx_(nx), ny_(ny), index_(static_cast<std::size_t>(nx) * ny, -1)
+  DenseColumns(int32_t x0, int32_t y0, int32_t nx, int32_t ny, std::vector<int>& index, bool& clean)
+    : x0_(x0), y0_(y0), nx_(nx), ny_(ny), index_(index), clean_(clean)
   {
+    if (!clean_)  // a sweep before this one did not finish: start from scratch
+      std::fill(index_.begin(), index_.end(), -1);
+    clean_ = false;
+    const std::size_t size = static_cast<std::size_t>(nx) * ny;
+    if (index_.size() < size)
+      index_.resize(size, -1);
   }
   int insert(int32_t x, int32_t y, int value)
   {
@@ -134,10 +176,18 @@ public:
       return -1;
     return index_[static_cast<std::size_t>(i) * ny_ + j];
   }
+  /// Back to all -1 for the next sweep: only the inserted columns were set.
+  void reset(const std::vector<std::array<int32_t, 2>>& inserted)
+  {
+    for (const auto& xy : inserted)
+      index_[static_cast<std::size_t>(xy[0] - x0_) * ny_ + (xy[1] - y0_)] = -1;
+    clean_ = true;
+  }
 
 private:
   int32_t x0_, y0_, nx_, ny_;
-  std::vector<int> index_;
+  std::vector<int>& index_;
+  bool& clean_;
 };
 
 /// The hash table with the same interface, for clouds too spread out for DenseColumns.
@@ -147,6 +197,7 @@ public:
   explicit HashedColumns(std::size_t expected) : table_(expected) {}
   int insert(int32_t x, int32_t y, int value) { return table_.insert(packCell(x, y, 0), value); }
   int find(int32_t x, int32_t y) const { return table_.find(packCell(x, y, 0)); }
+  void reset(const std::vector<std::array<int32_t, 2>>&) {}
 
 private:
   CellTable table_;
@@ -157,24 +208,29 @@ private:
  * and belong together; two cells are joined when any pair of their points is. Cells are kept
  * per vertical column (x-y cell) sorted by z, so a neighbourhood costs one look-up per column
  * (in @p columns: a dense array or a hash table) instead of one per cell, and the occupied
- * neighbour columns are listed once per column for all of its cells. A point's neighbours within a threshold t lie at most
- * ceil(t / side) cells away along each axis (2 at the base tolerance, more for far cells when
- * the threshold grows with range); each unordered pair of cells is examined once. The cells'
- * bounding boxes settle most pairs without looking at their points: too far apart, or so close
- * that every pair of points is within the threshold.
+ * neighbour columns are listed once per column for all of its cells. A point's neighbours
+ * within a threshold t lie at most ceil(t / side) cells away along each axis (2 at the base
+ * tolerance, more for far cells when the threshold grows with range); each unordered pair of
+ * cells is examined once. The cells' bounding boxes settle most pairs without looking at their
+ * points: too far apart, or so close that every pair of points is within the threshold.
  */
 template <class Columns>
-void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns& columns,
-                          const std::vector<std::array<int32_t, 3>>& point_cell_xyz, Clusters& out)
+void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns& columns, GridWorkspace& ws,
+                          Clusters& out)
 {
+  using Cell = GridWorkspace::Cell;
+  using Neighbour = GridWorkspace::Neighbour;
   const std::size_t n = cloud.points.size();
   const float side = cfg.tolerance / std::sqrt(3.0f);
   const float inv = 1.0f / side;
+  const auto& point_cell_xyz = ws.cell_xyz;
 
   // Column of every point (numbered in order of first appearance) and its z cell.
-  std::vector<int> point_col(n), point_z(n);
-  std::vector<std::array<int32_t, 2>> col_xy;
-  col_xy.reserve(n / 4 + 16);
+  auto& point_col = ws.point_col;
+  auto& point_z = ws.point_z;
+  auto& col_xy = ws.col_xy;
+  point_col.resize(n), point_z.resize(n);
+  col_xy.clear();
   for (std::size_t i = 0; i < n; ++i)
   {
     const int32_t cx = point_cell_xyz[i][0], cy = point_cell_xyz[i][1];
@@ -185,13 +241,15 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
     point_z[i] = point_cell_xyz[i][2];
   }
   // Points sorted by column, then by z cell inside a column: two counting sorts (z first, then a
-  // stable one by column), coordinates copied alongside for cache locality.
+  // stable one by column), coordinates and z cells copied alongside for cache locality.
   const std::size_t ncol = col_xy.size();
-  std::vector<int> col_start(ncol + 1, 0);  // first sorted position of every column
+  auto& col_start = ws.col_start;  // first sorted position of every column
+  col_start.assign(ncol + 1, 0);
   for (std::size_t i = 0; i < n; ++i)
     ++col_start[point_col[i] + 1];
   std::partial_sum(col_start.begin(), col_start.end(), col_start.begin());
-  std::vector<int> order(n);
+  auto& order = ws.order;
+  order.resize(n);
   {
     int zmin = 0, zmax = -1;
     if (n > 0)
@@ -200,10 +258,12 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
       zmin = *mm.first;
       zmax = *mm.second;
     }
-    std::vector<int> by_z(n);
+    auto& by_z = ws.by_z;
+    by_z.resize(n);
     if (static_cast<int64_t>(zmax) - zmin < (1 << 20))
     {
-      std::vector<int> zstart(static_cast<std::size_t>(zmax - zmin) + 2, 0);
+      auto& zstart = ws.zstart;
+      zstart.assign(static_cast<std::size_t>(zmax - zmin) + 2, 0);
       for (std::size_t i = 0; i < n; ++i)
         ++zstart[point_z[i] - zmin + 1];
       std::partial_sum(zstart.begin(), zstart.end(), zstart.begin());
@@ -215,32 +275,34 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
       std::iota(by_z.begin(), by_z.end(), 0);
       std::stable_sort(by_z.begin(), by_z.end(), [&](int a, int b) { return point_z[a] < point_z[b]; });
     }
-    std::vector<int> fill(col_start.begin(), col_start.end() - 1);
+    auto& fill = ws.fill;
+    fill.assign(col_start.begin(), col_start.end() - 1);
     for (int i : by_z)
       order[fill[point_col[i]]++] = i;
   }
-  std::vector<float> xyz(3 * n);
+  auto& xyz = ws.xyz;
+  xyz.resize(3 * n);
+  auto& sorted_z = ws.by_z;  // by_z is done with: the z cell of every sorted point
   for (std::size_t k = 0; k < n; ++k)
   {
-    const auto& p = cloud.points[order[k]];
+    const int i = order[k];
+    const auto& p = cloud.points[i];
     xyz[3 * k] = p.x, xyz[3 * k + 1] = p.y, xyz[3 * k + 2] = p.z;
+    sorted_z[k] = point_z[i];
   }
   // Cells: runs of equal z inside a column, with their bounding boxes.
-  struct Cell
-  {
-    int begin, end, z;
-    float lo[3], hi[3];
-  };
-  std::vector<Cell> cells;
-  cells.reserve(n / 2 + 1);
-  std::vector<int> col_first_cell(ncol + 1, 0);
-  std::vector<int> point_cell(n);
+  auto& cells = ws.cells;
+  cells.clear();
+  auto& col_first_cell = ws.col_first_cell;
+  col_first_cell.resize(ncol + 1);
+  auto& sorted_cell = ws.point_cell;  // cell of every sorted point
+  sorted_cell.resize(n);
   for (std::size_t c = 0; c < ncol; ++c)
   {
     col_first_cell[c] = static_cast<int>(cells.size());
     for (int k = col_start[c]; k < col_start[c + 1]; ++k)
     {
-      const int z = point_z[order[k]];
+      const int z = sorted_z[k];
       const float* q = &xyz[3 * k];
       if (cells.size() == static_cast<std::size_t>(col_first_cell[c]) || cells.back().z != z)
         cells.push_back({ k, k, z, { q[0], q[1], q[2] }, { q[0], q[1], q[2] } });
@@ -248,7 +310,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
       cell.end = k + 1;
       for (int a = 0; a < 3; ++a)
         cell.lo[a] = std::min(cell.lo[a], q[a]), cell.hi[a] = std::max(cell.hi[a], q[a]);
-      point_cell[order[k]] = static_cast<int>(cells.size() - 1);
+      sorted_cell[k] = static_cast<int>(cells.size() - 1);
     }
   }
   col_first_cell[ncol] = static_cast<int>(cells.size());
@@ -277,7 +339,9 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
   };
   grow(2);
 
-  DisjointSet sets(cells.size());
+  DisjointSet& sets = ws.sets;
+  sets.parent.resize(cells.size());
+  std::iota(sets.parent.begin(), sets.parent.end(), 0);
   const auto linked = [&](const Cell& a, const Cell& b, float t2) {
     float dmin = 0.0f, dmax = 0.0f;
     for (int k = 0; k < 3; ++k)
@@ -304,23 +368,20 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
     }
     return false;
   };
-  std::vector<float> cell_threshold(cells.size());
-  std::vector<int> cell_radius(cells.size());
+  auto& cell_threshold = ws.cell_threshold;
+  auto& cell_radius = ws.cell_radius;
+  auto& cell_z = ws.cell_z;  // the cells' z, apart from the rest for the scans below
+  cell_threshold.resize(cells.size()), cell_radius.resize(cells.size()), cell_z.resize(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c)
   {
+    cell_z[c] = cells[c].z;
     cell_threshold[c] = threshold(cells[c]);
     cell_radius[c] = std::max(2, static_cast<int>(std::ceil(cell_threshold[c] * inv - 1e-4f)));
   }
   // Per column, its occupied neighbour columns in order of Chebyshev radius: the column, the
   // offset's rank (a cell of radius r reaches the ranks below half_count[r]) and the first cell
   // of that column still in reach.
-  struct Neighbour
-  {
-    int col;
-    std::size_t rank;
-    int from;
-  };
-  std::vector<Neighbour> neighbours;
+  auto& neighbours = ws.neighbours;
   for (std::size_t col = 0; col < ncol; ++col)
   {
     const auto& xy = col_xy[col];
@@ -339,13 +400,22 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
       const Cell& a = cells[ci];
       const float t_a = cell_threshold[ci];
       const int radius = cell_radius[ci];
-      // Own column: the cells above.
-      for (int cj = ci + 1; cj < last && cells[cj].z <= a.z + radius; ++cj)
-      {
+      // a's root, kept current: only the unions below join a's set while a is being processed.
+      int root_a = sets.find(ci);
+      const auto tryPair = [&](int cj) {
+        const int root_b = sets.find(cj);
+        if (root_b == root_a)
+          return;
         const float t = std::min(t_a, cell_threshold[cj]);
-        if (sets.find(ci) != sets.find(cj) && linked(a, cells[cj], t * t))
-          sets.unite(ci, cj);
-      }
+        if (linked(a, cells[cj], t * t))
+        {
+          sets.parent[std::max(root_a, root_b)] = std::min(root_a, root_b);
+          root_a = std::min(root_a, root_b);
+        }
+      };
+      // Own column: the cells above.
+      for (int cj = ci + 1; cj < last && cell_z[cj] <= a.z + radius; ++cj)
+        tryPair(cj);
       const std::size_t reach = half_count[radius];
       for (Neighbour& nb : neighbours)
       {
@@ -354,25 +424,24 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
         // Both columns are sorted by z and a's z only grows: the neighbour column's cells below
         // reach of this column's cells are skipped once, not once per cell of a tall column.
         const int end = col_first_cell[nb.col + 1];
-        while (nb.from < end && cells[nb.from].z < a.z - col_radius)
+        while (nb.from < end && cell_z[nb.from] < a.z - col_radius)
           ++nb.from;
         for (int cj = nb.from; cj < end; ++cj)
         {
-          const Cell& b = cells[cj];
-          if (b.z < a.z - radius)
+          if (cell_z[cj] < a.z - radius)
             continue;
-          if (b.z > a.z + radius)
+          if (cell_z[cj] > a.z + radius)
             break;
-          const float t = std::min(t_a, cell_threshold[cj]);
-          if (sets.find(ci) != sets.find(cj) && linked(a, b, t * t))
-            sets.unite(ci, cj);
+          tryPair(cj);
         }
       }
     }
   }
-  std::vector<int> labels(n);
-  for (std::size_t i = 0; i < n; ++i)
-    labels[i] = sets.find(point_cell[i]);
+  columns.reset(col_xy);
+  auto& labels = ws.labels;
+  labels.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    labels[order[k]] = sets.find(sorted_cell[k]);
   clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);
 }
 
@@ -382,7 +451,9 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
 {
   const std::size_t n = cloud.points.size();
   const float inv = std::sqrt(3.0f) / cfg.tolerance;
-  std::vector<std::array<int32_t, 3>> cell(n);
+  GridWorkspace& ws = gridWorkspace();
+  auto& cell = ws.cell_xyz;
+  cell.resize(n);
   int32_t lo[2] = { std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::max() };
   int32_t hi[2] = { std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::min() };
   for (std::size_t i = 0; i < n; ++i)
@@ -396,13 +467,13 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
   const int64_t nx = n ? int64_t(hi[0]) - lo[0] + 1 : 0, ny = n ? int64_t(hi[1]) - lo[1] + 1 : 0;
   if (DenseColumns::fits(nx, ny, n))
   {
-    DenseColumns columns(lo[0], lo[1], static_cast<int32_t>(nx), static_cast<int32_t>(ny));
-    clusterEuclideanGrid(cloud, cfg, columns, cell, out);
+    DenseColumns columns(lo[0], lo[1], static_cast<int32_t>(nx), static_cast<int32_t>(ny), ws.dense_index, ws.dense_clean);
+    clusterEuclideanGrid(cloud, cfg, columns, ws, out);
   }
   else
   {
     HashedColumns columns(n);
-    clusterEuclideanGrid(cloud, cfg, columns, cell, out);
+    clusterEuclideanGrid(cloud, cfg, columns, ws, out);
   }
 }
 }  // namespace
@@ -412,24 +483,33 @@ void clustersFromLabels(const std::vector<int>& labels, int min_points, int max_
   int max_label = -1;
   for (int l : labels)
     max_label = std::max(max_label, l);
-  std::vector<int> label_to_cluster(static_cast<std::size_t>(max_label + 1), -1);
-  Clusters all;
+  // Sizes first, so each kept cluster is allocated once and the others never.
+  std::vector<int> count(static_cast<std::size_t>(max_label + 1), 0);
+  for (int l : labels)
+    if (l >= 0)
+      ++count[l];
+  constexpr int kUnseen = -1, kDropped = -2;
+  std::vector<int> slot(static_cast<std::size_t>(max_label + 1), kUnseen);
+  out.clear();
   for (std::size_t i = 0; i < labels.size(); ++i)
   {
     const int l = labels[i];
     if (l < 0)
       continue;
-    if (label_to_cluster[l] < 0)
+    if (slot[l] == kUnseen)
     {
-      label_to_cluster[l] = static_cast<int>(all.size());
-      all.emplace_back();
+      if (count[l] >= min_points && count[l] <= max_points)
+      {
+        slot[l] = static_cast<int>(out.size());
+        out.emplace_back();
+        out.back().reserve(count[l]);
+      }
+      else
+        slot[l] = kDropped;
     }
-    all[label_to_cluster[l]].push_back(static_cast<int>(i));
+    if (slot[l] >= 0)
+      out[slot[l]].push_back(static_cast<int>(i));
   }
-  out.clear();
-  for (auto& c : all)
-    if (static_cast<int>(c.size()) >= min_points && static_cast<int>(c.size()) <= max_points)
-      out.push_back(std::move(c));
 }
 
 /// DBSCAN labels to clusters (noise dropped), then the same size filter as the grid method.

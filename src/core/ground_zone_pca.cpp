@@ -383,7 +383,7 @@ struct GroundSegmenter::Workspace
   std::vector<int> fill;
   std::vector<int> lane_counts;  // binsOf's four histograms
   std::vector<int> order;         // point indices sorted by bin
-  std::vector<float> bx, by, bz;  // one bin's points unpacked (padded by 4)
+  std::vector<float> bx, by, bz;  // the points' coordinates in bin order, as order (padded by 4)
   std::vector<float> fx, fy, fz;  // the sample its planes are fitted to (max_fit_points)
   std::vector<float> zs;
 };
@@ -418,21 +418,6 @@ void GroundSegmenter::segment(const Cloud& cloud, const GroundConfig& cfg, std::
 
 namespace
 {
-/// Copies the points @p idx[0, n) of one bin into the workspace's structure-of-arrays buffers.
-BinSpan unpack(const Cloud& cloud, const int* idx, int n, GroundSegmenter::Workspace& ws)
-{
-  const std::size_t padded = static_cast<std::size_t>(n) + 4;
-  if (ws.bx.size() < padded)
-    ws.bx.resize(padded), ws.by.resize(padded), ws.bz.resize(padded);
-  const auto* p = cloud.points.data();
-  for (int k = 0; k < n; ++k)
-  {
-    const auto& q = p[idx[k]];
-    ws.bx[k] = q.x, ws.by[k] = q.y, ws.bz[k] = q.z;
-  }
-  return BinSpan{ ws.bx.data(), ws.by.data(), ws.bz.data(), idx, n };
-}
-
 /// Every stride-th point of @p bin, where stride = ceil(n / max_points) (the bin itself when it
 /// has no more than @p max_points, or max_points is 0). The sample has no indices.
 BinSpan fitSample(const BinSpan& bin, int max_points, GroundSegmenter::Workspace& ws)
@@ -462,10 +447,9 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
   for (std::size_t z = 0; z < zones; ++z)
     offset[z + 1] = offset[z] + cfg.zone_rings[z] * cfg.zone_sectors[z];
 
-  // Counting sort of the point indices into bins: one pass for the bin index and the counts,
-  // one to scatter the indices into the bins' contiguous ranges. Only indices move (the points
-  // are read once more when a bin is unpacked): the working set stays small, which counts
-  // when the stages before and after have just pushed it out of the cache.
+  // Counting sort of the points into bins: one pass for the bin index and the counts, one to
+  // scatter the indices and coordinates into the bins' contiguous ranges, so a bin is then read
+  // in sequence instead of gathered point by point from all over the cloud.
   std::vector<int>& count = ws.start;
   count.assign(layout.bins + 1, 0);
   ws.bin_of.resize(n);
@@ -474,15 +458,24 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
   layout.binsOf(cloud, bin_of, counts, ws.lane_counts);
   count[0] = 0;
   std::partial_sum(count.begin(), count.end(), count.begin());
-  ws.order.resize(count.back());
+  const std::size_t binned = static_cast<std::size_t>(count.back());
+  ws.order.resize(binned);
+  if (ws.bx.size() < binned + 4)
+    ws.bx.resize(binned + 4), ws.by.resize(binned + 4), ws.bz.resize(binned + 4);
   ws.fill.assign(count.begin(), count.end() - 1);
   int* fill = ws.fill.data();
   int* order = ws.order.data();
+  float *bx = ws.bx.data(), *by = ws.by.data(), *bz = ws.bz.data();
+  const auto* points = cloud.points.data();
   for (std::size_t i = 0; i < n; ++i)
   {
     const int b = bin_of[i];
     if (b >= 0)
-      order[fill[b]++] = static_cast<int>(i);
+    {
+      const int k = fill[b]++;
+      order[k] = static_cast<int>(i);
+      bx[k] = points[i].x, by[k] = points[i].y, bz[k] = points[i].z;
+    }
   }
 
   GroundReference reference(cfg.sensor_height);
@@ -498,7 +491,7 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
       {
         const int b = offset[z] + k * cfg.zone_sectors[z] + s;
         const int bin_n = count[b + 1] - count[b];
-        const BinSpan bin = unpack(cloud, ws.order.data() + count[b], bin_n, ws);
+        const BinSpan bin{ bx + count[b], by + count[b], bz + count[b], order + count[b], bin_n };
         const float a0 = s * sector_w, a1 = (s + 1) * sector_w;
         float ref_h, ref_r;
         reference.lookup(a0, a1, ref_h, ref_r);

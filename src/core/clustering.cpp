@@ -120,7 +120,6 @@ struct GridWorkspace
     std::size_t rank;
     int from;
   };
-  std::vector<std::array<int32_t, 3>> cell_xyz;
   std::vector<int> point_col, point_z, col_start, order, by_z, zstart, fill, col_first_cell, point_cell, cell_radius,
       cell_z, labels;
   std::vector<std::array<int32_t, 2>> col_xy;
@@ -223,7 +222,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
   const std::size_t n = cloud.points.size();
   const float side = cfg.tolerance / std::sqrt(3.0f);
   const float inv = 1.0f / side;
-  const auto& point_cell_xyz = ws.cell_xyz;
+  const float cell_inv = std::sqrt(3.0f) / cfg.tolerance;  // as the caller's bounds
 
   // Column of every point (numbered in order of first appearance) and its z cell.
   auto& point_col = ws.point_col;
@@ -233,12 +232,13 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
   col_xy.clear();
   for (std::size_t i = 0; i < n; ++i)
   {
-    const int32_t cx = point_cell_xyz[i][0], cy = point_cell_xyz[i][1];
+    const auto& p = cloud.points[i];
+    const int32_t cx = static_cast<int32_t>(std::floor(p.x * cell_inv)), cy = static_cast<int32_t>(std::floor(p.y * cell_inv));
     const int idx = columns.insert(cx, cy, static_cast<int>(col_xy.size()));
     if (idx == static_cast<int>(col_xy.size()))
       col_xy.push_back({ cx, cy });
     point_col[i] = idx;
-    point_z[i] = point_cell_xyz[i][2];
+    point_z[i] = static_cast<int32_t>(std::floor(p.z * cell_inv));
   }
   // Points sorted by column, then by z cell inside a column: two counting sorts (z first, then a
   // stable one by column), coordinates and z cells copied alongside for cache locality.
@@ -452,18 +452,15 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
   const std::size_t n = cloud.points.size();
   const float inv = std::sqrt(3.0f) / cfg.tolerance;
   GridWorkspace& ws = gridWorkspace();
-  auto& cell = ws.cell_xyz;
-  cell.resize(n);
-  int32_t lo[2] = { std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::max() };
-  int32_t hi[2] = { std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::min() };
-  for (std::size_t i = 0; i < n; ++i)
+  // The cells' x-y bounds from the points' (floor of a product is monotone in the point).
+  float x0 = std::numeric_limits<float>::max(), y0 = x0, x1 = -x0, y1 = -x0;
+  for (const auto& p : cloud.points)
   {
-    const auto& p = cloud.points[i];
-    cell[i] = { static_cast<int32_t>(std::floor(p.x * inv)), static_cast<int32_t>(std::floor(p.y * inv)),
-                static_cast<int32_t>(std::floor(p.z * inv)) };
-    for (int a = 0; a < 2; ++a)
-      lo[a] = std::min(lo[a], cell[i][a]), hi[a] = std::max(hi[a], cell[i][a]);
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
   }
+  const int32_t lo[2] = { n ? static_cast<int32_t>(std::floor(x0 * inv)) : 0, n ? static_cast<int32_t>(std::floor(y0 * inv)) : 0 };
+  const int32_t hi[2] = { n ? static_cast<int32_t>(std::floor(x1 * inv)) : 0, n ? static_cast<int32_t>(std::floor(y1 * inv)) : 0 };
   const int64_t nx = n ? int64_t(hi[0]) - lo[0] + 1 : 0, ny = n ? int64_t(hi[1]) - lo[1] + 1 : 0;
   if (DenseColumns::fits(nx, ny, n))
   {

@@ -165,9 +165,18 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
 /// The fastest of @p repeat front-end runs, stage by stage (the machine is shared and noisy).
 StageTimes timeFrontEnd(const lt::Cloud& raw, const Configs& cfg, int repeat, FrontEndOutput& result)
 {
-  StageTimes best = runFrontEnd(raw, cfg, result);
-  for (int r = 1; r < repeat; ++r)
-    best.keepFastest(runFrontEnd(raw, cfg, result));
+  StageTimes best;
+  for (int r = 0; r < repeat; ++r)
+  {
+    // A fresh copy per run, outside the timers: a nodelet gets a just-deserialised message,
+    // where the preloaded sweep has long left the caches (PCL's stages get fresh clouds too).
+    const lt::Cloud received = raw;
+    const StageTimes t = runFrontEnd(received, cfg, result);
+    if (r == 0)
+      best = t;
+    else
+      best.keepFastest(t);
+  }
   return best;
 }
 

@@ -5,6 +5,10 @@
 #include <cstring>
 #include <limits>
 
+// The eight-lane helpers below return GCC vector types; they are inlined into the AVX clones and
+// the SSE defaults alike, so the ABI note GCC gives for them does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace lidar_tracking
 {
 namespace
@@ -275,10 +279,11 @@ void quickFilter(std::vector<Eigen::Vector2f>& pts)
 }
 
 /// Andrew's monotone chain over @p pts (reordered), counter-clockwise from the lowest-x point,
-/// strict vertices only.
-std::vector<Eigen::Vector2f> monotoneChain(std::vector<Eigen::Vector2f>& pts)
+/// strict vertices only; with @p filter, quickFilter() first.
+std::vector<Eigen::Vector2f> monotoneChain(std::vector<Eigen::Vector2f>& pts, bool filter = true)
 {
-  quickFilter(pts);
+  if (filter)
+    quickFilter(pts);
   std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
@@ -320,7 +325,7 @@ std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool d
     hullCandidates(x.data(), y.data(), pts.size(), scratch(), candidates);
     return monotoneChain(candidates);
   }
-  return monotoneChain(pts);
+  return monotoneChain(pts, false);
 }
 }  // namespace detail
 

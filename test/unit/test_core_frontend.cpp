@@ -71,6 +71,25 @@ TEST(Prefilter, EgoBoxLivesInBaseLink)
   EXPECT_EQ(out.size(), 5u);
 }
 
+// Points beyond the ego box's horizontal reach skip its transform: the reach must come from the
+// box's corners in the cloud's frame, wherever the box sits.
+TEST(Prefilter, EgoBoxFarFromTheCloudOrigin)
+{
+  PrefilterConfig cfg;
+  cfg.min_range = 0.0f;
+  // The box's frame 20 m behind and 5 m left of the cloud's origin, turned 30 deg.
+  cfg.cloud_to_ego = (Eigen::Translation3f(20.0f, -5.0f, 0.0f) *
+                      Eigen::AngleAxisf(0.5236f, Eigen::Vector3f::UnitZ())).inverse();
+  const Eigen::Isometry3f ego_to_cloud = cfg.cloud_to_ego.inverse();
+  Cloud in, out;
+  const Eigen::Vector3f inside = ego_to_cloud * Eigen::Vector3f(1.5f, 1.0f, 1.0f);   // near a corner
+  const Eigen::Vector3f outside = ego_to_cloud * Eigen::Vector3f(1.7f, 1.0f, 1.0f);  // past the front
+  in.points = { pt(inside.x(), inside.y(), inside.z()), pt(outside.x(), outside.y(), outside.z()) };
+  prefilter(in, cfg, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out.points[0].x, outside.x(), 1e-5);
+}
+
 TEST(Prefilter, UniformAndVoxelThinning)
 {
   Cloud in;
@@ -204,6 +223,38 @@ TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
   }
 }
 
+// The grid clustering keeps its working memory (and a dense column index it resets column by
+// column) from call to call: clouds of other sizes and extents in between, on the dense and on
+// the hashed path, leave the next result as it would be from scratch.
+TEST(EuclideanGridClustering, ReusedWorkingMemoryGivesTheSameClusters)
+{
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const auto make = [&](int n, float extent, bool far) {
+    Cloud c;
+    for (int i = 0; i < n; ++i)
+      c.points.push_back(pt(extent * u(rng), extent * u(rng), 0.5f * u(rng)));
+    if (far)
+      c.points.push_back(pt(9000.0f, 9000.0f, 0.0f));
+    return c;
+  };
+  const Cloud a = make(3000, 20.0f, false), big = make(6000, 60.0f, false), spread = make(500, 5.0f, true),
+              small = make(40, 2.0f, false);
+  ClusterConfig cfg;
+  cfg.min_points = 1;
+  Clusters first, again, tmp;
+  cluster(a, cfg, first);
+  for (const Cloud* other : { &big, &spread, &small, &a })
+    cluster(*other, cfg, tmp);
+  cluster(a, cfg, again);
+  EXPECT_EQ(first, again);
+  Cloud empty;
+  cluster(empty, cfg, tmp);
+  EXPECT_TRUE(tmp.empty());
+  cluster(a, cfg, again);
+  EXPECT_EQ(first, again);
+}
+
 TEST(EuclideanGridClustering, SizeLimits)
 {
   Cloud c;
@@ -250,9 +301,10 @@ TEST(BoxFitting, LShapeGivesHeadingAndSize)
   EXPECT_GE(box.footprint.size(), 3u);
 }
 
-// The interior filter before the hull's sort must not change the hull: blobs (most points
+// The interior filters before the hull's sort must not change the hull: blobs (most points
 // dropped), car L-shapes with noise, a wall seen end-on (collinear), grids with duplicates and
-// ties in x, far from the origin as a distant cluster is.
+// ties in x, a long curved wall with noise (most points close to the hull's edges, where the
+// quickhull-style filter does the work), far from the origin as a distant cluster is.
 TEST(BoxFitting, HullWithInteriorDroppedIsTheSame)
 {
   std::mt19937 rng(11);
@@ -260,7 +312,7 @@ TEST(BoxFitting, HullWithInteriorDroppedIsTheSame)
   std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
   for (int trial = 0; trial < 400; ++trial)
   {
-    const int kind = trial % 4;
+    const int kind = trial % 5;
     const std::size_t n = 3 + (trial * 37) % 2000;
     const Eigen::Vector2f origin(40.0f * uni(rng), 40.0f * uni(rng));
     std::vector<Eigen::Vector2f> pts;
@@ -273,8 +325,13 @@ TEST(BoxFitting, HullWithInteriorDroppedIsTheSame)
         p = i % 2 ? Eigen::Vector2f(2.3f * uni(rng), -0.95f + noise(rng)) : Eigen::Vector2f(-2.3f + noise(rng), 0.95f * uni(rng));
       else if (kind == 2)  // exactly collinear
         p = Eigen::Vector2f(0.5f, 0.25f) * static_cast<float>(i % 97);
-      else  // 5 cm grid: duplicates and equal x everywhere
+      else if (kind == 3)  // 5 cm grid: duplicates and equal x everywhere
         p = Eigen::Vector2f(0.05f * static_cast<float>(rng() % 30), 0.05f * static_cast<float>(rng() % 20));
+      else  // 12 m of a wall curving on a 30 m radius, 2 cm noise
+      {
+        const float a = 0.2f * uni(rng), r = 30.0f + noise(rng);
+        p = Eigen::Vector2f(r * std::sin(a), r * (1.0f - std::cos(a)));
+      }
       pts.push_back(origin + p);
     }
     const auto fast = detail::convexHull(pts, true);
@@ -282,6 +339,43 @@ TEST(BoxFitting, HullWithInteriorDroppedIsTheSame)
     ASSERT_EQ(fast.size(), full.size()) << "trial " << trial;
     for (std::size_t k = 0; k < full.size(); ++k)
       ASSERT_EQ(fast[k], full[k]) << "trial " << trial << " vertex " << k;
+  }
+}
+
+// Two fragments' union fitted from their two hulls (as fragment joining does) gives the box of
+// fitting every point.
+TEST(BoxFitting, JoinedFitFromTwoHullsIsTheSame)
+{
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  for (int trial = 0; trial < 100; ++trial)
+  {
+    Cloud cloud;
+    std::vector<int> a, b;
+    const Eigen::Vector2f origin(30.0f * uni(rng), 30.0f * uni(rng));
+    const int na = 3 + trial * 7 % 300, nb = 1 + trial * 13 % 200;
+    for (int i = 0; i < na + nb; ++i)
+    {
+      // Fragment a: the side of a car; b: its roof, a metre along and partly overlapping.
+      const bool in_a = i < na;
+      const float u = in_a ? 2.0f * uni(rng) : 1.0f + 1.5f * uni(rng);
+      const float v = in_a ? 0.05f * uni(rng) : 0.9f * uni(rng);
+      cloud.points.push_back(pt(origin.x() + u, origin.y() + v, in_a ? 0.5f + 0.4f * uni(rng) : 1.4f));
+      (in_a ? a : b).push_back(i);
+    }
+    const FittedBox fa = fitBox(cloud, a), fb = fitBox(cloud, b);
+    std::vector<int> all(a);
+    all.insert(all.end(), b.begin(), b.end());
+    const FittedBox ref = fitBox(cloud, all);
+    const FittedBox got = detail::fitBoxWithHulls(cloud, all, fa.footprint, fb.footprint, 1.0f);
+    ASSERT_EQ(got.footprint.size(), ref.footprint.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < ref.footprint.size(); ++k)
+      ASSERT_EQ(got.footprint[k], ref.footprint[k]) << "trial " << trial;
+    EXPECT_EQ(got.yaw, ref.yaw) << "trial " << trial;
+    EXPECT_EQ(got.center, ref.center) << "trial " << trial;
+    EXPECT_EQ(got.dimensions, ref.dimensions) << "trial " << trial;
+    EXPECT_EQ(got.base_fraction, ref.base_fraction) << "trial " << trial;
+    EXPECT_EQ(got.num_points, ref.num_points);
   }
 }
 

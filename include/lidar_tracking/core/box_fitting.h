@@ -46,8 +46,10 @@ namespace detail
 {
 /**
  * @brief Convex hull (Andrew's monotone chain), counter-clockwise from the lowest-x point,
- * strict vertices only. With @p drop_interior, points well inside the polygon of the extreme
- * points in eight directions are dropped before the sort (Akl-Toussaint); the hull is the same.
+ * strict vertices only. With @p drop_interior, points that cannot be vertices are dropped before
+ * the sort: those well inside the polygon of the extreme points in eight directions
+ * (Akl-Toussaint), then, quickhull-style, those well inside triangles of hull vertices; the
+ * hull is the same. Without it, the plain chain over every point.
  */
 std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool drop_interior = true);
 

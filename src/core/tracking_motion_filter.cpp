@@ -119,13 +119,13 @@ void MotionFilter::convert(MotionModel model_in, const TrackerConfig& cfg)
   }
 }
 
-void MotionFilter::predict(double dt, const TrackerConfig& cfg)
+void MotionFilter::predict(double dt, const TrackerConfig& cfg, double accel_scale)
 {
   if (!(dt > 0))
     return;
   if (model_ == MotionModel::CTRV)
   {
-    predictCtrv(dt, cfg);
+    predictCtrv(dt, cfg, accel_scale);
     return;
   }
   const int n = static_cast<int>(x_.size());
@@ -142,7 +142,7 @@ void MotionFilter::predict(double dt, const TrackerConfig& cfg)
     {
       F(0, 2) = F(1, 3) = dt;
       // Piecewise-constant white acceleration: G = [dt^2/2, dt] per axis.
-      const double qa = cfg.accel_std * cfg.accel_std;
+      const double qa = cfg.accel_std * cfg.accel_std * accel_scale * accel_scale;
       for (int a = 0; a < 2; ++a)
       {
         Q(a, a) = qa * dt2 * dt2 / 4;
@@ -176,7 +176,7 @@ void MotionFilter::predict(double dt, const TrackerConfig& cfg)
   symmetrize();
 }
 
-void MotionFilter::predictCtrv(double dt, const TrackerConfig& cfg)
+void MotionFilter::predictCtrv(double dt, const TrackerConfig& cfg, double accel_scale)
 {
   const double v = x_(2), psi = x_(3), w = x_(4);
   const double s0 = std::sin(psi), c0 = std::cos(psi);
@@ -218,7 +218,8 @@ void MotionFilter::predictCtrv(double dt, const TrackerConfig& cfg)
   G(2, 0) = dt;
   G(3, 1) = 0.5 * dt * dt;
   G(4, 1) = dt;
-  const Eigen::Vector2d q(cfg.accel_std * cfg.accel_std, cfg.yaw_accel_std * cfg.yaw_accel_std);
+  const double accel_std = cfg.accel_std * accel_scale;
+  const Eigen::Vector2d q(accel_std * accel_std, cfg.yaw_accel_std * cfg.yaw_accel_std);
   Mat Q = (G * q.asDiagonal() * G.transpose()).eval();
   // A small heading walk covers the detector's heading that is not exactly the motion direction.
   Q(3, 3) += 0.01 * cfg.yaw_walk_std * cfg.yaw_walk_std * dt;
@@ -312,12 +313,7 @@ bool MotionFilter::resolveHeading(const TrackerConfig& cfg)
     const double sigma = std::sqrt(std::max(P_(2, 2), 0.0));
     if (x_(2) >= -std::max(cfg.heading_flip_min_speed, 3.0 * sigma))
       return false;
-    // v -> -v, yaw -> yaw + pi describes the same motion; the Jacobian diag(1,1,-1,1,1) only
-    // flips the sign of v's cross-covariances.
-    x_(2) = -x_(2);
-    x_(3) = wrapAngle(x_(3) + M_PI);
-    P_.row(2) *= -1.0;
-    P_.col(2) *= -1.0;
+    flipHeading();
     return true;
   }
   const Eigen::Vector2d v = velocity();
@@ -334,6 +330,21 @@ bool MotionFilter::resolveHeading(const TrackerConfig& cfg)
   // Adding a constant leaves the covariance unchanged.
   x_(yaw_index_) = wrapAngle(heading + M_PI);
   return true;
+}
+
+void MotionFilter::flipHeading()
+{
+  if (model_ == MotionModel::CTRV)
+  {
+    // v -> -v, yaw -> yaw + pi describes the same motion; the Jacobian diag(1,1,-1,1,1) only
+    // flips the sign of v's cross-covariances.
+    x_(2) = -x_(2);
+    x_(3) = wrapAngle(x_(3) + M_PI);
+    P_.row(2) *= -1.0;
+    P_.col(2) *= -1.0;
+    return;
+  }
+  x_(yaw_index_) = wrapAngle(x_(yaw_index_) + M_PI);
 }
 
 Eigen::Vector2d MotionFilter::velocity() const

@@ -109,14 +109,8 @@ void Track::predict(double dt, const TrackerConfig& cfg)
   // A moving track whose recent innovations are much larger than the filter expects is
   // manoeuvring (braking, accelerating): it is predicted with maneuver_accel_scale times the
   // acceleration noise until they settle.
-  if (cfg.maneuver_nis > 0 && nis_ema_ > cfg.maneuver_nis && !isStill(cfg))
-  {
-    TrackerConfig agile = cfg;
-    agile.accel_std *= cfg.maneuver_accel_scale;
-    filter_.predict(dt, agile);
-    return;
-  }
-  filter_.predict(dt, cfg);
+  const bool manoeuvre = cfg.maneuver_nis > 0 && nis_ema_ > cfg.maneuver_nis && !isStill(cfg);
+  filter_.predict(dt, cfg, manoeuvre ? cfg.maneuver_accel_scale : 1.0);
 }
 
 Track::Measurement Track::measure(const Detection& det, const Eigen::Vector3d* sensor,

@@ -42,6 +42,9 @@ void TrackFilter::init(MotionModel model, const Eigen::Vector2d& position,
     f_[0].init(MotionModel::Static, position, position_cov, yaw, yaw_var, cfg);
     f_[1].init(MotionModel::CTRV, position, position_cov, yaw, yaw_var, cfg);
     mu_ = {cfg.imm_initial_static_prob, 1.0 - cfg.imm_initial_static_prob};
+    agile_ = cfg.imm_agile_accel_scale > 1.0;
+    f_[2] = f_[1];
+    nu_ = agile_ ? std::array<double, 2>{{0.5, 0.5}} : std::array<double, 2>{{1.0, 0.0}};
   }
   else
   {
@@ -57,9 +60,11 @@ void TrackFilter::setModel(MotionModel model, const TrackerConfig& cfg)
   if (isImm())
   {
     // Keep the motion filter, converted to the new single model.
-    f_[0] = f_[1];
+    f_[0] = main();
     f_[0].convert(model, cfg);
     mu_ = {1.0, 0.0};
+    agile_ = false;
+    nu_ = {1.0, 0.0};
   }
   else if (model == MotionModel::IMM)
   {
@@ -69,6 +74,9 @@ void TrackFilter::setModel(MotionModel model, const TrackerConfig& cfg)
                moving.yawVariance(), cfg);
     f_[1] = moving;
     mu_ = {0.5, 0.5};
+    agile_ = cfg.imm_agile_accel_scale > 1.0;
+    f_[2] = moving;
+    nu_ = agile_ ? std::array<double, 2>{{0.5, 0.5}} : std::array<double, 2>{{1.0, 0.0}};
   }
   else
   {
@@ -84,7 +92,7 @@ void TrackFilter::mix(double dt, const TrackerConfig& cfg)
   // single outlier near the Static prediction (one sweep behind a fast car) makes the Static
   // hypothesis win and the reported speed dip.
   const double p_switch = 1.0 - std::exp(-dt / std::max(cfg.imm_switch_time, 1e-3));
-  const double v_ratio = f_[1].state()(2) / std::max(cfg.imm_stop_speed, 1e-3);
+  const double v_ratio = movingSpeed() / std::max(cfg.imm_stop_speed, 1e-3);
   const double p_stop = p_switch * std::exp(-0.5 * v_ratio * v_ratio);
   const double c_static = (1 - p_switch) * mu_[0] + p_stop * mu_[1];
   const double c_ctrv = 1.0 - c_static;
@@ -96,7 +104,7 @@ void TrackFilter::mix(double dt, const TrackerConfig& cfg)
   const double w[2] = {w_static, 1.0 - w_static};
   Vec from_ctrv;
   Mat P_from_ctrv;
-  ctrvToStatic(f_[1], f_[0].yaw(), from_ctrv, P_from_ctrv);
+  ctrvToStatic(main(), f_[0].yaw(), from_ctrv, P_from_ctrv);
   // Fixed-size copies: the Static state is [x y yaw]; headings are averaged as offsets from
   // the Static heading.
   const double ref = f_[0].yaw();
@@ -116,16 +124,56 @@ void TrackFilter::mix(double dt, const TrackerConfig& cfg)
   mu_ = {c_static, c_ctrv};
 }
 
-void TrackFilter::predict(double dt, const TrackerConfig& cfg)
+void TrackFilter::mixMoving(double dt, const TrackerConfig& cfg)
+{
+  // Standard IMM mixing of the smooth and the agile CTRV filter (same state layout): each
+  // starts the step from the mixture of both, weighted by the chance that it was the other.
+  const double p = 1.0 - std::exp(-dt / std::max(cfg.imm_agile_switch_time, 1e-3));
+  const double c[2] = {(1 - p) * nu_[0] + p * nu_[1], p * nu_[0] + (1 - p) * nu_[1]};
+  const Vec xs[2] = {f_[1].state(), f_[2].state()};
+  const Mat Ps[2] = {f_[1].covariance(), f_[2].covariance()};
+  const int yi = f_[1].yawIndex();
+  for (int j = 0; j < 2; ++j)
+  {
+    const double w0 = (j == 0 ? 1 - p : p) * nu_[0] / std::max(c[j], 1e-12);
+    const double w[2] = {w0, 1.0 - w0};
+    // Headings as offsets from the receiving filter's own.
+    const double ref = xs[j](yi);
+    Vec d[2] = {xs[0], xs[1]};
+    for (Vec& x : d)
+      x(yi) = MotionFilter::wrapAngle(x(yi) - ref);
+    const Vec mean = w[0] * d[0] + w[1] * d[1];
+    Mat P = Mat::Zero(xs[j].size(), xs[j].size());
+    for (int i = 0; i < 2; ++i)
+    {
+      const Vec e = d[i] - mean;
+      P += w[i] * (Ps[i] + e * e.transpose());
+    }
+    Vec x = mean;
+    x(yi) += ref;
+    f_[1 + j].setState(x, P);
+  }
+  nu_ = {c[0], c[1]};
+}
+
+void TrackFilter::predict(double dt, const TrackerConfig& cfg, double accel_scale)
 {
   if (!(dt > 0))
     return;
   cfg_log_lr_cap_ = cfg.imm_max_log_likelihood_ratio;
   if (isImm())
+  {
     mix(dt, cfg);
-  f_[0].predict(dt, cfg);
+    if (agile_)
+      mixMoving(dt, cfg);
+  }
+  f_[0].predict(dt, cfg, accel_scale);
   if (isImm())
-    f_[1].predict(dt, cfg);
+  {
+    f_[1].predict(dt, cfg, accel_scale);
+    if (agile_)
+      f_[2].predict(dt, cfg, accel_scale * std::max(cfg.imm_agile_accel_scale, 1.0));
+  }
 }
 
 void TrackFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw,
@@ -137,7 +185,17 @@ void TrackFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d&
     return;
   }
   const double l0 = f_[0].update(position, R, use_yaw, yaw, yaw_var);
-  const double l1 = f_[1].update(position, R, use_yaw, yaw, yaw_var);
+  double l1 = f_[1].update(position, R, use_yaw, yaw, yaw_var);
+  if (agile_)
+  {
+    // The moving hypothesis' likelihood is the mixture's; within it, Bayes on the two filters.
+    const double l2 = f_[2].update(position, R, use_yaw, yaw, yaw_var);
+    const double m = std::max(l1, l2);
+    const double a1 = nu_[0] * std::exp(l1 - m), a2 = nu_[1] * std::exp(l2 - m);
+    const double q1 = std::clamp(a1 / (a1 + a2), 1e-3, 1.0 - 1e-3);
+    nu_ = {q1, 1.0 - q1};
+    l1 = m + std::log(a1 + a2);
+  }
   // Bayes with the log-likelihood ratio, capped so that one outlier cannot flip the model.
   const double cap = std::max(cfg_log_lr_cap_, 0.0);
   const double lr = std::clamp(l0 - l1, -cap, cap);
@@ -156,20 +214,80 @@ void TrackFilter::shiftPosition(const Eigen::Vector2d& delta)
 {
   f_[0].shiftPosition(delta);
   if (isImm())
+  {
     f_[1].shiftPosition(delta);
+    f_[2].shiftPosition(delta);
+  }
 }
 
 bool TrackFilter::resolveHeading(const TrackerConfig& cfg)
 {
   // Only the moving model has a direction of travel; the Static heading stays a box heading.
-  return isImm() ? f_[1].resolveHeading(cfg) : f_[0].resolveHeading(cfg);
+  // The smooth and the agile filter turn together, so that their mixing stays meaningful.
+  if (!isImm())
+    return f_[0].resolveHeading(cfg);
+  if (!agile_)
+    return f_[1].resolveHeading(cfg);
+  const int lead = nu_[1] > nu_[0] ? 2 : 1;
+  if (!f_[lead].resolveHeading(cfg))
+    return false;
+  f_[3 - lead].flipHeading();
+  return true;
+}
+
+Eigen::Vector2d TrackFilter::movingPosition() const
+{
+  return agile_ ? Eigen::Vector2d(nu_[0] * f_[1].position() + nu_[1] * f_[2].position()) : f_[1].position();
+}
+
+Eigen::Vector2d TrackFilter::movingVelocity() const
+{
+  return agile_ ? Eigen::Vector2d(nu_[0] * f_[1].velocity() + nu_[1] * f_[2].velocity()) : f_[1].velocity();
+}
+
+Eigen::Matrix2d TrackFilter::movingVelocityCovariance() const
+{
+  if (!agile_)
+    return f_[1].velocityCovariance();
+  const Eigen::Vector2d v = movingVelocity();
+  Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+  for (int j = 0; j < 2; ++j)
+  {
+    const Eigen::Vector2d d = f_[1 + j].velocity() - v;
+    C += nu_[j] * (f_[1 + j].velocityCovariance() + d * d.transpose());
+  }
+  return C;
+}
+
+double TrackFilter::movingYawRate() const
+{
+  return agile_ ? nu_[0] * f_[1].yawRate() + nu_[1] * f_[2].yawRate() : f_[1].yawRate();
+}
+
+double TrackFilter::movingYawRateVariance() const
+{
+  if (!agile_)
+    return f_[1].yawRateVariance();
+  const double w = movingYawRate();
+  double var = 0.0;
+  for (int j = 0; j < 2; ++j)
+  {
+    const double d = f_[1 + j].yawRate() - w;
+    var += nu_[j] * (f_[1 + j].yawRateVariance() + d * d);
+  }
+  return var;
+}
+
+double TrackFilter::movingSpeed() const
+{
+  return agile_ ? nu_[0] * f_[1].state()(2) + nu_[1] * f_[2].state()(2) : f_[1].state()(2);
 }
 
 Eigen::Vector2d TrackFilter::position() const
 {
   if (!isImm())
     return f_[0].position();
-  return mu_[0] * f_[0].position() + mu_[1] * f_[1].position();
+  return mu_[0] * f_[0].position() + mu_[1] * movingPosition();
 }
 
 Eigen::Matrix2d TrackFilter::positionCovariance() const
@@ -178,11 +296,18 @@ Eigen::Matrix2d TrackFilter::positionCovariance() const
     return f_[0].positionCovariance();
   const Eigen::Vector2d p = position();
   Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
-  for (int i = 0; i < 2; ++i)
+  const auto add = [&](double w, const MotionFilter& f) {
+    const Eigen::Vector2d d = f.position() - p;
+    P += w * (f.positionCovariance() + d * d.transpose());
+  };
+  add(mu_[0], f_[0]);
+  if (agile_)
   {
-    const Eigen::Vector2d d = f_[i].position() - p;
-    P += mu_[i] * (f_[i].positionCovariance() + d * d.transpose());
+    add(mu_[1] * nu_[0], f_[1]);
+    add(mu_[1] * nu_[1], f_[2]);
   }
+  else
+    add(mu_[1], f_[1]);
   return P;
 }
 
@@ -190,29 +315,27 @@ Eigen::Vector2d TrackFilter::velocity() const
 {
   if (!isImm())
     return f_[0].velocity();
-  return mu_[1] * f_[1].velocity();  // the Static model's velocity is zero
+  return mu_[1] * movingVelocity();  // the Static model's velocity is zero
 }
 
 Eigen::Matrix2d TrackFilter::velocityCovariance() const
 {
   if (!isImm())
     return f_[0].velocityCovariance();
-  const Eigen::Vector2d v = velocity(), vc = f_[1].velocity();
-  return mu_[1] * (f_[1].velocityCovariance() + (vc - v) * (vc - v).transpose()) +
-         mu_[0] * v * v.transpose();
+  const Eigen::Vector2d v = velocity(), vc = movingVelocity();
+  return mu_[1] * (movingVelocityCovariance() + (vc - v) * (vc - v).transpose()) + mu_[0] * v * v.transpose();
 }
 
 double TrackFilter::yawRate() const
 {
-  return isImm() ? mu_[1] * f_[1].yawRate() : f_[0].yawRate();
+  return isImm() ? mu_[1] * movingYawRate() : f_[0].yawRate();
 }
 
 double TrackFilter::yawRateVariance() const
 {
   if (!isImm())
     return f_[0].yawRateVariance();
-  const double w = yawRate(), wc = f_[1].yawRate();
-  return mu_[1] * (f_[1].yawRateVariance() + (wc - w) * (wc - w)) + mu_[0] * w * w;
+  const double w = yawRate(), wc = movingYawRate();
+  return mu_[1] * (movingYawRateVariance() + (wc - w) * (wc - w)) + mu_[0] * w * w;
 }
-
 }  // namespace lidar_tracking

@@ -72,6 +72,8 @@ private:
     pnh.param("partial_view_noise_scale", cfg.partial_view_noise_scale, cfg.partial_view_noise_scale);
     pnh.param("accel_std", cfg.accel_std, cfg.accel_std);
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
+    pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
+    pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
     if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0))
     {
       NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gates > 0); using defaults");

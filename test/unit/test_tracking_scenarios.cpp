@@ -600,6 +600,63 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
   EXPECT_LE(adaptive.worst, fixed.worst + 1e-6);
 }
 
+// The IMM's optional agile CTRV filter (imm_agile_accel_scale): with the manoeuvre adaptation
+// off, a car braking at 4 m/s^2 is followed with less lag, a car at a steady speed reads as
+// steadily as without it, and a parked car still reads as parked.
+TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
+{
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  auto braking = [&](double agile_scale) {
+    TrackerConfig cfg;
+    cfg.maneuver_nis = 0.0;
+    cfg.imm_agile_accel_scale = agile_scale;
+    MultiObjectTracker trk(cfg);
+    double x = 10, v = 13, sum2 = 0;
+    int n = 0;
+    for (int k = 0; k < 80; ++k)
+    {
+      const double t = k * kDt;
+      const auto out = trk.update(t, { car(x, 3.5, 0) }, sensor);
+      if (k > 20 && out.size() == 1)
+      {
+        sum2 += (out[0].velocity.x() - v) * (out[0].velocity.x() - v);
+        ++n;
+      }
+      const double a = (t >= 3.0 && v > 6.0) ? -4.0 : 0.0;
+      x += v * kDt + 0.5 * a * kDt * kDt;
+      v = std::max(6.0, v + a * kDt);
+    }
+    return n ? std::sqrt(sum2 / n) : 1e9;
+  };
+  auto steady = [&](double agile_scale, double speed) {
+    TrackerConfig cfg;
+    cfg.maneuver_nis = 0.0;
+    cfg.imm_agile_accel_scale = agile_scale;
+    MultiObjectTracker trk(cfg);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 0.1);
+    double sum2 = 0;
+    int n = 0;
+    for (int k = 0; k < 100; ++k)
+    {
+      const auto out = trk.update(k * kDt, { car(10 + speed * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
+      if (k > 30 && out.size() == 1)
+      {
+        sum2 += std::pow(out[0].velocity.norm() - speed, 2);
+        ++n;
+      }
+    }
+    return n ? std::sqrt(sum2 / n) : 1e9;
+  };
+  const double plain = braking(0.0), agile = braking(4.0);
+  std::printf("braking 4 m/s^2, speed error RMS: %.2f m/s one CTRV, %.2f with the agile one\n", plain, agile);
+  EXPECT_LT(agile, 0.85 * plain);
+  const double steady_plain = steady(0.0, 13.0), steady_agile = steady(4.0, 13.0);
+  std::printf("13 m/s with 0.1 m noise, speed error RMS: %.3f / %.3f m/s\n", steady_plain, steady_agile);
+  EXPECT_LT(steady_agile, 0.3);
+  EXPECT_LT(steady(4.0, 0.0), 0.2);  // parked
+}
+
 TEST(TrackerScenario, GateRejectsFarDetection)
 {
   MultiObjectTracker trk;

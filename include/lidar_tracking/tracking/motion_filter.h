@@ -41,8 +41,9 @@ public:
   ///        velocity and their covariances (live reconfigure of the model).
   void convert(MotionModel model, const TrackerConfig& cfg);
 
-  /// @brief Propagates the state by dt seconds (dt <= 0 does nothing).
-  void predict(double dt, const TrackerConfig& cfg);
+  /// @brief Propagates the state by dt seconds (dt <= 0 does nothing); @p accel_scale
+  ///        multiplies cfg.accel_std (a manoeuvring or agile filter).
+  void predict(double dt, const TrackerConfig& cfg, double accel_scale = 1.0);
 
   /// @brief Covariance of the predicted position measurement, H P H^T + R.
   Eigen::Matrix2d innovationCovariance(const Eigen::Matrix2d& R) const;
@@ -67,6 +68,9 @@ public:
    */
   bool resolveHeading(const TrackerConfig& cfg);
 
+  /// @brief The same motion with the heading turned by pi (CTRV: v -> -v; others: heading only).
+  void flipHeading();
+
   MotionModel model() const { return model_; }
   int yawIndex() const { return yaw_index_; }
   const Vec& state() const { return x_; }
@@ -90,7 +94,7 @@ public:
   static double nearestModuloPi(double measured, double reference);
 
 private:
-  void predictCtrv(double dt, const TrackerConfig& cfg);
+  void predictCtrv(double dt, const TrackerConfig& cfg, double accel_scale);
   void symmetrize();
 
   MotionModel model_ = MotionModel::ConstantVelocity;

@@ -39,7 +39,8 @@ public:
   /// @brief Switches the model at run time, carrying the estimate over.
   void setModel(MotionModel model, const TrackerConfig& cfg);
 
-  void predict(double dt, const TrackerConfig& cfg);
+  /// @brief Predicts by dt; @p accel_scale multiplies every moving filter's accel_std.
+  void predict(double dt, const TrackerConfig& cfg, double accel_scale = 1.0);
   Eigen::Matrix2d innovationCovariance(const Eigen::Matrix2d& R) const;
   void update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw, double yaw,
               double yaw_var);
@@ -50,6 +51,8 @@ public:
   bool isImm() const { return model_ == MotionModel::IMM; }
   /// @brief Probability of the Static model (IMM only; 0 otherwise).
   double staticProbability() const { return isImm() ? mu_[0] : 0.0; }
+  /// @brief Probability of the agile CTRV filter within the moving hypothesis (0 without one).
+  double agileProbability() const { return agile_ ? nu_[1] : 0.0; }
 
   Eigen::Vector2d position() const;
   Eigen::Matrix2d positionCovariance() const;
@@ -64,13 +67,27 @@ public:
   Eigen::Vector2d acceleration() const { return main().acceleration(); }
 
 private:
-  /// The filter that carries heading and motion: CTRV for the IMM, the only one otherwise.
-  const MotionFilter& main() const { return isImm() ? f_[1] : f_[0]; }
+  /// The filter that carries heading and motion: CTRV for the IMM (the more probable of the
+  /// smooth and the agile one), the only one otherwise.
+  const MotionFilter& main() const { return isImm() ? f_[agile_ && nu_[1] > nu_[0] ? 2 : 1] : f_[0]; }
   void mix(double dt, const TrackerConfig& cfg);
+  void mixMoving(double dt, const TrackerConfig& cfg);
+  /// Moments of the moving hypothesis (the CTRV filter, or the mixture of the smooth and the
+  /// agile one).
+  Eigen::Vector2d movingPosition() const;
+  Eigen::Vector2d movingVelocity() const;
+  Eigen::Matrix2d movingVelocityCovariance() const;
+  double movingYawRate() const;
+  double movingYawRateVariance() const;
+  double movingSpeed() const;
 
   MotionModel model_ = MotionModel::CTRV;
-  std::array<MotionFilter, 2> f_;  ///< IMM: [0] Static, [1] CTRV; single model: [0]
+  /// IMM: [0] Static, [1] CTRV, [2] agile CTRV (when imm_agile_accel_scale > 1 at init);
+  /// single model: [0]
+  std::array<MotionFilter, 3> f_;
   std::array<double, 2> mu_{{1.0, 0.0}};
+  bool agile_ = false;
+  std::array<double, 2> nu_{{1.0, 0.0}};  ///< smooth / agile CTRV within the moving hypothesis
   double cfg_log_lr_cap_ = 3.0;  ///< imm_max_log_likelihood_ratio of the last predict()
 };
 

@@ -163,6 +163,12 @@ struct TrackerConfig
   /// (m/s): a car must slow down before it can be parked.
   double imm_stop_speed = 1.0;
   double imm_initial_static_prob = 0.5;  ///< Static model probability of a new track
+  /// The IMM's moving hypothesis is itself a pair of CTRV filters: one with accel_std, one
+  /// "agile" with imm_agile_accel_scale times it, mixed as an IMM with mean sojourn time
+  /// imm_agile_switch_time (s). A braking or accelerating car shifts the weight to the agile
+  /// filter within a few sweeps, a steady one stays on the smooth filter. <= 1 = off (one CTRV).
+  double imm_agile_accel_scale = 0.0;
+  double imm_agile_switch_time = 2.0;
 
   // --- initial uncertainty of a new track -------------------------------------------------
   double init_speed_std = 8.0;     ///< (m/s) per axis; covers urban speeds within ~2 sigma

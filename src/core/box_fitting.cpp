@@ -1,27 +1,19 @@
 #include "lidar_tracking/core/box_fitting.h"
+#include "lidar_tracking/core/vector_types.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
-// The eight-lane helpers below return GCC vector types; they are inlined into the AVX clones and
-// the SSE defaults alike, so the ABI note GCC gives for them does not apply.
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 namespace lidar_tracking
 {
 namespace
 {
-typedef float v8f __attribute__((vector_size(32)));
-typedef int32_t v8i __attribute__((vector_size(32)));
+using v8f = simd::Float8;
+using v8i = simd::Int8;
 
-inline v8f load8(const float* p)
-{
-  v8f v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+inline v8f load8(const float* p) { return simd::load<v8f>(p); }
 
 /// A broadcast (scalar-to-vector conversion); brace initialisation of eight copies compiles to
 /// eight inserts.
@@ -502,7 +494,11 @@ void gather(const Cloud& cloud, const std::vector<int>& indices, Scratch& s, flo
 }
 }  // namespace
 
-FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
+namespace
+{
+/// The fit of a cluster whose hull candidates @p candidates(scratch) appends to scratch.pts.
+template <class Candidates>
+FittedBox fitWith(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg, Candidates candidates)
 {
   if (indices.empty())
     return FittedBox();
@@ -511,8 +507,15 @@ FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angl
   Eigen::Vector3f sum;
   gather(cloud, indices, s, min_z, max_z, sum);
   s.pts.clear();
-  hullCandidates(s.x.data(), s.y.data(), indices.size(), s, s.pts);
+  candidates(s);
   return fitGathered(indices.size(), min_z, max_z, sum, angle_step_deg, s);
+}
+}  // namespace
+
+FittedBox fitBox(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg)
+{
+  return fitWith(cloud, indices, angle_step_deg,
+                 [&](Scratch& s) { hullCandidates(s.x.data(), s.y.data(), indices.size(), s, s.pts); });
 }
 
 namespace detail
@@ -520,15 +523,10 @@ namespace detail
 FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, const std::vector<Eigen::Vector2f>& hull_a,
                           const std::vector<Eigen::Vector2f>& hull_b, float angle_step_deg)
 {
-  if (indices.empty())
-    return FittedBox();
-  Scratch& s = scratch();
-  float min_z, max_z;
-  Eigen::Vector3f sum;
-  gather(cloud, indices, s, min_z, max_z, sum);
-  s.pts.assign(hull_a.begin(), hull_a.end());
-  s.pts.insert(s.pts.end(), hull_b.begin(), hull_b.end());
-  return fitGathered(indices.size(), min_z, max_z, sum, angle_step_deg, s);
+  return fitWith(cloud, indices, angle_step_deg, [&](Scratch& s) {
+    s.pts.insert(s.pts.end(), hull_a.begin(), hull_a.end());
+    s.pts.insert(s.pts.end(), hull_b.begin(), hull_b.end());
+  });
 }
 }  // namespace detail
 

@@ -15,6 +15,7 @@
 #include <numeric>
 
 #include "lidar_tracking/core/ground_segmentation.h"
+#include "lidar_tracking/core/vector_types.h"
 
 namespace lidar_tracking
 {
@@ -95,15 +96,10 @@ struct BinSpan
 };
 
 /// Four floats in one SSE register (GCC / Clang vector extension; plain SSE2 code).
-typedef float Vec4 __attribute__((vector_size(16)));
-typedef int32_t Vec4i __attribute__((vector_size(16)));
+using Vec4 = simd::Float4;
+using Vec4i = simd::Int4;
 
-inline Vec4 load4(const float* p)
-{
-  Vec4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+inline Vec4 load4(const float* p) { return simd::load<Vec4>(p); }
 
 inline Vec4 splat(float v) { return Vec4{ v, v, v, v }; }
 

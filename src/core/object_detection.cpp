@@ -273,12 +273,75 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
 }
 }  // namespace
 
+namespace
+{
+/**
+ * Small unknown fragments (at most absorb_max_points points, no side longer than
+ * absorb_max_extent) whose centre lies within absorb_margin of a vehicle box, at heights that
+ * overlap it, become part of that vehicle: their points join its cluster, the box stays. The
+ * slivers of a far vehicle's pillars and edges, a few points each, otherwise sit beside its
+ * box as extra detections.
+ */
+void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<ClassifiedBox>& out)
+{
+  if (!(cfg.absorb_margin > 0.0f))
+    return;
+  std::vector<int> vehicles;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (isVehicleClass(out[i].label))
+      vehicles.push_back(static_cast<int>(i));
+  if (vehicles.empty())
+    return;
+  std::vector<char> gone(out.size(), 0);
+  for (std::size_t i = 0; i < out.size(); ++i)
+  {
+    const FittedBox& f = out[i].box;
+    if (out[i].label != kClassUnknown || static_cast<int>(f.num_points) > cfg.absorb_max_points ||
+        f.dimensions.x() > cfg.absorb_max_extent)
+      continue;
+    int best = -1;
+    float best_d = std::numeric_limits<float>::max();
+    for (int v : vehicles)
+    {
+      const FittedBox& b = out[v].box;
+      const float c = std::cos(b.yaw), s = std::sin(b.yaw);
+      const Eigen::Vector2f d = f.center.head<2>() - b.center.head<2>();
+      const float u = std::fabs(c * d.x() + s * d.y()) - 0.5f * b.dimensions.x();
+      const float w = std::fabs(-s * d.x() + c * d.y()) - 0.5f * b.dimensions.y();
+      const float outside = std::hypot(std::max(u, 0.0f), std::max(w, 0.0f));
+      const float z_lo = b.center.z() - 0.5f * b.dimensions.z(), z_hi = b.center.z() + 0.5f * b.dimensions.z();
+      const float fz_lo = f.center.z() - 0.5f * f.dimensions.z(), fz_hi = f.center.z() + 0.5f * f.dimensions.z();
+      if (outside <= cfg.absorb_margin && fz_lo <= z_hi && fz_hi >= z_lo && outside < best_d)
+        best = v, best_d = outside;
+    }
+    if (best < 0)
+      continue;
+    auto& into = clusters[best];
+    const std::size_t mid = into.size();
+    into.insert(into.end(), clusters[i].begin(), clusters[i].end());
+    std::inplace_merge(into.begin(), into.begin() + mid, into.end());
+    out[best].box.num_points += f.num_points;
+    gone[i] = 1;
+  }
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (!gone[i])
+    {
+      if (k != i)
+        out[k] = std::move(out[i]), clusters[k] = std::move(clusters[i]);
+      ++k;
+    }
+  out.resize(k), clusters.resize(k);
+}
+}  // namespace
+
 void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
                    float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor)
 {
   joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor);
   for (ClassifiedBox& b : out)
     endFaceToCar(b, cfg);
+  absorbSlivers(clusters, cfg, out);
 }
 
 }  // namespace lidar_tracking

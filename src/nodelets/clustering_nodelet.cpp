@@ -57,6 +57,9 @@ private:
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
     classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
     classifier_.end_face_length = paramFloat(pnh, "end_face_length", classifier_.end_face_length);
+    classifier_.absorb_margin = paramFloat(pnh, "absorb_margin", classifier_.absorb_margin);
+    pnh.param("absorb_max_points", classifier_.absorb_max_points, classifier_.absorb_max_points);
+    classifier_.absorb_max_extent = paramFloat(pnh, "absorb_max_extent", classifier_.absorb_max_extent);
     readBounds(pnh, "car_bounds", classifier_.car);
     readBounds(pnh, "truck_bounds", classifier_.truck);
     readBounds(pnh, "bus_bounds", classifier_.bus);
@@ -122,6 +125,9 @@ private:
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
     classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);
     classifier_.end_face_length = static_cast<float>(c.end_face_length);
+    classifier_.absorb_margin = static_cast<float>(c.absorb_margin);
+    classifier_.absorb_max_points = c.absorb_max_points;
+    classifier_.absorb_max_extent = static_cast<float>(c.absorb_max_extent);
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
     merge_gap_ = static_cast<float>(c.merge_gap);
     merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);

@@ -63,6 +63,8 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # HOTA 0.728 -> 0.737. Vehicle MOTA / HOTA thresholds raised on both.
 # Then lost moving vehicle tracks were revived at their prediction (lost_moving_max_age):
 # scenario MOTA 0.680 -> 0.690, HOTA 0.737 -> 0.743, IDS 4 -> 3; KITTI unchanged.
+# Then small unknown fragments beside a vehicle box joined its cluster (absorb_margin): parked
+# split 0.212 -> 0.176, tracking unchanged. Split ceiling tightened.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.66, "tracking.vehicle.HOTA": 0.72, "tracking.cyclist.HOTA": 0.40,
@@ -70,7 +72,7 @@ SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
-                "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.23}
+                "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.19}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.65,
              "tracking.vehicle.HOTA": 0.54, "tracking.cyclist.HOTA": 0.60,
              "detection_targets.vehicle_recall_40m": 0.97,

@@ -832,6 +832,52 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
   EXPECT_EQ(detect(tall, true).label, detect(tall, false).label);
 }
 
+// A parked car 10 m ahead (an L, 4.4 x 1.8 m) and a few-point sliver (a pillar seen alone) 0.9 m
+// beyond its end: too far for fragment joining (0.8 m), within absorb_margin. The sliver's
+// points join the car's cluster and the car keeps its box; a sliver 1.5 m away, a person-sized
+// post beside the car and absorb_margin 0 leave separate detections.
+TEST(DetectObjects, SliversBesideAVehicleJoinItsCluster)
+{
+  Cloud c;
+  addSlab(c, 10.0f, 14.4f, 0.0f, 0.0f, 0.3f, 1.4f);
+  addSlab(c, 10.0f, 10.0f, 0.0f, 1.8f, 0.3f, 1.4f);
+  const std::size_t car_points = c.size();
+  addSlab(c, 15.3f, 15.3f, 1.0f, 1.0f, 0.3f, 1.3f);  // 21 points, 0.9 m beyond the car's end
+  const auto detect = [](const Cloud& cloud, const ClassifierConfig& cfg, Clusters& clusters) {
+    clusters = fixedThresholdClusters(cloud);
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(cloud, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f);
+    return boxes;
+  };
+  ClassifierConfig cfg;
+  Clusters clusters;
+  auto boxes = detect(c, cfg, clusters);
+  ASSERT_EQ(boxes.size(), 1u);
+  ASSERT_EQ(clusters.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassCar);
+  EXPECT_NEAR(boxes[0].box.dimensions.x(), 4.4f, 0.06f);  // the car's own box
+  EXPECT_EQ(clusters[0].size(), c.size());
+  EXPECT_EQ(boxes[0].box.num_points, c.size());
+  EXPECT_TRUE(std::is_sorted(clusters[0].begin(), clusters[0].end()));
+
+  ClassifierConfig off = cfg;
+  off.absorb_margin = 0.0f;
+  boxes = detect(c, off, clusters);
+  EXPECT_EQ(boxes.size(), 2u);
+
+  Cloud far = c;
+  far.points.resize(car_points);
+  addSlab(far, 15.9f, 15.9f, 1.0f, 1.0f, 0.3f, 1.3f);  // 1.5 m beyond
+  EXPECT_EQ(detect(far, cfg, clusters).size(), 2u);
+
+  Cloud post = c;
+  post.points.resize(car_points);
+  addSlab(post, 15.3f, 15.6f, 0.8f, 1.2f, 0.0f, 1.7f);  // a pedestrian's size: classified, kept
+  boxes = detect(post, cfg, clusters);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_NE(boxes[1].label, kClassUnknown);
+}
+
 TEST(DetectObjects, TwoParkedCarsStayTwo)
 {
   // Two car-sized L-shapes 0.6 m apart nose to tail: both are cars already, never merged.

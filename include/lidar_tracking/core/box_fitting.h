@@ -113,6 +113,12 @@ struct ClassifierConfig
   float end_face_max_depth = 0.8f;
   float end_face_max_height = 1.6f;
   float end_face_length = 4.0f;
+  /// Unknown fragments of at most absorb_max_points points and absorb_max_extent metres whose
+  /// centre is within absorb_margin of a vehicle box (heights overlapping) join that vehicle's
+  /// cluster; its box stays as fitted. 0 = off.
+  float absorb_margin = 1.0f;
+  int absorb_max_points = 40;
+  float absorb_max_extent = 1.0f;
 };
 
 /// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.

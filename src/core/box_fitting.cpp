@@ -18,6 +18,16 @@ inline v8f load8(const float* p) { return simd::load<v8f>(p); }
 /// A broadcast (scalar-to-vector conversion); brace initialisation of eight copies compiles to
 /// eight inserts.
 inline v8f splat8(float v) { return v8f{} + v; }
+
+/// Points by x, then y: the monotone chain's order (and quickFilter's end points).
+inline bool lexLess(const Eigen::Vector2f& a, const Eigen::Vector2f& b)
+{
+  return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+}
+
+/// How far inside a line of hull vertices (m) a point must lie to be dropped by the filters:
+/// far above the double rounding of the tests, so a possible vertex is always kept.
+constexpr double kHullMargin = 1e-3;
 }  // namespace
 
 namespace detail
@@ -159,7 +169,7 @@ void hullCandidates(const float* x, const float* y, std::size_t n, Scratch& s, s
     const Eigen::Vector2d edge = v[(k + 1) % m] - v[k];
     const Eigen::Vector2d normal = Eigen::Vector2d(-edge.y(), edge.x()) / edge.norm();  // points inwards
     nx[k] = static_cast<float>(normal.x()), ny[k] = static_cast<float>(normal.y());
-    off[k] = static_cast<float>(normal.dot(v[k]) + 1e-3);
+    off[k] = static_cast<float>(normal.dot(v[k]) + kHullMargin);
   }
   reserveFor(s.outside, n);
   detail::outsidePolygon(x, y, n, static_cast<float>(ox), static_cast<float>(oy), nx, ny, off, m, s.outside.data());
@@ -191,7 +201,6 @@ inline double leftOf(const Eigen::Vector2d& a, const Eigen::Vector2d& u, const E
 void quickFilterStep(std::vector<Eigen::Vector2f>& set, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                      std::vector<Eigen::Vector2f>& out, int depth)
 {
-  constexpr double kMargin = 1e-3;
   const double len = (b - a).norm();
   if (set.size() <= 16 || depth > 48 || len < 1e-6)
   {
@@ -207,7 +216,7 @@ void quickFilterStep(std::vector<Eigen::Vector2f>& set, const Eigen::Vector2d& a
     if (d > far)
       far = d, ip = i;
   }
-  if (far <= 2 * kMargin)
+  if (far <= 2 * kHullMargin)
   {
     out.insert(out.end(), set.begin(), set.end());
     return;
@@ -218,9 +227,9 @@ void quickFilterStep(std::vector<Eigen::Vector2f>& set, const Eigen::Vector2d& a
   std::vector<Eigen::Vector2f> s1, s2;
   for (const auto& q : set)
   {
-    if (leftOf(a, u1, q) > -kMargin)
+    if (leftOf(a, u1, q) > -kHullMargin)
       s1.push_back(q);
-    if (leftOf(p, u2, q) > -kMargin)
+    if (leftOf(p, u2, q) > -kHullMargin)
       s2.push_back(q);
   }
   out.push_back(set[ip]);
@@ -240,15 +249,12 @@ void quickFilter(std::vector<Eigen::Vector2f>& pts)
 {
   if (pts.size() <= 64)
     return;
-  const auto less = [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  };
   std::size_t il = 0, ir = 0;
   for (std::size_t i = 1; i < pts.size(); ++i)
   {
-    if (less(pts[i], pts[il]))
+    if (lexLess(pts[i], pts[il]))
       il = i;
-    if (less(pts[ir], pts[i]))
+    if (lexLess(pts[ir], pts[i]))
       ir = i;
   }
   const Eigen::Vector2d l = pts[il].cast<double>(), r = pts[ir].cast<double>();
@@ -260,9 +266,9 @@ void quickFilter(std::vector<Eigen::Vector2f>& pts)
   for (const auto& q : pts)
   {
     const double d = leftOf(l, u, q);
-    if (d > -1e-3)
+    if (d > -kHullMargin)
       upper.push_back(q);
-    if (d < 1e-3)
+    if (d < kHullMargin)
       lower.push_back(q);
   }
   quickFilterStep(upper, l, r, out, 0);
@@ -276,9 +282,7 @@ std::vector<Eigen::Vector2f> monotoneChain(std::vector<Eigen::Vector2f>& pts, bo
 {
   if (filter)
     quickFilter(pts);
-  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
+  std::sort(pts.begin(), pts.end(), lexLess);
   pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
   if (pts.size() < 3)
     return pts;
@@ -492,10 +496,7 @@ void gather(const Cloud& cloud, const std::vector<int>& indices, Scratch& s, flo
   std::fill(s.x.begin() + n, s.x.begin() + n + 8, 0.0f);  // the filter's padded loads
   std::fill(s.y.begin() + n, s.y.begin() + n + 8, 0.0f);
 }
-}  // namespace
 
-namespace
-{
 /// The fit of a cluster whose hull candidates @p candidates(scratch) appends to scratch.pts.
 template <class Candidates>
 FittedBox fitWith(const Cloud& cloud, const std::vector<int>& indices, float angle_step_deg, Candidates candidates)

@@ -214,15 +214,14 @@ private:
  * points: too far apart, or so close that every pair of points is within the threshold.
  */
 template <class Columns>
-void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns& columns, GridWorkspace& ws,
-                          Clusters& out)
+void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float cell_inv, Columns& columns,
+                          GridWorkspace& ws, Clusters& out)
 {
   using Cell = GridWorkspace::Cell;
   using Neighbour = GridWorkspace::Neighbour;
   const std::size_t n = cloud.points.size();
   const float side = cfg.tolerance / std::sqrt(3.0f);
   const float inv = 1.0f / side;
-  const float cell_inv = std::sqrt(3.0f) / cfg.tolerance;  // as the caller's bounds
 
   // Column of every point (numbered in order of first appearance) and its z cell.
   auto& point_col = ws.point_col;
@@ -340,8 +339,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
   grow(2);
 
   DisjointSet& sets = ws.sets;
-  sets.parent.resize(cells.size());
-  std::iota(sets.parent.begin(), sets.parent.end(), 0);
+  sets.reset(cells.size());
   const auto linked = [&](const Cell& a, const Cell& b, float t2) {
     float dmin = 0.0f, dmax = 0.0f;
     for (int k = 0; k < 3; ++k)
@@ -409,8 +407,8 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
         const float t = std::min(t_a, cell_threshold[cj]);
         if (linked(a, cells[cj], t * t))
         {
-          sets.parent[std::max(root_a, root_b)] = std::min(root_a, root_b);
-          root_a = std::min(root_a, root_b);
+          sets.unite(root_a, root_b);
+          root_a = std::min(root_a, root_b);  // unite() roots the set at its smallest member
         }
       };
       // Own column: the cells above.
@@ -445,8 +443,8 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Columns&
   clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);
 }
 
-/// Cells of every point, then the grid clustering with a dense column index when the cloud's
-/// extent allows, else the hash table.
+/// The x-y bounds of the cells, then the grid clustering with a dense column index when the
+/// cloud's extent allows, else the hash table; the cells are computed with the same scale.
 void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters& out)
 {
   const std::size_t n = cloud.points.size();
@@ -465,12 +463,12 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
   if (DenseColumns::fits(nx, ny, n))
   {
     DenseColumns columns(lo[0], lo[1], static_cast<int32_t>(nx), static_cast<int32_t>(ny), ws.dense_index, ws.dense_clean);
-    clusterEuclideanGrid(cloud, cfg, columns, ws, out);
+    clusterEuclideanGrid(cloud, cfg, inv, columns, ws, out);
   }
   else
   {
     HashedColumns columns(n);
-    clusterEuclideanGrid(cloud, cfg, columns, ws, out);
+    clusterEuclideanGrid(cloud, cfg, inv, columns, ws, out);
   }
 }
 }  // namespace

@@ -42,15 +42,20 @@ void TrackFilter::init(MotionModel model, const Eigen::Vector2d& position,
     f_[0].init(MotionModel::Static, position, position_cov, yaw, yaw_var, cfg);
     f_[1].init(MotionModel::CTRV, position, position_cov, yaw, yaw_var, cfg);
     mu_ = {cfg.imm_initial_static_prob, 1.0 - cfg.imm_initial_static_prob};
-    agile_ = cfg.imm_agile_accel_scale > 1.0;
-    f_[2] = f_[1];
-    nu_ = agile_ ? std::array<double, 2>{{0.5, 0.5}} : std::array<double, 2>{{1.0, 0.0}};
+    startAgile(cfg);
   }
   else
   {
     f_[0].init(model, position, position_cov, yaw, yaw_var, cfg);
     mu_ = {1.0, 0.0};
   }
+}
+
+void TrackFilter::startAgile(const TrackerConfig& cfg)
+{
+  agile_ = cfg.imm_agile_accel_scale > 1.0;
+  f_[2] = f_[1];
+  nu_ = agile_ ? std::array<double, 2>{{0.5, 0.5}} : std::array<double, 2>{{1.0, 0.0}};
 }
 
 void TrackFilter::setModel(MotionModel model, const TrackerConfig& cfg)
@@ -74,9 +79,7 @@ void TrackFilter::setModel(MotionModel model, const TrackerConfig& cfg)
                moving.yawVariance(), cfg);
     f_[1] = moving;
     mu_ = {0.5, 0.5};
-    agile_ = cfg.imm_agile_accel_scale > 1.0;
-    f_[2] = moving;
-    nu_ = agile_ ? std::array<double, 2>{{0.5, 0.5}} : std::array<double, 2>{{1.0, 0.0}};
+    startAgile(cfg);
   }
   else
   {

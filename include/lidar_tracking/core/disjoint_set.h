@@ -14,7 +14,13 @@ namespace lidar_tracking
 struct DisjointSet
 {
   std::vector<int> parent;
-  explicit DisjointSet(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  explicit DisjointSet(std::size_t n) { reset(n); }
+  /// @p n singletons again, keeping the storage.
+  void reset(std::size_t n)
+  {
+    parent.resize(n);
+    std::iota(parent.begin(), parent.end(), 0);
+  }
   int find(int a)
   {
     while (parent[a] != a)

@@ -72,6 +72,8 @@ private:
   const MotionFilter& main() const { return isImm() ? f_[agile_ && nu_[1] > nu_[0] ? 2 : 1] : f_[0]; }
   void mix(double dt, const TrackerConfig& cfg);
   void mixMoving(double dt, const TrackerConfig& cfg);
+  /// The agile filter as a copy of the CTRV one (when imm_agile_accel_scale > 1), even odds.
+  void startAgile(const TrackerConfig& cfg);
   /// Moments of the moving hypothesis (the CTRV filter, or the mixture of the smooth and the
   /// agile one).
   Eigen::Vector2d movingPosition() const;

@@ -85,8 +85,9 @@ struct TrackerConfig
   double cyclist_min_travel = 3.0;
   /// A still confirmed vehicle track that runs out of misses is not forgotten at once:
   /// for lost_max_age seconds (0 = off) it is kept out of sight, and a known-class detection
-  /// within lost_gate m of it that no live track took revives it with its id (its filter
-  /// restarts there, still). A parked car lost
+  /// within lost_gate m of it that no live track took revives it with its id (not predicted
+  /// over the gap; the detection updates it with partial_view_noise_scale times the noise). A
+  /// parked car lost
   /// for a few seconds behind a passing bus, or seen only as unclassifiable fragments, keeps
   /// its id instead of coming back as a new track after confirm_hits sweeps.
   double lost_max_age = 10.0;

@@ -20,7 +20,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
 find_package(yaml-cpp REQUIRED)  # map_server-style map files for the ROI stage
 
 add_message_files(FILES
-  DetectedObject.msg DetectedObjectArray.msg TrackedObject.msg TrackedObjectArray.msg)
+  DetectedObject.msg DetectedObjectArray.msg GroundGrid.msg TrackedObject.msg TrackedObjectArray.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 # dynamic_reconfigure: every cfg/*.cfg becomes a <Name>Config.h

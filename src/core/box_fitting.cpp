@@ -406,7 +406,7 @@ FittedBox fitGathered(std::size_t n, float min_z, float max_z, const Eigen::Vect
   FittedBox box;
   box.num_points = static_cast<uint32_t>(n);
   box.centroid = sum / static_cast<float>(n);
-  box.min_z = min_z;
+  box.min_z = box.lowest_z = min_z;
   box.footprint = monotoneChain(s.pts);
   // The extreme points of the hull carry the rectangle's extent, so the extent at each heading
   // is taken over the hull only. The closeness score needs the points themselves, but a strided
@@ -531,6 +531,23 @@ FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, c
 }
 }  // namespace detail
 
+bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius)
+{
+  if (box.footprint.empty())
+    return false;
+  Eigen::Vector2f lo = box.footprint.front(), hi = lo;
+  for (const auto& v : box.footprint)
+    lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const float g = ground.heightNear(lo, hi, radius);
+  if (!(g < box.min_z))  // NaN (no ground near) or ground above the lowest point
+    return false;
+  const float top = box.min_z + box.dimensions.z();
+  box.min_z = g;
+  box.dimensions.z() = top - g;
+  box.center.z() = 0.5f * (top + g);
+  return true;
+}
+
 uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence)
 {
   confidence = 0.5f;
@@ -538,7 +555,7 @@ uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confi
     return kClassPedestrian;
   if (cfg.cyclist.fits(box.dimensions))
     return kClassCyclist;
-  if (box.base_fraction >= cfg.vehicle_min_base_fraction)
+  if (box.base_fraction >= cfg.vehicle_min_base_fraction && box.pointsHeight() >= cfg.vehicle_min_points_height)
   {
     if (cfg.car.fits(box.dimensions))
       return kClassCar;

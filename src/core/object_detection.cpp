@@ -116,7 +116,7 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
     return false;
   const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
   if (d.x() < 1.4f || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
-      d.z() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
+      b.box.pointsHeight() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
       b.box.base_fraction < cfg.vehicle_min_base_fraction)
     return false;
   const Eigen::Vector2f ray = b.box.center.head<2>();
@@ -140,13 +140,16 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
 
 /// Boxes for every cluster, then the joining of fragments (see detectObjects).
 void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
-                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor)
+                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor,
+                   const GroundHeightGrid* ground)
 {
   const std::size_t n = clusters.size();
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i)
   {
     out[i].box = fitBox(cloud, clusters[i], angle_step_deg);
+    if (ground)
+      standOnGround(out[i].box, *ground, cfg.ground_search_radius);
     out[i].label = classify(out[i].box, cfg, out[i].confidence);
   }
   if (!(merge_gap > 0.0f) || n < 2)
@@ -249,7 +252,12 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     std::merge(members[ra].begin(), members[ra].end(), members[rb].begin(), members[rb].end(), joined.begin());
     ClassifiedBox merged;
     merged.box = detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg);
+    if (ground)
+      standOnGround(merged.box, *ground, cfg.ground_search_radius);
     merged.label = classify(merged.box, cfg, merged.confidence);
+    // A car's rear face and its roof line, joined, have a cyclist's size seen side-on.
+    if (!isVehicleClass(merged.label))
+      endFaceToCar(merged, cfg);
     if (!isVehicleClass(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
                                       withinCar(merged.box.dimensions, cfg)))
       continue;
@@ -336,9 +344,10 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
 }  // namespace
 
 void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
-                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor)
+                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor,
+                   const GroundHeightGrid* ground)
 {
-  joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor);
+  joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor, ground);
   for (ClassifiedBox& b : out)
     endFaceToCar(b, cfg);
   absorbSlivers(clusters, cfg, out);

@@ -2,7 +2,9 @@
  * ClusteringNodelet: clusters the non-ground points, fits an oriented box to every cluster,
  * classifies it by size and publishes one DetectedObjectArray per sweep (also for an empty
  * sweep, so that every sweep in gives one message out). The coloured cluster cloud and the
- * markers are only built when somebody listens.
+ * markers are only built when somebody listens. Box heights are measured from the local ground
+ * of the ground stage's ground_grid of the same sweep (it arrives first); a sweep without one
+ * gets heights from its points' z extent, counted in diagnostics.
  */
 #include <dynamic_reconfigure/server.h>
 #include <nodelet/nodelet.h>
@@ -12,11 +14,13 @@
 #include <ros/ros.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <deque>
 #include <memory>
 #include <vector>
 
 #include "lidar_tracking/ClusteringConfig.h"
 #include "lidar_tracking/DetectedObjectArray.h"
+#include "lidar_tracking/GroundGrid.h"
 #include "lidar_tracking/core/box_fitting.h"
 #include "lidar_tracking/core/clustering.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
@@ -53,6 +57,7 @@ private:
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
+    classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
     pnh.param("end_face_as_car", classifier_.end_face_as_car, classifier_.end_face_as_car);
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
     classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
@@ -68,6 +73,13 @@ private:
     angle_step_deg_ = paramFloat(pnh, "box_angle_step_deg", angle_step_deg_);
     merge_gap_ = paramFloat(pnh, "merge_gap", merge_gap_);
     merge_gap_range_factor_ = paramFloat(pnh, "merge_gap_range_factor", merge_gap_range_factor_);
+    pnh.param("use_ground_grid", use_ground_grid_, use_ground_grid_);
+    classifier_.ground_search_radius = paramFloat(pnh, "ground_search_radius", classifier_.ground_search_radius);
+    if (!(classifier_.ground_search_radius >= 0.0f))
+    {
+      NODELET_ERROR("ground_search_radius must be >= 0; using 2.0");
+      classifier_.ground_search_radius = 2.0f;
+    }
     int queue = 10;
     pnh.param("queue_size", queue, queue);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ClusteringConfig>>(pnh);
@@ -77,6 +89,49 @@ private:
     pub_clusters_ = nh.advertise<ColorCloud>("clusters", queue);
     pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("detection_markers", queue);
     sub_ = nh.subscribe<Cloud>("points_roi", queue, &ClusteringNodelet::callback, this);
+    if (use_ground_grid_)
+      sub_grid_ = nh.subscribe<lidar_tracking::GroundGrid>("ground_grid", queue, &ClusteringNodelet::gridCallback, this);
+  }
+
+  /// Keeps the last few grids; the cloud of the same stamp comes after its grid.
+  void gridCallback(const boost::shared_ptr<const lidar_tracking::GroundGrid>& grid)
+  {
+    grids_.push_back(grid);
+    while (grids_.size() > kGridsKept)
+      grids_.pop_front();
+  }
+
+  /// The ground grid of @p cloud's sweep, or null (counted, throttled warning) without one.
+  const GroundHeightGrid* groundFor(const Cloud& cloud)
+  {
+    if (!use_ground_grid_)
+      return nullptr;
+    const ros::Time stamp = pcl_conversions::fromPCL(cloud.header).stamp;
+    for (auto it = grids_.rbegin(); it != grids_.rend(); ++it)
+      if ((*it)->header.stamp == stamp)
+      {
+        if ((*it)->header.frame_id != cloud.header.frame_id)
+        {
+          NODELET_WARN_THROTTLE(5.0, "ground_grid in frame '%s' but the cloud in '%s'; box heights from the points",
+                                (*it)->header.frame_id.c_str(), cloud.header.frame_id.c_str());
+          break;
+        }
+        if (!fromMsg(**it, grid_))
+        {
+          NODELET_ERROR_THROTTLE(5.0, "malformed ground_grid (%u x %u cells, %zu heights, resolution %g); box heights "
+                                 "from the points", (*it)->width, (*it)->height, (*it)->heights.size(),
+                                 (*it)->resolution);
+          break;
+        }
+        return &grid_;
+      }
+    diagnostics_->count("sweeps without ground grid");
+    if (!grids_.empty())
+      NODELET_WARN_THROTTLE(5.0, "no ground_grid for the sweep at %.3f; box heights from the points' z extent",
+                            stamp.toSec());
+    else
+      NODELET_INFO_ONCE("no ground_grid received (ground stage off?); box heights are the points' z extent");
+    return nullptr;
   }
 
   /// Reads a class's size bounds [min_length, max_length, min_width, max_width, min_height,
@@ -121,6 +176,7 @@ private:
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
+    classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);
     classifier_.end_face_as_car = c.end_face_as_car;
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
     classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);
@@ -131,6 +187,7 @@ private:
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
     merge_gap_ = static_cast<float>(c.merge_gap);
     merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);
+    classifier_.ground_search_radius = static_cast<float>(c.ground_search_radius);
   }
 
   void callback(const CloudConstPtr& cloud)
@@ -140,7 +197,8 @@ private:
     try
     {
       cluster(*cloud, cfg_, clusters_);
-      detectObjects(*cloud, clusters_, classifier_, angle_step_deg_, merge_gap_, boxes_, merge_gap_range_factor_);
+      detectObjects(*cloud, clusters_, classifier_, angle_step_deg_, merge_gap_, boxes_, merge_gap_range_factor_,
+                    groundFor(*cloud));
       boost::shared_ptr<DetectedObjectArray> objects(new DetectedObjectArray);
       objects->header = pcl_conversions::fromPCL(cloud->header);
       std::vector<int> kept;  // index into clusters_ of each published object
@@ -225,9 +283,14 @@ private:
   std::vector<ClassifiedBox> boxes_;
   uint32_t next_id_ = 1;
   Clusters clusters_;
+  bool use_ground_grid_ = false;
+  // Both subscriptions run on this nodelet's single-threaded queue: no lock needed.
+  static constexpr std::size_t kGridsKept = 8;
+  std::deque<boost::shared_ptr<const lidar_tracking::GroundGrid>> grids_;
+  GroundHeightGrid grid_;
   std::unique_ptr<dynamic_reconfigure::Server<ClusteringConfig>> reconfigure_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
-  ros::Subscriber sub_;
+  ros::Subscriber sub_, sub_grid_;
   ros::Publisher pub_objects_, pub_clusters_, pub_markers_;
 };
 }  // namespace lidar_tracking

@@ -1,19 +1,24 @@
 /**
  * GroundRemovalNodelet: splits each sweep into ground and non-ground clouds.
- * The ground cloud is only built when somebody listens to it.
+ * The ground cloud and the ground grid (local ground heights, for the box fitting's heights) are
+ * only built when somebody listens to them.
  */
 #include <dynamic_reconfigure/server.h>
 #include <nodelet/nodelet.h>
+#include <pcl_conversions/pcl_conversions.h>
 #include <pcl_ros/point_cloud.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 
 #include <memory>
 
+#include "lidar_tracking/GroundGrid.h"
 #include "lidar_tracking/GroundRemovalConfig.h"
+#include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/core/ground_segmentation.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
+#include "lidar_tracking/ros/object_conversion.h"
 
 namespace lidar_tracking
 {
@@ -57,6 +62,13 @@ private:
       NODELET_ERROR("invalid parameters (%s); falling back to the defaults", problem.c_str());
       cfg_ = GroundConfig();
     }
+    grid_resolution_ = paramFloat(pnh, "grid_resolution", grid_resolution_);
+    grid_max_range_ = paramFloat(pnh, "grid_max_range", grid_max_range_);
+    if (!(grid_resolution_ > 0.0f) || !(grid_max_range_ > 0.0f))
+    {
+      NODELET_ERROR("grid_resolution and grid_max_range must be > 0; using 1.0 and 120.0");
+      grid_resolution_ = 1.0f, grid_max_range_ = 120.0f;
+    }
     int queue = 10;
     pnh.param("queue_size", queue, queue);
     // Live tuning; the server starts from the parameters just read (or the same defaults).
@@ -65,6 +77,7 @@ private:
     diagnostics_ = std::make_unique<StageDiagnostics>(nh, pnh, getName());
     pub_ground_ = nh.advertise<Cloud>("points_ground", queue);
     pub_nonground_ = nh.advertise<Cloud>("points_nonground", queue);
+    pub_grid_ = nh.advertise<lidar_tracking::GroundGrid>("ground_grid", queue);
     sub_ = nh.subscribe<Cloud>("points_filtered", queue, &GroundRemovalNodelet::callback, this);
   }
 
@@ -110,6 +123,15 @@ private:
         return;
       }
       segmenter_.segment(*cloud, cfg_, mask_);
+      // The grid goes out before the non-ground cloud: the clustering stage finds it waiting.
+      if (pub_grid_.getNumSubscribers() > 0)
+      {
+        buildGroundGrid(*cloud, mask_, grid_resolution_, grid_max_range_, grid_);
+        boost::shared_ptr<lidar_tracking::GroundGrid> msg(new lidar_tracking::GroundGrid);
+        msg->header = pcl_conversions::fromPCL(cloud->header);
+        toMsg(grid_, *msg);
+        pub_grid_.publish(boost::shared_ptr<const lidar_tracking::GroundGrid>(msg));
+      }
       // Lazy: the ground cloud is only built for a subscriber (rviz, a recorder).
       CloudPtr nonground(new Cloud), ground;
       if (pub_ground_.getNumSubscribers() > 0)
@@ -135,10 +157,12 @@ private:
   GroundConfig cfg_;
   std::vector<uint8_t> mask_;  // reused between sweeps; only this nodelet's callback touches it
   GroundSegmenter segmenter_;  // its working memory, likewise
+  GroundHeightGrid grid_;      // likewise
+  float grid_resolution_ = 1.0f, grid_max_range_ = 120.0f;
   std::unique_ptr<dynamic_reconfigure::Server<GroundRemovalConfig>> reconfigure_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   ros::Subscriber sub_;
-  ros::Publisher pub_ground_, pub_nonground_;
+  ros::Publisher pub_ground_, pub_nonground_, pub_grid_;
 };
 }  // namespace lidar_tracking
 

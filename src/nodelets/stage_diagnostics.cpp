@@ -37,6 +37,12 @@ void StageDiagnostics::dropped(const std::string& reason)
   last_drop_reason_ = reason;
 }
 
+void StageDiagnostics::count(const std::string& key)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_[key];
+}
+
 void StageDiagnostics::produce(diagnostic_updater::DiagnosticStatusWrapper& stat)
 {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -51,5 +57,7 @@ void StageDiagnostics::produce(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("last processing time (ms)", last_ms_);
   stat.add("mean processing time (ms)", processed_ ? sum_ms_ / static_cast<double>(processed_) : 0.0);
   stat.add("max processing time (ms)", max_ms_);
+  for (const auto& kv : counts_)
+    stat.add(kv.first, kv.second);
 }
 }  // namespace lidar_tracking

@@ -1,5 +1,6 @@
 #include "lidar_tracking/ros/object_conversion.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lidar_tracking
@@ -40,6 +41,30 @@ void toMsg(const FittedBox& box, DetectedObject& msg)
     p.z = box.min_z;
     msg.footprint.points.push_back(p);
   }
+}
+
+void toMsg(const GroundHeightGrid& grid, lidar_tracking::GroundGrid& msg)
+{
+  msg.origin_x = grid.origin_x;
+  msg.origin_y = grid.origin_y;
+  msg.resolution = grid.resolution;
+  msg.width = static_cast<uint32_t>(std::max(grid.width, 0));
+  msg.height = static_cast<uint32_t>(std::max(grid.height, 0));
+  msg.heights = grid.z;
+}
+
+bool fromMsg(const lidar_tracking::GroundGrid& msg, GroundHeightGrid& grid)
+{
+  if (static_cast<uint64_t>(msg.width) * msg.height != msg.heights.size() || msg.width > (1u << 20) ||
+      msg.height > (1u << 20) || !(msg.resolution > 0.0f) || !std::isfinite(msg.origin_x) || !std::isfinite(msg.origin_y))
+    return false;
+  grid.origin_x = msg.origin_x;
+  grid.origin_y = msg.origin_y;
+  grid.resolution = msg.resolution;
+  grid.width = static_cast<int>(msg.width);
+  grid.height = static_cast<int>(msg.height);
+  grid.z = msg.heights;
+  return true;
 }
 
 void toMsg(const TrackOutput& t, TrackedObject& o)

@@ -65,6 +65,9 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # scenario MOTA 0.680 -> 0.690, HOTA 0.737 -> 0.743, IDS 4 -> 3; KITTI unchanged.
 # Then small unknown fragments beside a vehicle box joined its cluster (absorb_margin): parked
 # split 0.212 -> 0.176, tracking unchanged. Split ceiling tightened.
+# Then joined fragments may be end faces and vehicles need 0.25 m of points: scenario MOTA 0.690
+# -> 0.692, HOTA 0.743 -> 0.744, IDS 3 -> 4; KITTI unchanged. Standing boxes on the ground grid
+# (use_ground_grid) would break the parked speed and split ceilings (0.136, 0.216): left off.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.66, "tracking.vehicle.HOTA": 0.72, "tracking.cyclist.HOTA": 0.40,

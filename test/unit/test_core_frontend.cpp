@@ -12,6 +12,7 @@
 #include "lidar_tracking/core/box_fitting.h"
 #include "lidar_tracking/core/clustering.h"
 #include "lidar_tracking/core/drivable_area.h"
+#include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/core/ground_segmentation.h"
 #include "lidar_tracking/core/prefilter.h"
 
@@ -876,6 +877,129 @@ TEST(DetectObjects, SliversBesideAVehicleJoinItsCluster)
   boxes = detect(post, cfg, clusters);
   ASSERT_EQ(boxes.size(), 2u);
   EXPECT_NE(boxes[1].label, kClassUnknown);
+}
+
+namespace
+{
+/// Ground points on the plane z = -1.7 + 0.05 x over x in [x0, x1], y in [-10, 10] (25 cm
+/// apart), none inside the hole [hx0, hx1] x [hy0, hy1] (the ground an object hides); all
+/// marked as ground in @p mask.
+void addSlopedGround(Cloud& c, std::vector<uint8_t>& mask, float x0, float x1, float hx0, float hx1, float hy0,
+                     float hy1)
+{
+  for (float x = x0; x <= x1; x += 0.25f)
+    for (float y = -10.0f; y <= 10.0f; y += 0.25f)
+      if (!(x >= hx0 && x <= hx1 && y >= hy0 && y <= hy1))
+      {
+        c.points.push_back(pt(x, y, -1.7f + 0.05f * x));
+        mask.push_back(1);
+      }
+}
+}  // namespace
+
+// The grid holds the mean ground height per cell; around a hole it gives the plane's height
+// there from the cells beside it; far from any ground, nothing; non-ground points do not count.
+TEST(GroundGrid, LocalHeightAroundAHole)
+{
+  Cloud c;
+  std::vector<uint8_t> mask;
+  addSlopedGround(c, mask, 0.0f, 40.0f, 18.0f, 22.0f, -1.0f, 1.0f);
+  c.points.push_back(pt(20.0f, 0.0f, 5.0f));  // a non-ground point in the hole
+  mask.push_back(0);
+  GroundHeightGrid grid;
+  buildGroundGrid(c, mask, 1.0f, 120.0f, grid);
+  ASSERT_FALSE(grid.empty());
+  EXPECT_TRUE(std::isnan(grid.z[static_cast<std::size_t>(-grid.origin_y) * grid.width + 20]));  // cell [20, 21) x [0, 1)
+  const float h = grid.heightNear(Eigen::Vector2f(18.5f, -0.5f), Eigen::Vector2f(21.5f, 0.5f), 2.0f);
+  EXPECT_NEAR(h, -1.7f + 0.05f * 20.0f, 0.06f);
+  // On the slope the local height differs from the sensor's: 2 m higher at x = 40 than at 0.
+  EXPECT_NEAR(grid.heightNear(Eigen::Vector2f(38.0f, -1.0f), Eigen::Vector2f(39.0f, 1.0f), 1.0f), -1.7f + 0.05f * 38.5f,
+              0.1f);
+  EXPECT_TRUE(std::isnan(grid.heightNear(Eigen::Vector2f(60.0f, 30.0f), Eigen::Vector2f(62.0f, 31.0f), 2.0f)));
+  std::vector<uint8_t> short_mask(3, 1);
+  EXPECT_THROW(buildGroundGrid(c, short_mask, 1.0f, 120.0f, grid), std::invalid_argument);
+  std::vector<uint8_t> none(c.size(), 0);
+  buildGroundGrid(c, none, 1.0f, 120.0f, grid);
+  EXPECT_TRUE(grid.empty());
+  EXPECT_TRUE(std::isnan(grid.heightNear(Eigen::Vector2f(0.0f, 0.0f), Eigen::Vector2f(1.0f, 1.0f), 2.0f)));
+}
+
+// A far car seen through two rings of its body only (0.4-0.9 m above a sloped road): by its
+// points it is 0.5 m tall and no car; standing on the local ground it is 0.9 m tall, a car. A
+// flat patch of roof 1.4 m up (seen over an occluder) stands on the ground too but shows no
+// height of its own and is no vehicle; without ground near, heights stay the points' extent.
+TEST(DetectObjects, BoxesStandOnTheLocalGround)
+{
+  const float gx = -1.7f + 0.05f * 30.0f;  // ground height at x = 30
+  Cloud car;
+  addSlab(car, 28.0f, 32.2f, 0.0f, 0.0f, gx + 0.4f, gx + 0.9f);   // side
+  addSlab(car, 28.0f, 28.0f, 0.0f, 1.7f, gx + 0.4f, gx + 0.9f);   // rear
+  Cloud ground;
+  std::vector<uint8_t> mask;
+  addSlopedGround(ground, mask, 0.0f, 50.0f, 27.5f, 33.0f, -0.5f, 2.5f);
+  GroundHeightGrid grid;
+  buildGroundGrid(ground, mask, 1.0f, 120.0f, grid);
+  auto detect = [](const Cloud& c, const GroundHeightGrid* g, float min_points_height = 0.25f) {
+    Clusters clusters = fixedThresholdClusters(c);
+    EXPECT_EQ(clusters.size(), 1u);
+    std::vector<ClassifiedBox> boxes;
+    ClassifierConfig cfg;
+    cfg.vehicle_min_points_height = min_points_height;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f, g);
+    EXPECT_EQ(boxes.size(), 1u);
+    return boxes.empty() ? ClassifiedBox() : boxes[0];
+  };
+  const ClassifiedBox by_points = detect(car, nullptr), grounded = detect(car, &grid);
+  EXPECT_NEAR(by_points.box.dimensions.z(), 0.5f, 0.02f);
+  EXPECT_EQ(by_points.label, kClassUnknown);
+  EXPECT_EQ(grounded.label, kClassCar);
+  EXPECT_NEAR(grounded.box.dimensions.z(), 0.9f, 0.06f);
+  EXPECT_NEAR(grounded.box.min_z, gx, 0.06f);
+  EXPECT_NEAR(grounded.box.lowest_z, gx + 0.4f, 1e-3f);
+  EXPECT_NEAR(grounded.box.center.z(), gx + 0.45f, 0.03f);
+  EXPECT_NEAR(grounded.box.dimensions.x(), by_points.box.dimensions.x(), 1e-4f);  // footprint unchanged
+
+  Cloud roof;
+  addSlab(roof, 29.0f, 31.4f, 0.2f, 1.4f, gx + 1.4f, gx + 1.4f);
+  const ClassifiedBox patch = detect(roof, &grid);
+  EXPECT_NEAR(patch.box.dimensions.z(), 1.4f, 0.06f);
+  EXPECT_FALSE(isVehicleClass(patch.label));
+  EXPECT_EQ(detect(roof, &grid, 0.0f).label, kClassCar);  // what the points-height rule prevents
+
+  Cloud far_car = car;  // the same car where the grid has no ground within 2 m
+  for (auto& p : far_car.points)
+    p.y += 40.0f;
+  EXPECT_NEAR(detect(far_car, &grid).box.dimensions.z(), 0.5f, 0.02f);
+}
+
+// A car ahead seen end-on through sparse rings: its rear face (bumper and body, 0.6 m of points)
+// and the line of its roof 0.5 m beyond, 1.7 m wide. Neither alone is an end face (too little
+// height of points); joined they have a cyclist's size seen side-on, and as an end face the
+// joined box becomes one car along the ray.
+TEST(DetectObjects, RearFaceAndRoofLineJoinIntoAnEndFace)
+{
+  const float gz = -1.73f;
+  Cloud c;
+  addSlab(c, 20.0f, 20.0f, -0.85f, 0.85f, gz + 0.3f, gz + 0.9f);
+  addSlab(c, 20.5f, 20.5f, -0.8f, 0.8f, gz + 1.3f, gz + 1.45f);
+  Cloud ground;
+  std::vector<uint8_t> mask;
+  for (float x = 2.0f; x <= 40.0f; x += 0.25f)
+    for (float y = -6.0f; y <= 6.0f; y += 0.25f)
+      if (!(x > 19.5f && x < 25.0f && std::fabs(y) < 1.2f))
+        ground.points.push_back(pt(x, y, gz)), mask.push_back(1);
+  GroundHeightGrid grid;
+  buildGroundGrid(ground, mask, 1.0f, 120.0f, grid);
+  Clusters clusters = fixedThresholdClusters(c);
+  ASSERT_EQ(clusters.size(), 2u);
+  std::vector<ClassifiedBox> boxes;
+  detectObjects(c, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes, 0.04f, &grid);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassCar);
+  EXPECT_NEAR(std::remainder(boxes[0].box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);  // along the ray
+  EXPECT_NEAR(boxes[0].box.dimensions.x(), 4.0f, 1e-3f);
+  EXPECT_NEAR(boxes[0].box.center.x(), 20.0f + 2.0f, 0.1f);
+  EXPECT_EQ(boxes[0].box.num_points, c.size());
 }
 
 TEST(DetectObjects, TwoParkedCarsStayTwo)

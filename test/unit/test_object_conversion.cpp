@@ -54,3 +54,34 @@ TEST(ObjectConversion, RelativeVelocityOfATurningEgo)
                                                       Eigen::Vector3d::Zero(), Eigen::Vector3d(10, 0, 0), 0.5);
   EXPECT_NEAR(still.x(), -8.0, 1e-12);
 }
+
+TEST(ObjectConversion, GroundGridRoundTripAndMalformedMessages)
+{
+  GroundHeightGrid grid;
+  grid.origin_x = -3.0f, grid.origin_y = 2.0f, grid.resolution = 0.5f, grid.width = 3, grid.height = 2;
+  grid.z = { 0.1f, std::nanf(""), 0.3f, 0.4f, 0.5f, 0.6f };
+  lidar_tracking::GroundGrid msg;
+  toMsg(grid, msg);
+  GroundHeightGrid back;
+  ASSERT_TRUE(fromMsg(msg, back));
+  EXPECT_EQ(back.width, 3);
+  EXPECT_EQ(back.height, 2);
+  EXPECT_FLOAT_EQ(back.origin_x, -3.0f);
+  EXPECT_FLOAT_EQ(back.resolution, 0.5f);
+  EXPECT_TRUE(std::isnan(back.z[1]));
+  EXPECT_FLOAT_EQ(back.z[5], 0.6f);
+  // Sizes that disagree, no resolution or no origin: refused, the grid untouched.
+  lidar_tracking::GroundGrid bad = msg;
+  bad.heights.pop_back();
+  EXPECT_FALSE(fromMsg(bad, back));
+  bad = msg;
+  bad.width = 0xFFFFFFFFu;
+  EXPECT_FALSE(fromMsg(bad, back));
+  bad = msg;
+  bad.resolution = 0.0f;
+  EXPECT_FALSE(fromMsg(bad, back));
+  bad = msg;
+  bad.origin_x = std::nanf("");
+  EXPECT_FALSE(fromMsg(bad, back));
+  EXPECT_EQ(back.width, 3);
+}

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lidar_tracking/core/clustering.h"
+#include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/object_class.h"
 #include "lidar_tracking/point_types.h"
 
@@ -23,7 +24,10 @@ struct FittedBox
   float yaw = 0.0f;                                      ///< heading, in (-pi/2, pi/2] (180 deg ambiguous)
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();    ///< mean of the points
   std::vector<Eigen::Vector2f> footprint;                ///< convex hull in x-y, counter-clockwise
-  float min_z = 0.0f;                                    ///< lowest point
+  float min_z = 0.0f;                                    ///< box bottom: the lowest point, or the local ground (standOnGround)
+  float lowest_z = 0.0f;                                 ///< the lowest point
+  /// Height of the points themselves (highest minus lowest), whatever the box's bottom.
+  float pointsHeight() const { return min_z + dimensions.z() - lowest_z; }
   uint32_t num_points = 0;
   /// Extent along the box's length of the points in its lowest base_band metres, over the
   /// length: about 1 for a car (its body spans it just above the wheels), small for a tree whose
@@ -103,8 +107,13 @@ struct ClassifierConfig
   /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen
   /// through its trunk and the underside of its canopy has a car's size but no base.
   float vehicle_min_base_fraction = 0.3f;
+  /// A car, truck or bus needs points spanning at least this height (m): a box standing on the
+  /// ground (standOnGround) is as tall as a car even when all it shows is a flat patch of roof
+  /// seen over an occluder, which says nothing of where the car is.
+  float vehicle_min_points_height = 0.25f;
   /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the
   /// car's max width) but at most end_face_max_depth deep, no taller than end_face_max_height,
+  /// whose points span at least a car's min_height (a face, not a roof line over the ground),
   /// with a vehicle base, whose long side faces the sensor (within 30 deg of square to the ray
   /// from the cloud's origin). With end_face_as_car such a box becomes a car whose heading is
   /// along the ray, end_face_length long: the visible face stays where it is and the box
@@ -119,7 +128,18 @@ struct ClassifierConfig
   float absorb_margin = 1.0f;
   int absorb_max_points = 40;
   float absorb_max_extent = 1.0f;
+  /// With a ground grid (detectObjects), a box's bottom is the local ground: the median ground
+  /// height of the grid cells within this distance of its footprint (m).
+  float ground_search_radius = 2.0f;
 };
+
+/**
+ * @brief Extends @p box down to the local ground when @p ground knows it within @p radius of the
+ * box's footprint and it lies below the box's lowest point: the height is then measured from the
+ * ground the object stands on (min_z, centre and height change; the footprint does not). A box
+ * without ground near it keeps its points' z extent. True when the box changed.
+ */
+bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius);
 
 /// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.
 uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence);
@@ -146,8 +166,12 @@ struct ClassifiedBox
  * clusters concatenated, in order of their smallest point index) and @p out holds one entry per
  * resulting cluster. merge_gap <= 0 disables the merging. With @p merge_gap_range_factor > 0 the gap
  * grows with range as the clustering threshold does: max(merge_gap, factor * range of the nearer
- * box's nearest corner), since a far car's slabs lie farther apart.
+ * box's nearest corner), since a far car's slabs lie farther apart. With @p ground (the ground
+ * stage's grid of the same sweep, same frame) every box stands on the local ground before it is
+ * classified (standOnGround, within cfg.ground_search_radius); without it, heights are the
+ * points' z extent.
  */
 void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
-                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor = 0.0f);
+                   float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor = 0.0f,
+                   const GroundHeightGrid* ground = nullptr);
 }  // namespace lidar_tracking

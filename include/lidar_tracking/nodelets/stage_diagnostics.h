@@ -10,6 +10,7 @@
 #include <ros/ros.h>
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -28,6 +29,9 @@ public:
   void processed(double ms);
   /// Counts a message that was rejected or could not be processed, with the reason.
   void dropped(const std::string& reason);
+  /// Counts an event of the stage's own (shown as the key with its count), e.g. a sweep
+  /// processed without some optional input.
+  void count(const std::string& key);
 
 private:
   void produce(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -41,6 +45,7 @@ private:
   uint64_t received_ = 0, processed_ = 0, dropped_ = 0;
   double last_ms_ = 0.0, max_ms_ = 0.0, sum_ms_ = 0.0;
   std::string last_drop_reason_;
+  std::map<std::string, uint64_t> counts_;
 };
 
 /// Wall-clock stopwatch in milliseconds.

@@ -10,8 +10,10 @@
 #include <Eigen/Core>
 
 #include "lidar_tracking/DetectedObject.h"
+#include "lidar_tracking/GroundGrid.h"
 #include "lidar_tracking/TrackedObject.h"
 #include "lidar_tracking/core/box_fitting.h"
+#include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/tracking/tracking_types.h"
 
 namespace lidar_tracking
@@ -23,6 +25,11 @@ double quaternionToYaw(const geometry_msgs::Quaternion& q);
 
 /// Fills the geometry of a DetectedObject from a fitted box.
 void toMsg(const FittedBox& box, DetectedObject& msg);
+
+/// Ground grid to and from its message (header left to the caller).
+void toMsg(const GroundHeightGrid& grid, lidar_tracking::GroundGrid& msg);
+/// False (and @p grid untouched) when the message's sizes disagree: heights must hold width x height values.
+bool fromMsg(const lidar_tracking::GroundGrid& msg, GroundHeightGrid& grid);
 
 /// Fills a TrackedObject from a tracker output (all but velocity_relative, which needs the ego).
 void toMsg(const TrackOutput& track, TrackedObject& msg);

@@ -551,9 +551,10 @@ bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius)
 uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence)
 {
   confidence = 0.5f;
-  if (cfg.pedestrian.fits(box.dimensions))
+  const bool person_height = box.pointsHeight() >= cfg.person_min_points_height;
+  if (person_height && cfg.pedestrian.fits(box.dimensions))
     return kClassPedestrian;
-  if (cfg.cyclist.fits(box.dimensions))
+  if (person_height && cfg.cyclist.fits(box.dimensions))
     return kClassCyclist;
   if (box.base_fraction >= cfg.vehicle_min_base_fraction && box.pointsHeight() >= cfg.vehicle_min_points_height)
   {

@@ -47,6 +47,7 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
   const int nt = static_cast<int>(tracks_.size()), nd = static_cast<int>(detections.size());
   cost_.setConstant(nt, nd, kForbidden);
   const double max_d2 = cfg_.max_gate_distance * cfg_.max_gate_distance;
+  const double min_d2 = cfg_.min_gate_distance * cfg_.min_gate_distance;
   for (int i = 0; i < nt; ++i)
   {
     const Track& t = tracks_[i];
@@ -61,7 +62,7 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
           !((!untracked && labelsCompatible(label, detections[j].label)) || t.takesPartialView(detections[j], cfg_)))
         continue;
       const double m2 = t.gateDistance(detections[j], sensor, cfg_);
-      if (m2 <= cfg_.gate_chi2)
+      if (m2 <= cfg_.gate_chi2 || (d.squaredNorm() <= min_d2 && !t.isStill(cfg_)))
         cost_(i, j) = m2 + t.yawCost(detections[j], cfg_);
     }
   }

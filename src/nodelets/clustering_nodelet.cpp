@@ -58,6 +58,7 @@ private:
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
+    classifier_.person_min_points_height = paramFloat(pnh, "person_min_points_height", classifier_.person_min_points_height);
     pnh.param("end_face_as_car", classifier_.end_face_as_car, classifier_.end_face_as_car);
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
     classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
@@ -177,6 +178,7 @@ private:
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);
+    classifier_.person_min_points_height = static_cast<float>(c.person_min_points_height);
     classifier_.end_face_as_car = c.end_face_as_car;
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
     classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);

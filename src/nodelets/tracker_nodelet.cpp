@@ -48,6 +48,7 @@ private:
     pnh.param("still_speed", cfg.still_speed, cfg.still_speed);
     pnh.param("gate_chi2", cfg.gate_chi2, cfg.gate_chi2);
     pnh.param("max_gate_distance", cfg.max_gate_distance, cfg.max_gate_distance);
+    pnh.param("min_gate_distance", cfg.min_gate_distance, cfg.min_gate_distance);
     pnh.param("max_dt", cfg.max_dt, cfg.max_dt);
     pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
     pnh.param("min_class_share", cfg.min_class_share, cfg.min_class_share);
@@ -74,7 +75,8 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0))
+    if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+        !(cfg.min_gate_distance >= 0))
     {
       NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gates > 0); using defaults");
       cfg = TrackerConfig();
@@ -142,6 +144,7 @@ private:
     next.vehicle_min_width = c.vehicle_min_width;
     next.gate_chi2 = c.gate_chi2;
     next.max_gate_distance = c.max_gate_distance;
+    next.min_gate_distance = c.min_gate_distance;
     next.max_dt = c.max_dt;
     next.publish_tentative = c.publish_tentative;
     next.min_class_share = c.min_class_share;

@@ -68,6 +68,9 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # Then joined fragments may be end faces and vehicles need 0.25 m of points: scenario MOTA 0.690
 # -> 0.692, HOTA 0.743 -> 0.744, IDS 3 -> 4; KITTI unchanged. Standing boxes on the ground grid
 # (use_ground_grid) would break the parked speed and split ceilings (0.136, 0.216): left off.
+# Then moving tracks gate at least 1 m (min_gate_distance): scenario and KITTI vehicles
+# unchanged; KITTI cyclist HOTA 0.709 -> 0.752, its all-track yaw-rate RMSE 0.112 -> 0.149
+# (under 0.16). Cyclist HOTA threshold raised.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.66, "tracking.vehicle.HOTA": 0.72, "tracking.cyclist.HOTA": 0.40,
@@ -77,7 +80,7 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
                 "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.19}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.65,
-             "tracking.vehicle.HOTA": 0.54, "tracking.cyclist.HOTA": 0.60,
+             "tracking.vehicle.HOTA": 0.54, "tracking.cyclist.HOTA": 0.70,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
 KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.70}  # issue 7's target; first met at 0.714

@@ -927,7 +927,8 @@ TEST(GroundGrid, LocalHeightAroundAHole)
 // A far car seen through two rings of its body only (0.4-0.9 m above a sloped road): by its
 // points it is 0.5 m tall and no car; standing on the local ground it is 0.9 m tall, a car. A
 // flat patch of roof 1.4 m up (seen over an occluder) stands on the ground too but shows no
-// height of its own and is no vehicle; without ground near, heights stay the points' extent.
+// height of its own and is no vehicle, nor is a window pillar a pedestrian; without ground near,
+// heights stay the points' extent.
 TEST(DetectObjects, BoxesStandOnTheLocalGround)
 {
   const float gx = -1.7f + 0.05f * 30.0f;  // ground height at x = 30
@@ -965,6 +966,22 @@ TEST(DetectObjects, BoxesStandOnTheLocalGround)
   EXPECT_NEAR(patch.box.dimensions.z(), 1.4f, 0.06f);
   EXPECT_FALSE(isVehicleClass(patch.label));
   EXPECT_EQ(detect(roof, &grid, 0.0f).label, kClassCar);  // what the points-height rule prevents
+
+  // A window pillar, 0.4 m of points under the roof, stands on the ground as tall as a person:
+  // no pedestrian, unless person_min_points_height is off.
+  Cloud pillar;
+  addSlab(pillar, 30.0f, 30.4f, 0.0f, 0.15f, gx + 1.0f, gx + 1.4f);
+  for (float min_height : { 0.7f, 0.0f })
+  {
+    Clusters clusters = fixedThresholdClusters(pillar);
+    ClassifierConfig cfg;
+    cfg.person_min_points_height = min_height;
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(pillar, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f, &grid);
+    ASSERT_EQ(boxes.size(), 1u);
+    EXPECT_NEAR(boxes[0].box.dimensions.z(), 1.4f, 0.06f);
+    EXPECT_EQ(boxes[0].label == kClassPedestrian, min_height == 0.0f) << "person_min_points_height " << min_height;
+  }
 
   Cloud far_car = car;  // the same car where the grid has no ground within 2 m
   for (auto& p : far_car.points)

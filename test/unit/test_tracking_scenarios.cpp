@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -598,6 +600,51 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
   EXPECT_GT(fixed.worst, 1.0);
   EXPECT_LT(adaptive.rms, 0.85 * fixed.rms);
   EXPECT_LE(adaptive.worst, fixed.worst + 1e-6);
+}
+
+// A car driven steadily for 12 s has so small a covariance that, once it brakes hard, its
+// detections fall outside gate_chi2 within a metre of the prediction: without min_gate_distance
+// its track coasts and the car is re-born under a new id; with it, one id throughout. A still
+// track does not get the wider gate (a parked car's track must not take clutter beside it).
+TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
+{
+  auto ids = [](double min_gate) {
+    TrackerConfig cfg;
+    cfg.min_gate_distance = min_gate;
+    MultiObjectTracker trk(cfg);
+    const Eigen::Vector3d sensor(0, 0, 1.7);
+    double x = 10, v = 13;
+    std::set<uint32_t> seen;
+    for (int k = 0; k < 180; ++k)
+    {
+      const double t = k * kDt;
+      for (const auto& o : trk.update(t, { car(x, 3.5, 0) }, sensor))
+        if (k > 10)
+          seen.insert(o.id);
+      const double a = (t >= 12.0 && v > 2.0) ? -7.0 : 0.0;
+      x += v * kDt + 0.5 * a * kDt * kDt;
+      v = std::max(2.0, v + a * kDt);
+    }
+    return seen.size();
+  };
+  EXPECT_GT(ids(0.0), 1u);
+  EXPECT_EQ(ids(1.0), 1u);
+
+  // A still track keeps the chi-square gate: a parked car's track does not take a detection
+  // 0.9 m beside it, whatever min_gate_distance.
+  TrackerConfig cfg;
+  cfg.min_gate_distance = 1.0;
+  MultiObjectTracker trk(cfg);
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  uint32_t parked = 0;
+  for (int k = 0; k < 60; ++k)
+    for (const auto& o : trk.update(k * kDt, { car(20, 3.5, 0) }, sensor))
+      parked = o.id;
+  ASSERT_NE(parked, 0u);
+  bool took = false;
+  for (const auto& o : trk.update(60 * kDt, { car(20.9, 3.5, 0) }, sensor))
+    took = took || (o.id == parked && o.hits > 60);
+  EXPECT_FALSE(took);
 }
 
 // The IMM's optional agile CTRV filter (imm_agile_accel_scale): with the manoeuvre adaptation

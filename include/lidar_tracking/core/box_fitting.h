@@ -111,6 +111,9 @@ struct ClassifierConfig
   /// ground (standOnGround) is as tall as a car even when all it shows is a flat patch of roof
   /// seen over an occluder, which says nothing of where the car is.
   float vehicle_min_points_height = 0.25f;
+  /// A pedestrian or cyclist box needs its points to span at least this height (m): standing on
+  /// the ground, a car's window pillar (0.4 m of points under its roof) has a person's size.
+  float person_min_points_height = 0.7f;
   /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the
   /// car's max width) but at most end_face_max_depth deep, no taller than end_face_max_height,
   /// whose points span at least a car's min_height (a face, not a roof line over the ground),

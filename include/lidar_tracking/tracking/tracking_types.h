@@ -70,6 +70,12 @@ struct TrackerConfig
   int tentative_max_misses = 1;
   double gate_chi2 = 9.21;         ///< Mahalanobis gate on BEV position (2 dof, 99 %)
   double max_gate_distance = 4.0;  ///< and a hard distance gate (m)
+  /// A compatible detection whose centre is within this distance (m) of a moving track passes
+  /// the gate whatever its Mahalanobis distance: a long-tracked steady car has so small a
+  /// covariance that, once it brakes or accelerates, it falls out of gate_chi2 half a metre off,
+  /// coasts and is re-born under a new id. Still tracks keep the chi-square gate (a parked car's
+  /// track taking the clutter beside it kept false tracks alive on KITTI). 0 = off.
+  double min_gate_distance = 1.0;
   /// A gap between sweeps larger than this (s) drops every track: after it a prediction is
   /// meaningless and a stale track would steal a new object's detections.
   double max_dt = 1.0;

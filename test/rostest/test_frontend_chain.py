@@ -6,7 +6,10 @@ flat ground (1), a post standing on the road (1001), a post on the road as the m
 through the transform (1002), a post that the transform moves off the road (1003), a point of the
 ego vehicle's body (1004). The drivable area is a 10 m wide strip |y| <= 5 in `map`; map ->
 base_link is a 3 m shift in -y, published only after the sweep. Expected out of points_roi:
-all of 1001 and 1002, none of the rest (ground at most 1 %, it is removed by zone_pca).
+all of 1001 and 1002, none of the rest (ground at most 1 %, it is removed by zone_pca). The
+ground stage's ground_grid of the sweep holds the ground's height (-1.73 m in the lidar frame);
+the clustering stage, with use_ground_grid, reports post 1001 (points 0.3-1.4 m above the ground)
+as a box from the ground up: 1.4 m tall, its bottom at -1.73 m.
 """
 import struct
 import threading
@@ -18,6 +21,7 @@ import rospy
 import rostest
 import tf2_ros
 from geometry_msgs.msg import TransformStamped
+from lidar_tracking.msg import DetectedObjectArray, GroundGrid
 from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import PointCloud2, PointField
 
@@ -68,6 +72,19 @@ class FrontendChain(unittest.TestCase):
                 got.append(msg)
                 cv.notify_all()
         rospy.Subscriber("/ft/points_roi", PointCloud2, on_roi)
+        grids, detections = [], []
+
+        def on_grid(msg):
+            with cv:
+                grids.append(msg)
+                cv.notify_all()
+
+        def on_detections(msg):
+            with cv:
+                detections.append(msg)
+                cv.notify_all()
+        rospy.Subscriber("/ft/ground_grid", GroundGrid, on_grid)
+        rospy.Subscriber("/ft/detections", DetectedObjectArray, on_detections)
         grid = OccupancyGrid()
         grid.header.frame_id = "map"
         grid.info.resolution, grid.info.width, grid.info.height = 1.0, 100, 100
@@ -107,6 +124,24 @@ class FrontendChain(unittest.TestCase):
         for k in (1003, 1004):
             self.assertEqual(int((lab == k).sum()), 0, "points %d should be gone" % k)
         self.assertLessEqual(int((lab == 1).sum()), int((labels == 1).sum()) // 100, "ground left in the output")
+
+        with cv:
+            cv.wait_for(lambda: grids and detections, timeout=10.0)
+            self.assertTrue(grids, "no ground_grid")
+            self.assertTrue(detections, "no detections")
+            g, dets = grids[0], detections[0]
+        self.assertEqual(g.header.stamp, out.header.stamp)  # the sweep's, as PCL keeps it (microseconds)
+        self.assertEqual(g.header.frame_id, "lidar")
+        self.assertEqual(len(g.heights), g.width * g.height)
+        h = np.array(g.heights).reshape(g.height, g.width)
+        ix, iy = int((5.0 - g.origin_x) // g.resolution), int((0.0 - g.origin_y) // g.resolution)
+        self.assertAlmostEqual(float(h[iy, ix]), -H, delta=0.02)
+        self.assertEqual(dets.header.stamp, out.header.stamp)
+        post_box = [o for o in dets.objects if abs(o.pose.position.x - 10.0) < 0.5 and abs(o.pose.position.y) < 0.5]
+        self.assertTrue(post_box, "post 1001 not detected")  # its two faces, 0.6 m apart, are two clusters
+        for o in post_box:
+            self.assertAlmostEqual(o.dimensions.z, 1.4, delta=0.05)  # 1.1 by its points alone
+            self.assertAlmostEqual(o.pose.position.z, -H + 0.7, delta=0.05)
 
 
 if __name__ == "__main__":

@@ -71,6 +71,10 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # Then moving tracks gate at least 1 m (min_gate_distance): scenario and KITTI vehicles
 # unchanged; KITTI cyclist HOTA 0.709 -> 0.752, its all-track yaw-rate RMSE 0.112 -> 0.149
 # (under 0.16). Cyclist HOTA threshold raised.
+# Then a car's box is at most 2.1 m tall (was 2.4): KITTI vehicle MOTA 0.694 -> 0.852 (0.714 ->
+# 0.878 within 40 m), HOTA 0.576 -> 0.614 (a 2.2 m tall clutter object was a car track);
+# scenario MOTA 0.692 -> 0.695, HOTA 0.744 -> 0.746, IDS 4 -> 3, parked speed p95 0.079 -> 0.063.
+# KITTI vehicle MOTA / HOTA and the 40 m MOTA thresholds raised.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.66, "tracking.vehicle.HOTA": 0.72, "tracking.cyclist.HOTA": 0.40,
@@ -79,11 +83,11 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
                 "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.19}
-KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.65,
-             "tracking.vehicle.HOTA": 0.54, "tracking.cyclist.HOTA": 0.70,
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.80,
+             "tracking.vehicle.HOTA": 0.60, "tracking.cyclist.HOTA": 0.70,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
-KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.70}  # issue 7's target; first met at 0.714
+KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.85}  # issue 7's target 0.7; first met at 0.714, now 0.878
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,
              "state.yaw_rate_rmse": 0.16, "state.vehicle_yaw_rate_rmse": 0.14, "tracking.vehicle.IDS": 2}
 

@@ -43,13 +43,18 @@ void buildGroundGrid(const Cloud& cloud, const std::vector<uint8_t>& is_ground, 
   if (is_ground.size() != cloud.size())
     throw std::invalid_argument("ground grid: mask and cloud differ in size");
   grid.resolution = resolution;
+  // The points the grid holds: ground, finite, within max_range in x and y.
+  const auto counted = [&](std::size_t i) {
+    const auto& p = cloud.points[i];
+    return is_ground[i] && std::fabs(p.x) <= max_range && std::fabs(p.y) <= max_range && std::isfinite(p.z);
+  };
   float lo_x = std::numeric_limits<float>::max(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;
   const std::size_t n = cloud.size();
   for (std::size_t i = 0; i < n; ++i)
   {
-    const auto& p = cloud.points[i];
-    if (!is_ground[i] || !(std::fabs(p.x) <= max_range) || !(std::fabs(p.y) <= max_range) || !std::isfinite(p.z))
+    if (!counted(i))
       continue;
+    const auto& p = cloud.points[i];
     lo_x = std::min(lo_x, p.x), hi_x = std::max(hi_x, p.x);
     lo_y = std::min(lo_y, p.y), hi_y = std::max(hi_y, p.y);
   }
@@ -71,9 +76,9 @@ void buildGroundGrid(const Cloud& cloud, const std::vector<uint8_t>& is_ground, 
   const float inv = 1.0f / resolution;
   for (std::size_t i = 0; i < n; ++i)
   {
-    const auto& p = cloud.points[i];
-    if (!is_ground[i] || !(std::fabs(p.x) <= max_range) || !(std::fabs(p.y) <= max_range) || !std::isfinite(p.z))
+    if (!counted(i))
       continue;
+    const auto& p = cloud.points[i];
     const int ix = std::min(grid.width - 1, static_cast<int>((p.x - grid.origin_x) * inv));
     const int iy = std::min(grid.height - 1, static_cast<int>((p.y - grid.origin_y) * inv));
     const std::size_t c = static_cast<std::size_t>(iy) * grid.width + ix;

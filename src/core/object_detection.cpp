@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "lidar_tracking/core/box_fitting.h"
 #include "lidar_tracking/core/disjoint_set.h"
@@ -143,15 +144,19 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
                    float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor,
                    const GroundHeightGrid* ground)
 {
+  // Every fitted box, single or joined, stands on the ground (when known) before it is classified.
+  const auto classified = [&](FittedBox box) {
+    ClassifiedBox b;
+    b.box = std::move(box);
+    if (ground)
+      standOnGround(b.box, *ground, cfg.ground_search_radius);
+    b.label = classify(b.box, cfg, b.confidence);
+    return b;
+  };
   const std::size_t n = clusters.size();
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-  {
-    out[i].box = fitBox(cloud, clusters[i], angle_step_deg);
-    if (ground)
-      standOnGround(out[i].box, *ground, cfg.ground_search_radius);
-    out[i].label = classify(out[i].box, cfg, out[i].confidence);
-  }
+    out[i] = classified(fitBox(cloud, clusters[i], angle_step_deg));
   if (!(merge_gap > 0.0f) || n < 2)
     return;
 
@@ -250,11 +255,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     // Both groups' indices are sorted: a linear merge keeps the union sorted.
     std::vector<int> joined(members[ra].size() + members[rb].size());
     std::merge(members[ra].begin(), members[ra].end(), members[rb].begin(), members[rb].end(), joined.begin());
-    ClassifiedBox merged;
-    merged.box = detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg);
-    if (ground)
-      standOnGround(merged.box, *ground, cfg.ground_search_radius);
-    merged.label = classify(merged.box, cfg, merged.confidence);
+    ClassifiedBox merged =
+        classified(detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg));
     // A car's rear face and its roof line, joined, have a cyclist's size seen side-on.
     if (!isVehicleClass(merged.label))
       endFaceToCar(merged, cfg);

@@ -2,9 +2,9 @@
  * ClusteringNodelet: clusters the non-ground points, fits an oriented box to every cluster,
  * classifies it by size and publishes one DetectedObjectArray per sweep (also for an empty
  * sweep, so that every sweep in gives one message out). The coloured cluster cloud and the
- * markers are only built when somebody listens. Box heights are measured from the local ground
- * of the ground stage's ground_grid of the same sweep (it arrives first); a sweep without one
- * gets heights from its points' z extent, counted in diagnostics.
+ * markers are only built when somebody listens. Box heights are the points' z extent; with
+ * use_ground_grid they are measured from the local ground of the ground stage's ground_grid of
+ * the same sweep (it arrives first), and a sweep without one is counted in diagnostics.
  */
 #include <dynamic_reconfigure/server.h>
 #include <nodelet/nodelet.h>

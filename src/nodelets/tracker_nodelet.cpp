@@ -78,7 +78,8 @@ private:
     if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gates > 0); using defaults");
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gate_chi2 and "
+                    "max_gate_distance > 0, min_gate_distance >= 0); using defaults");
       cfg = TrackerConfig();
     }
     tracker_ = std::make_unique<MultiObjectTracker>(cfg);

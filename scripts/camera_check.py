@@ -226,9 +226,12 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
                 ys, xs = np.nonzero(mask == oid)
                 if xs.size == 0:
                     continue
-                m = (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max()))
-                # Rectangles of pixel centres: grow by half a pixel so one pixel has area 1.
-                value = iou((r[0] - 0.5, r[1] - 0.5, r[2] + 0.5, r[3] + 0.5), (m[0] - 0.5, m[1] - 0.5, m[2] + 0.5, m[3] + 0.5))
+                # Pixel (u, v) covers [u - 0.5, u + 0.5] x [v - 0.5, v + 0.5] and is set when the ray
+                # through its centre hits the object, so the mask's extent as an area is its pixel
+                # centres grown by half a pixel; the projected rectangle is continuous already
+                # (on average a set pixel centre lies half a pixel inside the silhouette's edge).
+                m = (float(xs.min()) - 0.5, float(ys.min()) - 0.5, float(xs.max()) + 0.5, float(ys.max()) + 0.5)
+                value = iou(r, m)
                 all_ious.append(value)
                 occluded = any(d2 < depth and iou(r, r2) > 0 for o2, r2, d2, _, _ in boxes if o2 != oid)
                 if static_px is not None and not occluded:
@@ -236,7 +239,7 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
                     # object occludes it too: a static lidar point nearer than the box, inside it.
                     u, v, d = static_px[:, 0], static_px[:, 1], static_px[:, 2]
                     occluded = bool(np.any((d < depth) & (u > r[0] + 1) & (u < r[2] - 1) & (v > r[1] + 1) & (v < r[3] - 1)))
-                tall = (r[3] - r[1] + 1) >= min_px and (m[3] - m[1] + 1) >= min_px
+                tall = (r[3] - r[1]) >= min_px and (m[3] - m[1]) >= min_px
                 if inside and not occluded and tall:
                     ious.append(value)
                     by_class.setdefault(cls, []).append(value)

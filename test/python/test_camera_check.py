@@ -44,17 +44,21 @@ def test_simulator_boxes_cover_masks_and_mask_filter_keeps_objects(tmp_path):
     p = subprocess.run([make_scenario(), "--preset", "urban_intersection", "--seed", "1", "--duration", "2",
                         "--out", str(bag)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
-    r = run_check(["--bag", str(bag), "--min-px", "40"])["simulator"]
+    r = run_check(["--bag", str(bag)])["simulator"]
     assert r["frames"] == 20
     iou = r["iou_unoccluded"]
-    assert iou["n"] >= 10, r
-    # A box is a little larger than the object's silhouette (wheels inset from the corners,
-    # narrower cabin), so the IoU tops out near 0.9; the projection itself is checked by the
-    # masks lying inside the boxes and the sides agreeing to a pixel.
-    assert iou["median"] >= 0.88, iou
+    assert iou["n"] >= 30, r
+    # A box is a little larger than the object's silhouette (wheels inset from the corners and
+    # round, a narrower cabin), so single boxes may fall below 0.9; the projection itself is
+    # checked by the masks lying inside the boxes and the left / right sides agreeing to half
+    # a pixel (the bottom is the wheels' contact, inside the box's nearest corner).
+    assert iou["mean"] >= 0.9, iou
+    assert iou["median"] >= 0.9, iou
     assert iou["min"] >= 0.8, iou
+    assert r["iou_unoccluded_by_class"]["car"]["mean"] >= 0.92, r["iou_unoccluded_by_class"]
     assert r["mask_inside_box_unoccluded"]["min"] >= 0.99, r
-    for side in ("left", "top", "right"):
-        assert abs(r["side_offset_px_unoccluded"][side]) <= 1.5, r["side_offset_px_unoccluded"]
+    for side in ("left", "right"):
+        assert abs(r["side_offset_px_unoccluded"][side]) <= 0.5, r["side_offset_px_unoccluded"]
+    assert abs(r["side_offset_px_unoccluded"]["top"]) <= 1.0, r["side_offset_px_unoccluded"]
     assert r["survival"]["object"] >= 0.95, r["survival"]
     assert r["survival"]["static"] <= 0.4, r["survival"]

@@ -48,6 +48,15 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
   cost_.setConstant(nt, nd, kForbidden);
   const double max_d2 = cfg_.max_gate_distance * cfg_.max_gate_distance;
   const double min_d2 = cfg_.min_gate_distance * cfg_.min_gate_distance;
+  // How many confirmed tracks cover each detection: a view inside two boxes is ambiguous.
+  covering_.assign(nd, 0);
+  if (cfg_.moving_views_ungated)
+    for (const Track& t : tracks_)
+      if (t.state() != kTrackTentative)
+        for (int j = 0; j < nd; ++j)
+          if ((detections[j].center.head<2>() - t.filter().position()).squaredNorm() <= max_d2 &&
+              t.covers(detections[j], cfg_.partial_view_margin))
+            ++covering_[j];
   for (int i = 0; i < nt; ++i)
   {
     const Track& t = tracks_[i];
@@ -58,12 +67,18 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
       // Cheap tests first: most pairs of a busy scene fail the distance gate.
       const Eigen::Vector2d d = detections[j].center.head<2>() - p;
       const bool untracked = detections[j].label == kClassUnknown && !cfg_.track_unknown;
-      if (d.squaredNorm() > max_d2 ||
-          !((!untracked && labelsCompatible(label, detections[j].label)) || t.takesPartialView(detections[j], cfg_)))
+      const bool compatible = !untracked && labelsCompatible(label, detections[j].label);
+      const bool view = !compatible && t.takesPartialView(detections[j], cfg_);
+      if (d.squaredNorm() > max_d2 || !(compatible || view))
         continue;
       const double m2 = t.gateDistance(detections[j], sensor, cfg_);
-      if (m2 <= cfg_.gate_chi2 || (d.squaredNorm() <= min_d2 && !t.isStill(cfg_)))
-        cost_(i, j) = m2 + t.yawCost(detections[j], cfg_);
+      const bool moving = !t.isStill(cfg_);
+      // A moving vehicle's partial view lies inside its box, so its centre may be half a box
+      // from the track's: it passes at the gate's cost when no other track's box covers it
+      // too (a coasting truck's track drifting over a parked car took the car's end face).
+      const bool own_view = view && moving && cfg_.moving_views_ungated && covering_[j] == 1;
+      if (m2 <= cfg_.gate_chi2 || (d.squaredNorm() <= min_d2 && moving) || own_view)
+        cost_(i, j) = std::min(m2, cfg_.gate_chi2) + t.yawCost(detections[j], cfg_);
     }
   }
 }
@@ -169,7 +184,20 @@ void MultiObjectTracker::reviveLost(const std::vector<Detection>& detections, st
   // Lost tracks x unmatched known-class detections of a compatible class, by squared distance
   // within lost_gate (lost_moving_gate of the prediction for a moving one); the same assignment
   // solver as the live tracks.
+  // A detection that a live confirmed track covers is a view of that object even when it fell
+  // outside the track's gate (a parked car's box shifted by a metre): a lost track predicted
+  // over the gap that takes it steals the live object's view (a passing car's track, lost
+  // beside the ego and predicted 1.7 s on a drifting heading, came back on a parked car at
+  // 10.8 m/s).
   const int nl = static_cast<int>(lost_.size()), nu = static_cast<int>(unmatched.size());
+  std::vector<bool> covered(nu, false);
+  for (int k = 0; k < nu; ++k)
+    for (const Track& live : tracks_)
+      if (live.state() != kTrackTentative && live.covers(detections[unmatched[k]], cfg_.partial_view_margin))
+      {
+        covered[k] = true;
+        break;
+      }
   Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(nl, nu, kForbidden);
   for (int i = 0; i < nl; ++i)
   {
@@ -179,7 +207,7 @@ void MultiObjectTracker::reviveLost(const std::vector<Detection>& detections, st
     for (int k = 0; k < nu; ++k)
     {
       const Detection& d = detections[unmatched[k]];
-      if (d.label == kClassUnknown || !labelsCompatible(t.label(), d.label))
+      if (covered[k] || d.label == kClassUnknown || !labelsCompatible(t.label(), d.label))
         continue;
       const double d2 = (d.center.head<2>() - t.filter().position()).squaredNorm();
       if (d2 <= gate2)

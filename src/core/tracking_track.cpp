@@ -58,7 +58,11 @@ bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) con
   if (det.label == kClassUnknown &&
       !(cfg.vehicle_unknown_views && isStill(cfg)))
     return false;
-  const double m = cfg.partial_view_margin;
+  return covers(det, cfg.partial_view_margin);
+}
+
+bool Track::covers(const Detection& det, double m) const
+{
   if (std::max(det.dimensions.x(), det.dimensions.y()) > dims_.x() + m ||
       std::min(det.dimensions.x(), det.dimensions.y()) > dims_.y() + m)
     return false;

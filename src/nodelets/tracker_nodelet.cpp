@@ -63,6 +63,7 @@ private:
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
+    pnh.param("moving_views_ungated", cfg.moving_views_ungated, cfg.moving_views_ungated);
     pnh.param("vehicle_unknown_views", cfg.vehicle_unknown_views, cfg.vehicle_unknown_views);
     pnh.param("vehicle_min_length", cfg.vehicle_min_length, cfg.vehicle_min_length);
     pnh.param("vehicle_min_width", cfg.vehicle_min_width, cfg.vehicle_min_width);
@@ -140,6 +141,7 @@ private:
     next.still_speed = c.still_speed;
     next.vehicle_partial_views = c.vehicle_partial_views;
     next.partial_view_margin = c.partial_view_margin;
+    next.moving_views_ungated = c.moving_views_ungated;
     next.vehicle_unknown_views = c.vehicle_unknown_views;
     next.vehicle_min_length = c.vehicle_min_length;
     next.vehicle_min_width = c.vehicle_min_width;

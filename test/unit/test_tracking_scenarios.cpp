@@ -557,6 +557,75 @@ TEST(TrackerScenario, LostMovingVehicleIsRevivedAtItsPrediction)
   EXPECT_EQ(run(3.0, 5.0), 0u);  // too far from the prediction
 }
 
+// A car driving at 8 m/s in the lane beside a parked car is hidden and its lost track predicted
+// on; a detection of the parked car shifted 1.3 m along it (outside its track's gate, inside its
+// box) comes up within lost_moving_gate of that prediction. It is a view of the parked car, not the
+// reappearance of the moving one: the lost track stays lost.
+TEST(TrackerScenario, LostMovingTrackDoesNotTakeALiveTracksView)
+{
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  MultiObjectTracker trk;
+  const double parked_x = 57.0, y = 5.0;
+  uint32_t moving_id = 0, parked_id = 0;
+  int k = 0;
+  for (; k < 30; ++k)
+  {
+    const auto out = trk.update(k * kDt, { car(20 + 8.0 * k * kDt, y - 1.8, 0), car(parked_x, y, 0) }, sensor);
+    for (const auto& o : out)
+      (o.velocity.norm() > 4.0 ? moving_id : parked_id) = o.id;
+  }
+  ASSERT_NE(moving_id, 0u);
+  ASSERT_NE(parked_id, 0u);
+  // Hidden from sweep 30: its prediction reaches (55.2, 3.2) at sweep 44, 1.6 m from the
+  // shifted detection at (55.7, 4.7).
+  for (; k < 44; ++k)
+    trk.update(k * kDt, { car(parked_x, y, 0) }, sensor);
+  Detection shifted = car(parked_x - 1.3, y - 0.3, 0, 4.4, 1.8);
+  const auto out = trk.update(k * kDt, { shifted }, sensor);
+  for (const auto& o : out)
+    EXPECT_NE(o.id, moving_id) << "the moving car's lost track took the parked car's view";
+  bool parked_seen = false;
+  for (const auto& o : out)
+    parked_seen = parked_seen || o.id == parked_id;
+  EXPECT_TRUE(parked_seen);
+}
+
+// A car driving east at 8 m/s, long tracked (a small covariance), then seen only by a
+// cyclist-sized slice of its far side, 1.5 m behind and 0.8 m beside the track's centre: outside
+// the chi-square gate and min_gate_distance, inside the box. The track takes it as its own
+// view (moving_views_ungated); off, the track coasts. A slice that a second track's box covers
+// too is nobody's own view.
+TEST(TrackerScenario, MovingVehicleTakesAViewInsideItsBoxOutsideTheGate)
+{
+  auto run = [](bool ungated, bool second_car, double dx = -1.5, double dy = 0.8) {
+    TrackerConfig cfg;
+    cfg.moving_views_ungated = ungated;
+    const Eigen::Vector3d sensor(0, 0, 1.7);
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 40; ++k)
+    {
+      std::vector<Detection> dets{ car(10 + 8.0 * k * kDt, 3, 0) };
+      if (second_car)  // driving alongside 1.8 m away, a little behind
+        dets.push_back(car(10 + 8.0 * k * kDt - 2.0, 4.8, 0));
+      trk.update(k * kDt, dets, sensor);
+    }
+    Detection face = car(10 + 8.0 * k * kDt + dx, 3 + dy, 0, 1.4, 0.4);
+    face.label = kClassCyclist;
+    std::vector<Detection> dets{ face };
+    if (second_car)
+      dets.push_back(car(10 + 8.0 * k * kDt - 2.0, 4.8, 0));
+    trk.update(k * kDt, dets, sensor);
+    std::size_t face_matches = 0;
+    for (const auto& m : trk.lastAssignment().matches)
+      face_matches += m.second == 0 ? 1 : 0;
+    return face_matches;
+  };
+  EXPECT_EQ(run(true, false), 1u);
+  EXPECT_EQ(run(false, false), 0u);
+  EXPECT_EQ(run(true, true), 0u);
+}
+
 // A car at 13 m/s that brakes to 6 m/s at 4 m/s^2 (noiseless detections, 10 Hz): the track's
 // speed lags while it brakes. With the manoeuvre adaptation (maneuver_nis) it catches up sooner
 // once the lag shows in the innovations: a smaller speed error summed over the manoeuvre, and

@@ -97,6 +97,7 @@ private:
   double last_stamp_ = 0;
   ResetReason last_reason_ = ResetReason::None;
   Eigen::MatrixXd cost_;
+  std::vector<int> covering_;  ///< per detection: confirmed tracks whose box covers it (buildCostMatrix)
   Assignment last_assignment_;
   std::vector<Detection> known_;  ///< the detections used when unknown ones are left out
   /// Confirmed vehicle tracks past their misses (TrackerConfig::lost_max_age,

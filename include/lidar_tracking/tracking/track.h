@@ -58,6 +58,9 @@ public:
   /// A detection of another class group than this vehicle track's (or unknown, when unknown
   /// detections are not tracked): what takesPartialView() lets through is such a view.
   bool isPartialView(const Detection& det, const TrackerConfig& cfg) const;
+  /// @p det is no larger than this track's box (plus @p margin) and its centre lies inside the
+  /// box (plus @p margin): a view of this object, whatever its class.
+  bool covers(const Detection& det, double margin) const;
   /// Slower than cfg.still_speed: coasts for still_max_misses, takes unknown fragments as views.
   bool isStill(const TrackerConfig& cfg) const;
 

@@ -119,6 +119,9 @@ struct TrackerConfig
   /// (with 4x the noise) but not the heading or size.
   bool vehicle_partial_views = true;
   double partial_view_margin = 0.3;
+  /// A moving vehicle track takes such a view whatever its Mahalanobis distance (at the gate's
+  /// cost): a face lies inside the box, up to half a box from the centre.
+  bool moving_views_ungated = true;
   /// With track_unknown false: unknown-class detections reach the association too, but only as
   /// such partial views of a vehicle track (they never start a track).
   bool vehicle_unknown_views = true;

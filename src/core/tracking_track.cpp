@@ -121,6 +121,31 @@ Track::Measurement Track::measure(const Detection& det, const Eigen::Vector3d* s
                                   const TrackerConfig& cfg) const
 {
   Measurement m;
+  if (sensor && isPartialView(det, cfg))
+  {
+    // A vehicle's face or slice (a cyclist-, pedestrian-sized or unknown box) has its own
+    // heading, not the vehicle's: the view's extent is taken along the track's axes, and the
+    // track's box, unchanged in size, is put with its sensor-facing corner on the view's (a
+    // rear face seen from behind is the box's rear end, half a car length behind the centre).
+    m.yaw = filter_.yaw();
+    const Eigen::Vector2d u(std::cos(m.yaw), std::sin(m.yaw)), n(-u.y(), u.x());
+    const Eigen::Vector2d c_det = det.center.head<2>();
+    const double a = det.yaw - m.yaw, ca = std::abs(std::cos(a)), sa = std::abs(std::sin(a));
+    const double l = det.dimensions.x(), w = det.dimensions.y();
+    const double L = dims_.x(), W = dims_.y();
+    const double eu = std::min(ca * l + sa * w, L), en = std::min(sa * l + ca * w, W);
+    const Eigen::Vector2d r = sensor->head<2>() - c_det;
+    const double sx = signOr(r.dot(u), 1.0), sy = signOr(r.dot(n), 1.0);
+    m.dims = dims_;
+    m.shift = Eigen::Vector2d::Zero();
+    m.z = c_det + sx * (eu - L) / 2 * u + sy * (en - W) / 2 * n;
+    m.R = baseMeasurementNoise(cfg) * (cfg.partial_view_noise_scale * cfg.partial_view_noise_scale);
+    const double anchor_var = 0.25 * cfg.meas_size_std * cfg.meas_size_std;
+    m.R += anchor_var * (u * u.transpose() + n * n.transpose());
+    m.yaw_var = cfg.meas_yaw_std * cfg.meas_yaw_std;
+    m.use_yaw = false;
+    return m;
+  }
   // Box frame: the detection's heading, taken modulo pi nearest the track's, so that length
   // and width of detection and track refer to the same axes.
   m.yaw = MotionFilter::nearestModuloPi(det.yaw, filter_.yaw());
@@ -199,8 +224,9 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // A vehicle's partial view (see takesPartialView). On a still vehicle it is only a sign that
   // the vehicle is still there: the fragment's centre moved a parked car's track by up to half a
   // car length (parked speed p95 0.078 -> 0.119 m/s on the default scenario), so the track keeps
-  // its state and is not counted as missed. A moving vehicle's track takes its position, with 4x
-  // the noise, as a measurement (its motion model needs the position: coasting instead raised
+  // its state and is not counted as missed. A moving vehicle's track takes its position
+  // (anchored on the view's sensor-facing corner, see measure()), with 4x the noise, as a
+  // measurement (its motion model needs the position: coasting instead raised
   // the scenario's vehicle speed RMSE 0.27 -> 0.38 m/s), but not its heading or size (KITTI
   // vehicle MOTP 0.45 -> 0.42 m); the view never votes for its small class.
   const bool partial = isPartialView(det, cfg);

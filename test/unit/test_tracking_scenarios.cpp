@@ -431,6 +431,30 @@ TEST(TrackerScenario, MovingVehicleKeepsItsSizeAndHeadingThroughItsRearFace)
   }
 }
 
+// The same car followed by the ego (the sensor 15 m behind it, 3 m to its right): seen only by
+// its rear face, the track puts its box's rear end on the face, so its centre stays on the
+// car's instead of sliding back toward the face (a KITTI car seen this way at 30 m was tracked
+// 1.5-2 m beside and behind its centre).
+TEST(TrackerScenario, RearFaceViewAnchorsTheBoxOnItsRearEnd)
+{
+  MultiObjectTracker trk;
+  int k = 0;
+  const auto sensorAt = [](int k) { return Eigen::Vector3d(8 * k * kDt - 15.0, 0, 1.7); };
+  for (; k < 20; ++k)
+    trk.update(k * kDt, { car(8 * k * kDt, 3, 0) }, sensorAt(k));
+  double worst = 0;
+  for (; k < 40; ++k)
+  {
+    Detection face = car(8 * k * kDt - 2.1, 3, M_PI_2, 1.7, 0.3);
+    face.label = kClassCyclist;
+    const auto out = trk.update(k * kDt, { face }, sensorAt(k));
+    ASSERT_EQ(out.size(), 1u) << "sweep " << k;
+    worst = std::max(worst, (out[0].center.head<2>() - Eigen::Vector2d(8 * k * kDt, 3)).norm());
+    EXPECT_NEAR(out[0].velocity.x(), 8.0, 0.5);
+  }
+  EXPECT_LT(worst, 0.3);
+}
+
 // A parked car seen from behind, only an L of its rear (2.4 x 1.2 m box, centre 1.0 m in front of
 // the car's): with the vehicle size floor the track's box is at least 3.8 x 1.6 m and extends
 // away from the sensor, so its centre comes within 0.3 m of the car's; without the floor it stays

@@ -158,7 +158,7 @@ struct TrackerConfig
   /// maneuver_accel_scale times accel_std until it settles: a car braking at 4 m/s^2 was
   /// followed with a 2 m/s lag (multi_lane vehicle speed RMSE 0.393 -> 0.336 m/s). 0 = off.
   double maneuver_nis = 3.0;
-  double maneuver_accel_scale = 3.0;
+  double maneuver_accel_scale = 5.0;
   double jerk_std = 3.0;        ///< CA: white jerk (m/s^3)
   double yaw_accel_std = 0.6;   ///< CTRV: white yaw acceleration (rad/s^2)
   double yaw_walk_std = 0.3;    ///< Static / CV / CA: heading random walk (rad/sqrt(s))

@@ -401,6 +401,9 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       // a's root, kept current: only the unions below join a's set while a is being processed.
       int root_a = sets.find(ci);
       const auto tryPair = [&](int cj) {
+        // Most candidates are in a's set already, most of those one step below its root.
+        if (sets.parent[cj] == root_a)
+          return;
         const int root_b = sets.find(cj);
         if (root_b == root_a)
           return;

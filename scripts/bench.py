@@ -168,6 +168,7 @@ def main():
             "track_p95_ms": p95(ours["track_ms"]), "total_p95_ms": p95(ours["total_ms"]),
             "ground_plane_ransac_ms": med(ours["ground_plane_ransac_ms"]),
             "ground_both_clouds_ms": med(ours["ground_both_clouds_ms"]),
+            "ground_grid_ms": med(ours["ground_grid_ms"]),
         },
         "pcl_baseline": {
             "ground_ms": med(pcl["ground_ms"]), "cluster_ms": med(pcl["cluster_ms"]), "total_ms": med(pcl["total_ms"]),
@@ -217,7 +218,8 @@ def main():
     print(f"  ours   prefilter {fmt(o['prefilter_ms'])}  ground {fmt(o['ground_ms'])}  cluster {fmt(o['cluster_ms'])}"
           f"  boxes {fmt(o['boxes_ms'])}  track {fmt(o['track_ms'])}  total {fmt(o['total_ms'])} ms")
     print(f"  ours   ground = zone_pca mask + non-ground cloud (the nodelet without a ground subscriber, as PCL's"
-          f" ExtractIndices); with the ground cloud too {fmt(o['ground_both_clouds_ms'])} ms; plane_ransac"
+          f" ExtractIndices) + the ground grid for the clustering ({fmt(o['ground_grid_ms'])} ms of it); without the"
+          f" grid, with the ground cloud too {fmt(o['ground_both_clouds_ms'])} ms; plane_ransac"
           f" {fmt(o['ground_plane_ransac_ms'])} ms")
     print(f"  PCL    ground {fmt(result['pcl_baseline']['ground_ms'])}  cluster {fmt(result['pcl_baseline']['cluster_ms'], 1)}"
           f"  total {fmt(result['pcl_baseline']['total_ms'], 1)} ms")

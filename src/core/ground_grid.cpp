@@ -36,56 +36,67 @@ float GroundHeightGrid::heightNear(const Eigen::Vector2f& lo, const Eigen::Vecto
 }
 
 void buildGroundGrid(const Cloud& cloud, const std::vector<uint8_t>& is_ground, float resolution, float max_range,
-                     GroundHeightGrid& grid)
+                     GroundHeightGrid& grid, int stride)
 {
   if (!(resolution > 0.0f) || !(max_range > 0.0f))
     throw std::invalid_argument("ground grid: resolution and max_range must be > 0");
+  if (stride < 1)
+    throw std::invalid_argument("ground grid: stride must be >= 1");
   if (is_ground.size() != cloud.size())
     throw std::invalid_argument("ground grid: mask and cloud differ in size");
   grid.resolution = resolution;
-  // The points the grid holds: ground, finite, within max_range in x and y.
-  const auto counted = [&](std::size_t i) {
-    const auto& p = cloud.points[i];
-    return is_ground[i] && std::fabs(p.x) <= max_range && std::fabs(p.y) <= max_range && std::isfinite(p.z);
-  };
-  float lo_x = std::numeric_limits<float>::max(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;
-  const std::size_t n = cloud.size();
-  for (std::size_t i = 0; i < n; ++i)
+  // One pass over the sweep: the ground points within max_range (in x and y) are summed into a
+  // scratch grid over the whole [-max_range, max_range] square, kept per thread, and the
+  // occupied cells' bounding rectangle is noted; the grid is that rectangle. Cells are aligned to
+  // multiples of the resolution, so that a cell is the same from sweep to sweep.
+  const float inv = 1.0f / resolution;
+  const int half = static_cast<int>(std::ceil(max_range * inv)) + 1;
+  const int full = 2 * half;
+  struct Sum
   {
-    if (!counted(i))
+    float z;
+    uint32_t n;
+  };
+  // All zero between calls: only the rectangle used is cleared afterwards.
+  thread_local std::vector<Sum> sum;
+  const std::size_t scratch = static_cast<std::size_t>(full) * full;
+  if (sum.size() != scratch)
+    sum.assign(scratch, Sum{ 0.0f, 0 });
+  int x_lo = full, x_hi = -1, y_lo = full, y_hi = -1;
+  const std::size_t n = cloud.size(), step = static_cast<std::size_t>(stride);
+  for (std::size_t i = 0; i < n; i += step)
+  {
+    if (!is_ground[i])
       continue;
     const auto& p = cloud.points[i];
-    lo_x = std::min(lo_x, p.x), hi_x = std::max(hi_x, p.x);
-    lo_y = std::min(lo_y, p.y), hi_y = std::max(hi_y, p.y);
+    if (!(std::fabs(p.x) <= max_range && std::fabs(p.y) <= max_range && std::isfinite(p.z)))
+      continue;
+    const int ix = static_cast<int>(std::floor(p.x * inv)) + half, iy = static_cast<int>(std::floor(p.y * inv)) + half;
+    Sum& c = sum[static_cast<std::size_t>(iy) * full + ix];
+    c.z += p.z;
+    ++c.n;
+    x_lo = std::min(x_lo, ix), x_hi = std::max(x_hi, ix);
+    y_lo = std::min(y_lo, iy), y_hi = std::max(y_hi, iy);
   }
-  if (lo_x > hi_x)
+  if (x_hi < 0)
   {
     grid.width = grid.height = 0;
     grid.z.clear();
     return;
   }
-  // Cells aligned to multiples of the resolution, so that a cell is the same from sweep to sweep.
-  grid.origin_x = std::floor(lo_x / resolution) * resolution;
-  grid.origin_y = std::floor(lo_y / resolution) * resolution;
-  grid.width = static_cast<int>((hi_x - grid.origin_x) / resolution) + 1;
-  grid.height = static_cast<int>((hi_y - grid.origin_y) / resolution) + 1;
-  const std::size_t cells = static_cast<std::size_t>(grid.width) * grid.height;
-  thread_local std::vector<uint32_t> count;
-  count.assign(cells, 0);
-  grid.z.assign(cells, 0.0f);
-  const float inv = 1.0f / resolution;
-  for (std::size_t i = 0; i < n; ++i)
+  grid.origin_x = static_cast<float>(x_lo - half) * resolution;
+  grid.origin_y = static_cast<float>(y_lo - half) * resolution;
+  grid.width = x_hi - x_lo + 1;
+  grid.height = y_hi - y_lo + 1;
+  grid.z.resize(static_cast<std::size_t>(grid.width) * grid.height);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int iy = 0; iy < grid.height; ++iy)
   {
-    if (!counted(i))
-      continue;
-    const auto& p = cloud.points[i];
-    const int ix = std::min(grid.width - 1, static_cast<int>((p.x - grid.origin_x) * inv));
-    const int iy = std::min(grid.height - 1, static_cast<int>((p.y - grid.origin_y) * inv));
-    const std::size_t c = static_cast<std::size_t>(iy) * grid.width + ix;
-    grid.z[c] += p.z;
-    ++count[c];
+    const Sum* row = &sum[static_cast<std::size_t>(iy + y_lo) * full + x_lo];
+    float* out = &grid.z[static_cast<std::size_t>(iy) * grid.width];
+    for (int ix = 0; ix < grid.width; ++ix)
+      out[ix] = row[ix].n ? row[ix].z / static_cast<float>(row[ix].n) : nan;
+    std::fill(sum.begin() + (row - sum.data()), sum.begin() + (row - sum.data()) + grid.width, Sum{ 0.0f, 0 });
   }
-  for (std::size_t c = 0; c < cells; ++c)
-    grid.z[c] = count[c] ? grid.z[c] / static_cast<float>(count[c]) : std::numeric_limits<float>::quiet_NaN();
 }
 }  // namespace lidar_tracking

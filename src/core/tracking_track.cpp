@@ -66,8 +66,12 @@ bool Track::covers(const Detection& det, double m) const
   if (std::max(det.dimensions.x(), det.dimensions.y()) > dims_.x() + m ||
       std::min(det.dimensions.x(), det.dimensions.y()) > dims_.y() + m)
     return false;
-  // The detection's centre in the track's box frame.
+  // The detection's centre in the track's box frame (a circle around the box first: most pairs
+  // of a busy sweep are far apart, and need no sine or cosine).
   const Eigen::Vector2d d = det.center.head<2>() - filter_.position();
+  const double reach = 0.5 * std::hypot(dims_.x(), dims_.y()) + std::sqrt(2.0) * m;
+  if (d.squaredNorm() > reach * reach)
+    return false;
   const double c = std::cos(filter_.yaw()), s = std::sin(filter_.yaw());
   return std::fabs(c * d.x() + s * d.y()) <= 0.5 * dims_.x() + m && std::fabs(-s * d.x() + c * d.y()) <= 0.5 * dims_.y() + m;
 }

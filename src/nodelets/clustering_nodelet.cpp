@@ -281,11 +281,11 @@ private:
   ClassifierConfig classifier_;
   float angle_step_deg_ = 1.0f;
   float merge_gap_ = 0.8f;
-  float merge_gap_range_factor_ = 0.04f;
+  float merge_gap_range_factor_ = 0.06f;
   std::vector<ClassifiedBox> boxes_;
   uint32_t next_id_ = 1;
   Clusters clusters_;
-  bool use_ground_grid_ = false;
+  bool use_ground_grid_ = true;
   // Both subscriptions run on this nodelet's single-threaded queue: no lock needed.
   static constexpr std::size_t kGridsKept = 8;
   std::deque<boost::shared_ptr<const lidar_tracking::GroundGrid>> grids_;

@@ -64,10 +64,12 @@ private:
     }
     grid_resolution_ = paramFloat(pnh, "grid_resolution", grid_resolution_);
     grid_max_range_ = paramFloat(pnh, "grid_max_range", grid_max_range_);
-    if (!(grid_resolution_ > 0.0f) || !(grid_max_range_ > 0.0f))
+    pnh.param("grid_stride", grid_stride_, grid_stride_);
+    if (!(grid_resolution_ > 0.0f) || !(grid_max_range_ > 0.0f) || grid_stride_ < 1)
     {
-      NODELET_ERROR("grid_resolution and grid_max_range must be > 0; using 1.0 and 120.0");
-      grid_resolution_ = 1.0f, grid_max_range_ = 120.0f;
+      NODELET_ERROR("grid_resolution and grid_max_range must be > 0 and grid_stride >= 1; using 1.0, 120.0 and %d",
+                    kDefaultGridStride);
+      grid_resolution_ = 1.0f, grid_max_range_ = 120.0f, grid_stride_ = kDefaultGridStride;
     }
     int queue = 10;
     pnh.param("queue_size", queue, queue);
@@ -126,7 +128,7 @@ private:
       // The grid goes out before the non-ground cloud: the clustering stage finds it waiting.
       if (pub_grid_.getNumSubscribers() > 0)
       {
-        buildGroundGrid(*cloud, mask_, grid_resolution_, grid_max_range_, grid_);
+        buildGroundGrid(*cloud, mask_, grid_resolution_, grid_max_range_, grid_, grid_stride_);
         boost::shared_ptr<lidar_tracking::GroundGrid> msg(new lidar_tracking::GroundGrid);
         msg->header = pcl_conversions::fromPCL(cloud->header);
         toMsg(grid_, *msg);
@@ -159,6 +161,8 @@ private:
   GroundSegmenter segmenter_;  // its working memory, likewise
   GroundHeightGrid grid_;      // likewise
   float grid_resolution_ = 1.0f, grid_max_range_ = 120.0f;
+  static constexpr int kDefaultGridStride = 3;
+  int grid_stride_ = kDefaultGridStride;
   std::unique_ptr<dynamic_reconfigure::Server<GroundRemovalConfig>> reconfigure_;
   std::unique_ptr<StageDiagnostics> diagnostics_;
   ros::Subscriber sub_;

@@ -28,6 +28,7 @@
 #include "lidar_tracking/bench/track_stage.h"
 #include "lidar_tracking/core/box_fitting.h"
 #include "lidar_tracking/core/clustering.h"
+#include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/core/ground_segmentation.h"
 #include "lidar_tracking/core/prefilter.h"
 
@@ -84,7 +85,12 @@ struct Configs
   lt::ClusterConfig cluster;
   lt::ClassifierConfig classifier;
   float merge_gap = 0.8f;  ///< the clustering nodelet's default
-  float merge_gap_range_factor = 0.04f;  ///< the clustering nodelet's default
+  float merge_gap_range_factor = 0.06f;  ///< the clustering nodelet's default
+  /// The clustering nodelet's default: boxes stand on the ground stage's ground_grid, which the
+  /// ground stage then builds for every sweep (timed with the ground stage).
+  bool use_ground_grid = true;
+  float grid_resolution = 1.0f, grid_max_range = 120.0f;  ///< the ground nodelet's defaults
+  int grid_stride = 3;  ///< the ground nodelet's default
   /// Working memory of the ground stage, kept between sweeps as the nodelet keeps it (outputs
   /// are still fresh per sweep).
   mutable lt::GroundSegmenter ground_segmenter;
@@ -129,13 +135,17 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   cfg.ground_segmenter.segment(filtered, cfg.ground, mask);
   lt::Cloud nonground;
   lt::extractNonGround(filtered, mask, nonground);
+  lt::GroundHeightGrid grid;
+  if (cfg.use_ground_grid)
+    lt::buildGroundGrid(filtered, mask, cfg.grid_resolution, cfg.grid_max_range, grid, cfg.grid_stride);
   const auto t2 = Clock::now();
   lt::Clusters clusters;
   lt::cluster(nonground, cfg.cluster, clusters);
   const auto t3 = Clock::now();
   std::vector<bn::BoxForTracking> boxes;
   std::vector<lt::ClassifiedBox> classified;
-  lt::detectObjects(nonground, clusters, cfg.classifier, 1.0f, cfg.merge_gap, classified, cfg.merge_gap_range_factor);
+  lt::detectObjects(nonground, clusters, cfg.classifier, 1.0f, cfg.merge_gap, classified, cfg.merge_gap_range_factor,
+                    cfg.use_ground_grid ? &grid : nullptr);
   boxes.reserve(classified.size());
   for (const auto& cb : classified)
   {
@@ -195,6 +205,22 @@ double timeGround(const lt::Cloud& filtered, const Configs& cfg, const lt::Groun
       lt::splitByMask(filtered, mask, ground_cloud, nonground);
     else
       lt::extractNonGround(filtered, mask, nonground);
+    best = std::min(best, msSince(t0, Clock::now()));
+  }
+  return best;
+}
+
+/// The ground stage's ground_grid alone (part of "ground" when use_ground_grid is on).
+double timeGroundGrid(const lt::Cloud& filtered, const Configs& cfg, int repeat)
+{
+  std::vector<uint8_t> mask;
+  cfg.ground_segmenter.segment(filtered, cfg.ground, mask);
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < repeat; ++r)
+  {
+    lt::GroundHeightGrid grid;
+    const auto t0 = Clock::now();
+    lt::buildGroundGrid(filtered, mask, cfg.grid_resolution, cfg.grid_max_range, grid, cfg.grid_stride);
     best = std::min(best, msSince(t0, Clock::now()));
   }
   return best;
@@ -512,7 +538,7 @@ int main(int argc, char** argv)
   }
 
   std::vector<double> raw_pts, filtered_pts, nonground_pts, n_boxes;
-  std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac, t_ground_both;
+  std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac, t_ground_both, t_grid;
   std::vector<double> s_total, s_cluster, s_ground;  // ours on the PCL subset
   std::vector<double> p_ground, p_cluster, p_total, ari, ari_exact, t_exact;
   std::vector<double> clusters_ours, clusters_pcl, pcl_nonground;
@@ -536,6 +562,7 @@ int main(int argc, char** argv)
     boxes_per_sweep[i] = fe.boxes;
     t_ransac.push_back(timeGround(fe.filtered, cfg, cfg.ground_ransac, false, opt.repeat));
     t_ground_both.push_back(timeGround(fe.filtered, cfg, cfg.ground, true, opt.repeat));
+    t_grid.push_back(timeGroundGrid(fe.filtered, cfg, opt.repeat));
 
     if (i % static_cast<std::size_t>(opt.pcl_every) != 0)
       continue;
@@ -684,6 +711,7 @@ int main(int argc, char** argv)
   printRow("ours total", t_total);
   printRow("ours ground plane_ransac", t_ransac);
   printRow("ours ground, both clouds", t_ground_both);
+  printRow(cfg.use_ground_grid ? "ours ground grid (in ground)" : "ours ground grid (not used)", t_grid);
   std::printf("PCL baseline on every %d-th sweep (%zu sweeps: PCL clustering is slow)\n", opt.pcl_every,
               pcl_sweeps.size());
   printRow("PCL ground (SAC plane)", p_ground);
@@ -705,7 +733,8 @@ int main(int argc, char** argv)
      << ",\n    \"boxes_ms\": " << summaryJson(t_boxes) << ",\n    \"track_ms\": " << summaryJson(t_track)
      << ",\n    \"front_end_ms\": " << summaryJson(t_front) << ",\n    \"total_ms\": " << summaryJson(t_total)
      << ",\n    \"ground_plane_ransac_ms\": " << summaryJson(t_ransac)
-     << ",\n    \"ground_both_clouds_ms\": " << summaryJson(t_ground_both) << "},\n  \"pcl_sweeps\": " << listJson(pcl_sweeps)
+     << ",\n    \"ground_both_clouds_ms\": " << summaryJson(t_ground_both)
+     << ",\n    \"ground_grid_ms\": " << summaryJson(t_grid) << "},\n  \"pcl_sweeps\": " << listJson(pcl_sweeps)
      << ",\n  \"ours_on_pcl_sweeps\": {\"ground_ms\": " << summaryJson(s_ground)
      << ", \"cluster_ms\": " << summaryJson(s_cluster) << ", \"total_ms\": " << summaryJson(s_total)
      << "},\n  \"pcl_baseline\": {\"ground_ms\": " << summaryJson(p_ground) << ",\n    \"cluster_ms\": "

@@ -75,19 +75,26 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # 0.878 within 40 m), HOTA 0.576 -> 0.614 (a 2.2 m tall clutter object was a car track);
 # scenario MOTA 0.692 -> 0.695, HOTA 0.744 -> 0.746, IDS 4 -> 3, parked speed p95 0.079 -> 0.063.
 # KITTI vehicle MOTA / HOTA and the 40 m MOTA thresholds raised.
+# Then (sixth session) lost tracks stopped taking live tracks' views, moving tracks took their own
+# partial views outside the gate anchored on the box's sensor-facing corner, maneuver_accel_scale
+# 3 -> 5, and boxes stand on the ground grid (use_ground_grid, grid_stride 3) with fragment gaps
+# of 0.06 x range: scenario MOTA / HOTA / IDS 0.695 / 0.746 / 3 -> 0.754 / 0.759 / 2, parked
+# split 0.178 -> 0.173, parked speed p95 0.063 -> 0.091 (under 0.1); KITTI 0.852 / 0.614 ->
+# 0.903 / 0.658 (40 m 0.878 -> 0.931), velocity RMSE 0.772 -> 0.784 (under 0.8). Vehicle MOTA /
+# HOTA thresholds raised on both, the 40 m one too.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.66, "tracking.vehicle.HOTA": 0.72, "tracking.cyclist.HOTA": 0.40,
+                "tracking.vehicle.MOTA": 0.72, "tracking.vehicle.HOTA": 0.74, "tracking.cyclist.HOTA": 0.40,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
                 "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.19}
-KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.80,
-             "tracking.vehicle.HOTA": 0.60, "tracking.cyclist.HOTA": 0.70,
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.85,
+             "tracking.vehicle.HOTA": 0.63, "tracking.cyclist.HOTA": 0.70,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
-KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.85}  # issue 7's target 0.7; first met at 0.714, now 0.878
+KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.88}  # issue 7's target 0.7; first met at 0.714, now 0.931
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.8,
              "state.yaw_rate_rmse": 0.16, "state.vehicle_yaw_rate_rmse": 0.14, "tracking.vehicle.IDS": 2}
 

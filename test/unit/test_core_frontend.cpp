@@ -922,6 +922,38 @@ TEST(GroundGrid, LocalHeightAroundAHole)
   buildGroundGrid(c, none, 1.0f, 120.0f, grid);
   EXPECT_TRUE(grid.empty());
   EXPECT_TRUE(std::isnan(grid.heightNear(Eigen::Vector2f(0.0f, 0.0f), Eigen::Vector2f(1.0f, 1.0f), 2.0f)));
+  EXPECT_THROW(buildGroundGrid(c, mask, 1.0f, 120.0f, grid, 0), std::invalid_argument);
+}
+
+// With a stride, every stride-th point of the cloud counts: in a cell holding heights 0, 1, 2,
+// 3 (in cloud order) the mean is 1.5 with stride 1 and (0 + 2) / 2 = 1 with stride 2; the
+// grid's extent comes from the counted points only, and a second call starts from scratch.
+TEST(GroundGrid, StrideTakesEveryNthPoint)
+{
+  Cloud c;
+  for (int k = 0; k < 4; ++k)
+    c.points.push_back(pt(10.2f + 0.1f * k, -3.5f, static_cast<float>(k)));
+  c.points.push_back(pt(-20.5f, 7.5f, 0.0f));  // index 4: counted by strides 1, 2 and 4
+  c.points.push_back(pt(30.5f, 30.5f, 9.0f));  // index 5: by stride 1 only
+  std::vector<uint8_t> mask(c.size(), 1);
+  GroundHeightGrid grid;
+  const auto at = [&](float x, float y) {
+    const int ix = static_cast<int>(std::floor((x - grid.origin_x) / grid.resolution));
+    const int iy = static_cast<int>(std::floor((y - grid.origin_y) / grid.resolution));
+    return grid.z[static_cast<std::size_t>(iy) * grid.width + ix];
+  };
+  buildGroundGrid(c, mask, 1.0f, 120.0f, grid, 1);
+  EXPECT_FLOAT_EQ(at(10.5f, -3.5f), 1.5f);
+  EXPECT_EQ(grid.width, 52);  // x cells -21 .. 30
+  buildGroundGrid(c, mask, 1.0f, 120.0f, grid, 2);
+  EXPECT_FLOAT_EQ(at(10.5f, -3.5f), 1.0f);
+  EXPECT_EQ(grid.width, 32);  // x cells -21 .. 10
+  EXPECT_FLOAT_EQ(grid.origin_x, -21.0f);
+  EXPECT_FLOAT_EQ(grid.origin_y, -4.0f);
+  EXPECT_EQ(grid.height, 12);  // y cells -4 .. 7
+  buildGroundGrid(c, mask, 1.0f, 120.0f, grid, 1);  // nothing left over from the calls before
+  EXPECT_FLOAT_EQ(at(10.5f, -3.5f), 1.5f);
+  EXPECT_FLOAT_EQ(at(30.5f, 30.5f), 9.0f);
 }
 
 // A far car seen through two rings of its body only (0.4-0.9 m above a sloped road): by its

@@ -39,8 +39,11 @@ struct GroundHeightGrid
 /**
  * @brief Fills @p grid with the mean height of the ground points (@p is_ground non-zero) of
  * @p cloud per @p resolution cell, over the ground points' extent within @p max_range (m, in x
- * and y) of the cloud's origin. @p grid's storage is reused.
+ * and y) of the cloud's origin. Only every @p stride-th point of the cloud is looked at (a mean
+ * height needs few points; a sweep's neighbouring points are neighbours along a ring). @p grid's
+ * storage is reused. Throws std::invalid_argument for a non-positive resolution, max_range or
+ * stride, or a mask of another size than the cloud.
  */
 void buildGroundGrid(const Cloud& cloud, const std::vector<uint8_t>& is_ground, float resolution, float max_range,
-                     GroundHeightGrid& grid);
+                     GroundHeightGrid& grid, int stride = 1);
 }  // namespace lidar_tracking

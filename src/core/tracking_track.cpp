@@ -117,7 +117,8 @@ void Track::predict(double dt, const TrackerConfig& cfg)
   // A moving track whose recent innovations are much larger than the filter expects is
   // manoeuvring (braking, accelerating): it is predicted with maneuver_accel_scale times the
   // acceleration noise until they settle.
-  const bool manoeuvre = cfg.maneuver_nis > 0 && nis_ema_ > cfg.maneuver_nis && !isStill(cfg);
+  const bool manoeuvre = !isStill(cfg) && ((cfg.maneuver_nis > 0 && nis_ema_ > cfg.maneuver_nis) ||
+                                           (cfg.maneuver_cusum > 0 && std::max(cusum_ahead_, cusum_behind_) > cfg.maneuver_cusum));
   filter_.predict(dt, cfg, manoeuvre ? cfg.maneuver_accel_scale : 1.0);
 }
 
@@ -247,7 +248,14 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
     }
     // Normalised innovation squared (2 dof: 2 on average for a consistent filter), smoothed.
     if (!partial)
+    {
       nis_ema_ += 0.3 * (std::min(innovationNis(m), 100.0) - nis_ema_);
+      const Eigen::Vector2d u(std::cos(filter_.yaw()), std::sin(filter_.yaw()));
+      const double var = u.dot(filter_.innovationCovariance(m.R) * u);
+      const double e = var > 0 ? u.dot(m.z - (filter_.position() + m.shift)) / std::sqrt(var) : 0.0;
+      cusum_ahead_ = std::max(0.0, cusum_ahead_ + e - cfg.maneuver_cusum_drift);
+      cusum_behind_ = std::max(0.0, cusum_behind_ - e - cfg.maneuver_cusum_drift);
+    }
     filter_.shiftPosition(m.shift);
     filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
     filter_.resolveHeading(cfg);

@@ -60,6 +60,8 @@ private:
     pnh.param("lost_moving_gate", cfg.lost_moving_gate, cfg.lost_moving_gate);
     pnh.param("maneuver_nis", cfg.maneuver_nis, cfg.maneuver_nis);
     pnh.param("maneuver_accel_scale", cfg.maneuver_accel_scale, cfg.maneuver_accel_scale);
+    pnh.param("maneuver_cusum", cfg.maneuver_cusum, cfg.maneuver_cusum);
+    pnh.param("maneuver_cusum_drift", cfg.maneuver_cusum_drift, cfg.maneuver_cusum_drift);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
@@ -77,10 +79,11 @@ private:
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
     if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
-        !(cfg.min_gate_distance >= 0))
+        !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
       NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gate_chi2 and "
-                    "max_gate_distance > 0, min_gate_distance >= 0); using defaults");
+                    "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
+                    "using defaults");
       cfg = TrackerConfig();
     }
     tracker_ = std::make_unique<MultiObjectTracker>(cfg);
@@ -159,6 +162,8 @@ private:
     next.lost_moving_gate = c.lost_moving_gate;
     next.maneuver_nis = c.maneuver_nis;
     next.maneuver_accel_scale = c.maneuver_accel_scale;
+    next.maneuver_cusum = c.maneuver_cusum;
+    next.maneuver_cusum_drift = c.maneuver_cusum_drift;
     next.track_unknown = c.track_unknown;
     tracker_->setConfig(next);
   }

@@ -81,7 +81,9 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # of 0.06 x range: scenario MOTA / HOTA / IDS 0.695 / 0.746 / 3 -> 0.754 / 0.759 / 2, parked
 # split 0.178 -> 0.173, parked speed p95 0.063 -> 0.091 (under 0.1); KITTI 0.852 / 0.614 ->
 # 0.903 / 0.658 (40 m 0.878 -> 0.931), velocity RMSE 0.772 -> 0.784 (under 0.8). Vehicle MOTA /
-# HOTA thresholds raised on both, the 40 m one too.
+# HOTA thresholds raised on both, the 40 m one too. Then a CUSUM of the along-heading innovation
+# became a manoeuvre too (maneuver_cusum 4): scenario vehicle speed RMSE 0.225 -> 0.209, parked
+# p95 0.091 -> 0.093; KITTI HOTA 0.658 -> 0.663.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.72, "tracking.vehicle.HOTA": 0.74, "tracking.cyclist.HOTA": 0.40,

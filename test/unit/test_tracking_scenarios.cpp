@@ -660,9 +660,10 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
   {
     double worst = 0, rms = 0, last = 1e9;
   };
-  auto run = [](double maneuver_nis) {
+  auto run = [](double maneuver_nis, double maneuver_cusum) {
     TrackerConfig cfg;
     cfg.maneuver_nis = maneuver_nis;
+    cfg.maneuver_cusum = maneuver_cusum;
     MultiObjectTracker trk(cfg);
     const Eigen::Vector3d sensor(0, 0, 1.7);
     double x = 10, v = 13, sum2 = 0;
@@ -684,15 +685,48 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
       v = std::max(6.0, v + a * kDt);
     }
     lag.rms = n ? std::sqrt(sum2 / n) : 1e9;
-    EXPECT_LT(lag.last, 0.2) << "maneuver_nis " << maneuver_nis;
+    EXPECT_LT(lag.last, 0.2) << "maneuver_nis " << maneuver_nis << " maneuver_cusum " << maneuver_cusum;
     return lag;
   };
-  const Lag adaptive = run(3.0), fixed = run(0.0);
-  std::printf("braking 4 m/s^2: speed error RMS %.2f / worst %.2f m/s adaptive, %.2f / %.2f fixed\n",
-              adaptive.rms, adaptive.worst, fixed.rms, fixed.worst);
+  const Lag fixed = run(0.0, 0.0), nis = run(3.0, 0.0), both = run(3.0, 4.0);
+  std::printf("braking 4 m/s^2: speed error RMS / worst (m/s): fixed %.2f / %.2f, NIS %.2f / %.2f, NIS + CUSUM "
+              "%.2f / %.2f\n", fixed.rms, fixed.worst, nis.rms, nis.worst, both.rms, both.worst);
   EXPECT_GT(fixed.worst, 1.0);
-  EXPECT_LT(adaptive.rms, 0.85 * fixed.rms);
-  EXPECT_LE(adaptive.worst, fixed.worst + 1e-6);
+  EXPECT_LT(nis.rms, 0.85 * fixed.rms);
+  EXPECT_LE(nis.worst, fixed.worst + 1e-6);
+  // The CUSUM of the along-heading innovation sees the braking sooner than the NIS.
+  EXPECT_LT(both.rms, 0.9 * nis.rms);
+  EXPECT_LT(both.worst, nis.worst);
+}
+
+// The CUSUM must not take detection noise for a manoeuvre: a steady car at 13 m/s with 0.1 m
+// position noise keeps (nearly) the speed noise it has without it.
+TEST(TrackerScenario, ManeuverCusumKeepsASteadyNoisyCarSteady)
+{
+  auto run = [](double maneuver_cusum) {
+    TrackerConfig cfg;
+    cfg.maneuver_cusum = maneuver_cusum;
+    MultiObjectTracker trk(cfg);
+    const Eigen::Vector3d sensor(0, 0, 1.7);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.1);
+    double sum2 = 0;
+    int n = 0;
+    for (int k = 0; k < 200; ++k)
+    {
+      const auto out = trk.update(k * kDt, { car(10 + 13.0 * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
+      if (k > 30 && out.size() == 1)
+      {
+        sum2 += std::pow(out[0].velocity.norm() - 13.0, 2);
+        ++n;
+      }
+    }
+    EXPECT_GT(n, 150);
+    return std::sqrt(sum2 / std::max(n, 1));
+  };
+  const double off = run(0.0), on = run(4.0);
+  std::printf("13 m/s with 0.1 m noise, speed error RMS: %.3f m/s without the CUSUM, %.3f with\n", off, on);
+  EXPECT_LT(on, 1.25 * off);
 }
 
 // A car driven steadily for 12 s has so small a covariance that, once it brakes hard, its
@@ -701,9 +735,12 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
 // track does not get the wider gate (a parked car's track must not take clutter beside it).
 TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
 {
-  auto ids = [](double min_gate) {
+  // The CUSUM manoeuvre detection alone follows this braking soon enough to keep the id; it is
+  // off here so that the gate's effect shows (the defaults, both on, keep one id too).
+  auto ids = [](double min_gate, double maneuver_cusum = 0.0) {
     TrackerConfig cfg;
     cfg.min_gate_distance = min_gate;
+    cfg.maneuver_cusum = maneuver_cusum;
     MultiObjectTracker trk(cfg);
     const Eigen::Vector3d sensor(0, 0, 1.7);
     double x = 10, v = 13;
@@ -722,6 +759,7 @@ TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
   };
   EXPECT_GT(ids(0.0), 1u);
   EXPECT_EQ(ids(1.0), 1u);
+  EXPECT_EQ(ids(TrackerConfig().min_gate_distance, TrackerConfig().maneuver_cusum), 1u);
 
   // A still track keeps the chi-square gate: a parked car's track does not take a detection
   // 0.9 m beside it, whatever min_gate_distance.
@@ -749,6 +787,7 @@ TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
   auto braking = [&](double agile_scale) {
     TrackerConfig cfg;
     cfg.maneuver_nis = 0.0;
+    cfg.maneuver_cusum = 0.0;
     cfg.imm_agile_accel_scale = agile_scale;
     MultiObjectTracker trk(cfg);
     double x = 10, v = 13, sum2 = 0;
@@ -771,6 +810,7 @@ TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
   auto steady = [&](double agile_scale, double speed) {
     TrackerConfig cfg;
     cfg.maneuver_nis = 0.0;
+    cfg.maneuver_cusum = 0.0;
     cfg.imm_agile_accel_scale = agile_scale;
     MultiObjectTracker trk(cfg);
     std::mt19937 rng(7);

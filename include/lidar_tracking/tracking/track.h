@@ -114,6 +114,7 @@ private:
   Eigen::Vector2d birth_position_ = Eigen::Vector2d::Zero();
   double max_travel_ = 0.0;  ///< farthest distance from birth_position_ after an update (m)
   double nis_ema_ = 2.0;     ///< smoothed normalised innovation squared of full views
+  double cusum_ahead_ = 0.0, cusum_behind_ = 0.0;  ///< CUSUM of the along-heading innovation
   uint8_t state_ = kTrackTentative;
   uint32_t hits_ = 1, misses_ = 0;
 };

@@ -159,6 +159,11 @@ struct TrackerConfig
   /// followed with a 2 m/s lag (multi_lane vehicle speed RMSE 0.393 -> 0.336 m/s). 0 = off.
   double maneuver_nis = 3.0;
   double maneuver_accel_scale = 5.0;
+  /// Also a manoeuvre: a CUSUM of the full views' normalised innovation along the heading
+  /// (drift maneuver_cusum_drift per sweep) above maneuver_cusum, either sign: braking puts
+  /// every detection a little behind the prediction long before the NIS grows. 0 = off.
+  double maneuver_cusum = 4.0;
+  double maneuver_cusum_drift = 0.5;
   double jerk_std = 3.0;        ///< CA: white jerk (m/s^3)
   double yaw_accel_std = 0.6;   ///< CTRV: white yaw acceleration (rad/s^2)
   double yaw_walk_std = 0.3;    ///< Static / CV / CA: heading random walk (rad/sqrt(s))

@@ -92,11 +92,11 @@ void buildGroundGrid(const Cloud& cloud, const std::vector<uint8_t>& is_ground, 
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int iy = 0; iy < grid.height; ++iy)
   {
-    const Sum* row = &sum[static_cast<std::size_t>(iy + y_lo) * full + x_lo];
+    Sum* row = &sum[static_cast<std::size_t>(iy + y_lo) * full + x_lo];
     float* out = &grid.z[static_cast<std::size_t>(iy) * grid.width];
     for (int ix = 0; ix < grid.width; ++ix)
       out[ix] = row[ix].n ? row[ix].z / static_cast<float>(row[ix].n) : nan;
-    std::fill(sum.begin() + (row - sum.data()), sum.begin() + (row - sum.data()) + grid.width, Sum{ 0.0f, 0 });
+    std::fill(row, row + grid.width, Sum{ 0.0f, 0 });
   }
 }
 }  // namespace lidar_tracking

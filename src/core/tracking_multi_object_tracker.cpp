@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <limits>
 
 namespace lidar_tracking
 {
@@ -41,6 +42,16 @@ std::vector<TrackOutput> MultiObjectTracker::update(double stamp,
   return step(stamp, detections, &sensor_position);
 }
 
+int MultiObjectTracker::coveringTracks(const Detection& det, double max_d2, int stop_at) const
+{
+  int n = 0;
+  for (const Track& t : tracks_)
+    if (t.state() != kTrackTentative && (det.center.head<2>() - t.filter().position()).squaredNorm() <= max_d2 &&
+        t.covers(det, cfg_.partial_view_margin) && ++n >= stop_at)
+      break;
+  return n;
+}
+
 void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detections,
                                          const Eigen::Vector3d* sensor)
 {
@@ -48,15 +59,12 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
   cost_.setConstant(nt, nd, kForbidden);
   const double max_d2 = cfg_.max_gate_distance * cfg_.max_gate_distance;
   const double min_d2 = cfg_.min_gate_distance * cfg_.min_gate_distance;
-  // How many confirmed tracks cover each detection: a view inside two boxes is ambiguous.
+  // How many confirmed tracks cover each detection (one, or more): a view inside two boxes is
+  // ambiguous.
   covering_.assign(nd, 0);
   if (cfg_.moving_views_ungated)
-    for (const Track& t : tracks_)
-      if (t.state() != kTrackTentative)
-        for (int j = 0; j < nd; ++j)
-          if ((detections[j].center.head<2>() - t.filter().position()).squaredNorm() <= max_d2 &&
-              t.covers(detections[j], cfg_.partial_view_margin))
-            ++covering_[j];
+    for (int j = 0; j < nd; ++j)
+      covering_[j] = coveringTracks(detections[j], max_d2, 2);
   for (int i = 0; i < nt; ++i)
   {
     const Track& t = tracks_[i];
@@ -192,12 +200,7 @@ void MultiObjectTracker::reviveLost(const std::vector<Detection>& detections, st
   const int nl = static_cast<int>(lost_.size()), nu = static_cast<int>(unmatched.size());
   std::vector<bool> covered(nu, false);
   for (int k = 0; k < nu; ++k)
-    for (const Track& live : tracks_)
-      if (live.state() != kTrackTentative && live.covers(detections[unmatched[k]], cfg_.partial_view_margin))
-      {
-        covered[k] = true;
-        break;
-      }
+    covered[k] = coveringTracks(detections[unmatched[k]], std::numeric_limits<double>::infinity(), 1) > 0;
   Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(nl, nu, kForbidden);
   for (int i = 0; i < nl; ++i)
   {

@@ -116,6 +116,7 @@ struct StageTimes
 struct FrontEndOutput
 {
   lt::Cloud filtered, nonground;
+  std::vector<uint8_t> ground_mask;
   lt::Clusters clusters;
   std::vector<bn::BoxForTracking> boxes;
 };
@@ -167,6 +168,7 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   t.boxes = msSince(t3, t4);
   std::swap(result.filtered, filtered);
   std::swap(result.nonground, nonground);
+  std::swap(result.ground_mask, mask);
   std::swap(result.clusters, clusters);
   std::swap(result.boxes, boxes);
   return t;
@@ -210,11 +212,10 @@ double timeGround(const lt::Cloud& filtered, const Configs& cfg, const lt::Groun
   return best;
 }
 
-/// The ground stage's ground_grid alone (part of "ground" when use_ground_grid is on).
-double timeGroundGrid(const lt::Cloud& filtered, const Configs& cfg, int repeat)
+/// The ground stage's ground_grid alone (part of "ground" when use_ground_grid is on), from the
+/// front end's ground mask of the same sweep.
+double timeGroundGrid(const lt::Cloud& filtered, const std::vector<uint8_t>& mask, const Configs& cfg, int repeat)
 {
-  std::vector<uint8_t> mask;
-  cfg.ground_segmenter.segment(filtered, cfg.ground, mask);
   double best = std::numeric_limits<double>::infinity();
   for (int r = 0; r < repeat; ++r)
   {
@@ -562,7 +563,7 @@ int main(int argc, char** argv)
     boxes_per_sweep[i] = fe.boxes;
     t_ransac.push_back(timeGround(fe.filtered, cfg, cfg.ground_ransac, false, opt.repeat));
     t_ground_both.push_back(timeGround(fe.filtered, cfg, cfg.ground, true, opt.repeat));
-    t_grid.push_back(timeGroundGrid(fe.filtered, cfg, opt.repeat));
+    t_grid.push_back(timeGroundGrid(fe.filtered, fe.ground_mask, cfg, opt.repeat));
 
     if (i % static_cast<std::size_t>(opt.pcl_every) != 0)
       continue;

@@ -89,6 +89,9 @@ private:
   std::vector<TrackOutput> step(double stamp, const std::vector<Detection>& detections,
                                 const Eigen::Vector3d* sensor);
   void buildCostMatrix(const std::vector<Detection>& detections, const Eigen::Vector3d* sensor);
+  /// Confirmed or coasting tracks within sqrt(@p max_d2) m of @p det whose box covers it
+  /// (Track::covers with partial_view_margin), counted up to @p stop_at.
+  int coveringTracks(const Detection& det, double max_d2, int stop_at) const;
 
   TrackerConfig cfg_;
   std::vector<Track> tracks_;
@@ -97,7 +100,7 @@ private:
   double last_stamp_ = 0;
   ResetReason last_reason_ = ResetReason::None;
   Eigen::MatrixXd cost_;
-  std::vector<int> covering_;  ///< per detection: confirmed tracks whose box covers it (buildCostMatrix)
+  std::vector<int> covering_;  ///< per detection: coveringTracks(.., 2) (buildCostMatrix)
   Assignment last_assignment_;
   std::vector<Detection> known_;  ///< the detections used when unknown ones are left out
   /// Confirmed vehicle tracks past their misses (TrackerConfig::lost_max_age,

@@ -184,7 +184,12 @@ def main():
         "speedup_cluster_vs_sklearn": ratio(sk["cluster_ms"], med(ours["cluster_ms"])) if sk else None,
         "ari_vs_pcl": min(cpp["ari_vs_pcl"]) if cpp["ari_vs_pcl"] else None,
         "ari_vs_pcl_mean": float(np.mean(cpp["ari_vs_pcl"])) if cpp["ari_vs_pcl"] else None,
-        # range_factor 0: the same grid with a fixed threshold, i.e. exact Euclidean clustering.
+        # scan_line_max_step 0: the default without the scan-line join (its cost and effect).
+        "ari_no_scan_line_vs_pcl": min(cpp["ari_no_scan_line_vs_pcl"]) if cpp.get("ari_no_scan_line_vs_pcl") else None,
+        "cluster_no_scan_line_ms": cpp["cluster_no_scan_line_ms"]["median"] if cpp.get("cluster_no_scan_line_ms") else None,
+        "cluster_on_pcl_sweeps_ms": med(sub["cluster_ms"]),
+        # range_factor 0 and no scan-line join: the same grid with a fixed threshold, i.e. exact
+        # Euclidean clustering.
         "ari_fixed_threshold_vs_pcl": min(cpp["ari_fixed_threshold_vs_pcl"]) if cpp.get("ari_fixed_threshold_vs_pcl") else None,
         "cluster_fixed_threshold_ms": cpp["cluster_fixed_threshold_ms"]["median"] if cpp.get("cluster_fixed_threshold_ms") else None,
         "tracker_100_objects_ms": med(cpp["tracker_micro"]["update_ms"]),
@@ -227,7 +232,11 @@ def main():
     print(f"  speedup vs PCL: total {fmt(result['speedup_total_vs_pcl'], 1)}x  ground "
           f"{fmt(result['speedup_ground_vs_pcl'], 1)}x  cluster {fmt(result['speedup_cluster_vs_pcl'], 1)}x;"
           f" cluster vs sklearn {fmt(result['speedup_cluster_vs_sklearn'], 0)}x")
-    print(f"  ARI ours vs PCL: min {fmt(result['ari_vs_pcl'], 6)} mean {fmt(result['ari_vs_pcl_mean'], 6)}")
+    print(f"  ARI ours vs PCL: min {fmt(result['ari_vs_pcl'], 6)} mean {fmt(result['ari_vs_pcl_mean'], 6)};"
+          f" without the scan-line join min {fmt(result['ari_no_scan_line_vs_pcl'], 6)}, exact mode (fixed threshold)"
+          f" min {fmt(result['ari_fixed_threshold_vs_pcl'], 6)}")
+    print(f"  ours cluster on the PCL sweeps {fmt(result['cluster_on_pcl_sweeps_ms'])} ms, without the scan-line join"
+          f" {fmt(result['cluster_no_scan_line_ms'])} ms, exact mode {fmt(result['cluster_fixed_threshold_ms'])} ms")
     print("targets (shared, noisy machine: ratios matter more than absolute times)")
     for label, key, op, limit in TARGETS:
         v = result.get(key, o.get(key))

@@ -1,6 +1,7 @@
 #include "lidar_tracking/bench/sweep_io.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -33,6 +34,35 @@ std::string resolveSweepDir(const std::string& data, const std::string& seq, std
   error = "no *.bin sweeps under " + (root / "velodyne" / seq).string() + ", " + (root / "velodyne").string() +
           " or " + root.string();
   return "";
+}
+
+void assignRingsFromOrder(Cloud& cloud)
+{
+  auto& pts = cloud.points;
+  if (pts.empty())
+    return;
+  // Unwrapped azimuth: consecutive differences folded into (-pi, pi], as numpy.unwrap does.
+  const double two_pi = 2.0 * M_PI;
+  std::vector<double> u(pts.size());
+  u[0] = std::atan2(static_cast<double>(pts[0].y), static_cast<double>(pts[0].x));
+  double prev = u[0];
+  for (std::size_t i = 1; i < pts.size(); ++i)
+  {
+    const double a = std::atan2(static_cast<double>(pts[i].y), static_cast<double>(pts[i].x));
+    double d = a - prev;
+    if (std::abs(d) > M_PI)
+      d -= two_pi * std::floor((d + M_PI) / two_pi);
+    u[i] = u[i - 1] + d;
+    prev = a;
+  }
+  const double direction = u.back() >= u.front() ? 1.0 : -1.0;
+  double s = 0.0;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+  {
+    s = std::max(s, direction * (u[i] - u[0]));
+    const double ring = std::floor(s / two_pi);
+    pts[i].ring = static_cast<uint16_t>(std::min(65534.0, std::max(0.0, ring)));
+  }
 }
 
 bool loadKittiBin(const std::string& path, Cloud& cloud, std::string& error)
@@ -69,8 +99,8 @@ bool loadKittiBin(const std::string& path, Cloud& cloud, std::string& error)
     p.z = raw[4 * i + 2];
     p.intensity = raw[4 * i + 3];
     p.label = 0;
-    p.ring = kRingUnknown;
   }
+  assignRingsFromOrder(cloud);
   cloud.width = static_cast<uint32_t>(n);
   cloud.height = 1;
   cloud.is_dense = true;

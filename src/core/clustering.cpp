@@ -32,6 +32,12 @@ std::string validate(const ClusterConfig& cfg)
     return "max_points must be >= min_points";
   if (!(cfg.range_factor >= 0.0f) || cfg.range_factor > 1.0f)
     return "range_factor must be in [0, 1]";
+  if (!(cfg.scan_line_max_step >= 0.0f))
+    return "scan_line_max_step must be >= 0 (0 = off)";
+  if (!(cfg.scan_line_step_tolerance >= 0.0f) || cfg.scan_line_step_tolerance > 1.0f)
+    return "scan_line_step_tolerance must be in [0, 1]";
+  if (cfg.scan_line_max_points < 1)
+    return "scan_line_max_points must be >= 1";
   if (!(cfg.dbscan_eps > 0.0f))
     return "dbscan_eps must be > 0";
   if (cfg.dbscan_min_points < 1)
@@ -105,6 +111,12 @@ private:
   std::size_t mask_ = 0;
 };
 
+/// Working memory of joinScanLines.
+struct ScanLineScratch
+{
+  std::vector<std::array<int, 2>> last;  // the last two points of each ring
+};
+
 /// Working memory of the grid clustering, kept per thread from sweep to sweep: a sweep's dozen
 /// arrays of tens of thousands of entries are otherwise allocated, zeroed and page-faulted anew.
 struct GridWorkspace
@@ -126,6 +138,7 @@ struct GridWorkspace
   std::vector<float> xyz, cell_threshold;
   std::vector<Cell> cells;
   std::vector<Neighbour> neighbours;
+  ScanLineScratch scan_line;
   std::vector<int> dense_index;  // DenseColumns' array, all -1 between sweeps
   bool dense_clean = true;       // false while a sweep is using dense_index
   DisjointSet sets{ 0 };
@@ -201,6 +214,75 @@ public:
 private:
   CellTable table_;
 };
+
+/**
+ * The scan-line join: a surface seen at a grazing angle (a parked car's side 2 m beside the
+ * sensor's line of sight) is sampled along the beam, the points of one ring lying farther apart
+ * than the tolerance (0.65 m at 20 m, 2 m at 35 m with a 0.17 deg column step) while every ring
+ * repeats the same spacing; each column then becomes a cluster of its own. Three points that
+ * follow each other in one ring (cloud order: the driver's firing order, which the stages keep)
+ * join when the steps a -> b and b -> c are longer than the tolerance, at most
+ * scan_line_max_step, and equal within scan_line_step_tolerance of the longer: the points lie
+ * evenly on a straight line, which is what a flat surface gives at equal angle steps. A depth
+ * jump (the far end of a car to the car behind it, an object to the wall behind) is one long
+ * step between two short ones and is not joined. Evenly spaced points on a line are joined even
+ * with removed points between them (a car side's dark, missed returns; also a row of evenly
+ * spaced posts, which then is one object, a fence). Requiring adjacent columns as well changed
+ * nothing on the simulator and lost some of KITTI's joins (HOTA 0.689 -> 0.665 at 1.5 column steps, 0.669 at 2.5). Each join
+ * keeps the joined set within scan_line_max_points. Points without a ring (kRingUnknown) are
+ * skipped. @p set_size holds the point count of every set, at its root.
+ */
+void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, const std::vector<int>& cell_of,
+                   ScanLineScratch& scratch, std::vector<int>& set_size, DisjointSet& sets)
+{
+  const std::size_t n = cloud.points.size();
+  int max_ring = -1;
+  for (const auto& p : cloud.points)
+    if (p.ring != kRingUnknown)
+      max_ring = std::max(max_ring, static_cast<int>(p.ring));
+  if (max_ring < 0)
+    return;
+  auto& last = scratch.last;
+  const float min2 = cfg.tolerance * cfg.tolerance;
+  const float max2 = cfg.scan_line_max_step * cfg.scan_line_max_step;
+  const float rel2 = cfg.scan_line_step_tolerance * cfg.scan_line_step_tolerance;
+  // Each pair joins only while the joined set stays within scan_line_max_points: a car's side
+  // is joined up, a wall is not extended through its gaps to whatever lies along its line.
+  const auto join = [&](int p, int q) {
+    const int rp = sets.find(cell_of[p]), rq = sets.find(cell_of[q]);
+    if (rp == rq || set_size[rp] + set_size[rq] > cfg.scan_line_max_points)
+      return;
+    sets.unite(rp, rq);
+    set_size[std::min(rp, rq)] += set_size[std::max(rp, rq)];
+  };
+  last.assign(static_cast<std::size_t>(max_ring) + 1, { -1, -1 });
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const auto& c = cloud.points[i];
+    if (c.ring == kRingUnknown)
+      continue;
+    auto& l = last[c.ring];
+    const int a = l[0], b = l[1];
+    l[0] = b, l[1] = static_cast<int>(i);
+    if (a < 0)
+      continue;
+    const auto& pb = cloud.points[b];
+    const float s2x = c.x - pb.x, s2y = c.y - pb.y, s2z = c.z - pb.z;
+    const float l2 = s2x * s2x + s2y * s2y + s2z * s2z;
+    if (l2 <= min2 || l2 > max2)
+      continue;
+    const auto& pa = cloud.points[a];
+    const float s1x = pb.x - pa.x, s1y = pb.y - pa.y, s1z = pb.z - pa.z;
+    const float l1 = s1x * s1x + s1y * s1y + s1z * s1z;
+    if (l1 <= min2 || l1 > max2)
+      continue;
+    const float dx = s2x - s1x, dy = s2y - s1y, dz = s2z - s1z;
+    if (dx * dx + dy * dy + dz * dz > rel2 * std::max(l1, l2))
+      continue;
+    join(a, b);
+    join(b, static_cast<int>(i));
+  }
+}
 
 /**
  * Cells have side tolerance / sqrt(3), so any two points of one cell are within the tolerance
@@ -441,6 +523,17 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   columns.reset(col_xy);
   auto& labels = ws.labels;
   labels.resize(n);
+  if (cfg.scan_line_max_step > 0.0f)
+  {
+    auto& cell_of = ws.point_col;  // done with: the cell of every point, in cloud order
+    for (std::size_t k = 0; k < n; ++k)
+      cell_of[order[k]] = sorted_cell[k];
+    auto& set_size = ws.cell_z;  // done with: the point count of every set, at its root
+    set_size.assign(cells.size(), 0);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      set_size[sets.find(static_cast<int>(c))] += cells[c].end - cells[c].begin;
+    joinScanLines(cloud, cfg, cell_of, ws.scan_line, set_size, sets);
+  }
   for (std::size_t k = 0; k < n; ++k)
     labels[order[k]] = sets.find(sorted_cell[k]);
   clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);

@@ -44,6 +44,9 @@ private:
       NODELET_ERROR("method '%s' is unknown (known: euclidean_grid, dbscan); using euclidean_grid", method.c_str());
     cfg_.tolerance = paramFloat(pnh, "tolerance", cfg_.tolerance);
     cfg_.range_factor = paramFloat(pnh, "range_factor", cfg_.range_factor);
+    cfg_.scan_line_max_step = paramFloat(pnh, "scan_line_max_step", cfg_.scan_line_max_step);
+    cfg_.scan_line_step_tolerance = paramFloat(pnh, "scan_line_step_tolerance", cfg_.scan_line_step_tolerance);
+    pnh.param("scan_line_max_points", cfg_.scan_line_max_points, cfg_.scan_line_max_points);
     cfg_.dbscan_eps = paramFloat(pnh, "dbscan_eps", cfg_.dbscan_eps);
     pnh.param("dbscan_min_points", cfg_.dbscan_min_points, cfg_.dbscan_min_points);
     pnh.param("min_points", cfg_.min_points, cfg_.min_points);
@@ -157,6 +160,9 @@ private:
     ClusterConfig next = cfg_;
     next.tolerance = static_cast<float>(c.tolerance);
     next.range_factor = static_cast<float>(c.range_factor);
+    next.scan_line_max_step = static_cast<float>(c.scan_line_max_step);
+    next.scan_line_step_tolerance = static_cast<float>(c.scan_line_step_tolerance);
+    next.scan_line_max_points = c.scan_line_max_points;
     next.dbscan_eps = static_cast<float>(c.dbscan_eps);
     next.dbscan_min_points = c.dbscan_min_points;
     next.min_points = c.min_points;
@@ -167,6 +173,9 @@ private:
       NODELET_ERROR("reconfigure: %s; keeping the current parameters", problem.c_str());
       c.tolerance = cfg_.tolerance;
       c.range_factor = cfg_.range_factor;
+      c.scan_line_max_step = cfg_.scan_line_max_step;
+      c.scan_line_step_tolerance = cfg_.scan_line_step_tolerance;
+      c.scan_line_max_points = cfg_.scan_line_max_points;
       c.dbscan_eps = cfg_.dbscan_eps;
       c.dbscan_min_points = cfg_.dbscan_min_points;
       c.min_points = cfg_.min_points;

@@ -541,7 +541,7 @@ int main(int argc, char** argv)
   std::vector<double> raw_pts, filtered_pts, nonground_pts, n_boxes;
   std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac, t_ground_both, t_grid;
   std::vector<double> s_total, s_cluster, s_ground;  // ours on the PCL subset
-  std::vector<double> p_ground, p_cluster, p_total, ari, ari_exact, t_exact;
+  std::vector<double> p_ground, p_cluster, p_total, ari, ari_exact, t_exact, ari_no_scan, t_no_scan;
   std::vector<double> clusters_ours, clusters_pcl, pcl_nonground;
   std::vector<std::size_t> pcl_sweeps;
   std::ostringstream exports;
@@ -583,25 +583,32 @@ int main(int argc, char** argv)
     const auto ours_labels = bn::labelsFromClusters(m, fe.clusters);
     const auto pcl_labels = bn::labelsFromClusters(m, pcl_clusters);
     ari.push_back(bn::adjustedRandIndex(ours_labels, pcl_labels));
-    {
-      // The fixed-threshold mode (range_factor 0) is exact Euclidean clustering: ARI 1.
-      lt::ClusterConfig exact = cfg.cluster;
-      exact.range_factor = 0.0f;
-      lt::Clusters exact_clusters;
+    // Our clustering in two more configurations, timed like the default: without the scan-line
+    // join (its cost, side by side), and the fixed-threshold mode without it (range_factor 0,
+    // scan_line_max_step 0), which is exact Euclidean clustering: ARI 1.
+    const auto variant = [&](const lt::ClusterConfig& c, std::vector<double>& times, std::vector<double>& aris) {
+      lt::Clusters variant_clusters;
       double best = 1e300;
       for (int r = 0; r < opt.repeat; ++r)
       {
         const auto t0 = Clock::now();
-        lt::cluster(fe.nonground, exact, exact_clusters);
+        lt::cluster(fe.nonground, c, variant_clusters);
         best = std::min(best, msSince(t0, Clock::now()));
       }
-      t_exact.push_back(best);
-      ari_exact.push_back(bn::adjustedRandIndex(bn::labelsFromClusters(m, exact_clusters), pcl_labels));
-    }
+      times.push_back(best);
+      aris.push_back(bn::adjustedRandIndex(bn::labelsFromClusters(m, variant_clusters), pcl_labels));
+    };
+    lt::ClusterConfig no_scan = cfg.cluster;
+    no_scan.scan_line_max_step = 0.0f;
+    variant(no_scan, t_no_scan, ari_no_scan);
+    lt::ClusterConfig exact = no_scan;
+    exact.range_factor = 0.0f;
+    variant(exact, t_exact, ari_exact);
     clusters_ours.push_back(static_cast<double>(fe.clusters.size()));
     clusters_pcl.push_back(static_cast<double>(pcl_clusters.size()));
-    std::printf("  sweep %3zu: %zu non-ground points, ours cluster %.2f ms (fixed threshold %.2f ms), PCL cluster %.1f ms, "
-                "ARI %.6f (fixed threshold %.6f)\n", i, m, st.cluster, t_exact.back(), pc, ari.back(), ari_exact.back());
+    std::printf("  sweep %3zu: %zu non-ground points, ours cluster %.2f ms (no scan-line join %.2f, fixed threshold "
+                "%.2f), PCL cluster %.1f ms, ARI %.6f (no scan-line join %.6f, fixed threshold %.6f)\n", i, m, st.cluster,
+                t_no_scan.back(), t_exact.back(), pc, ari.back(), ari_no_scan.back(), ari_exact.back());
     std::fflush(stdout);
 
     if (exported < opt.export_count)
@@ -742,6 +749,8 @@ int main(int argc, char** argv)
      << summaryJson(p_cluster) << ",\n    \"total_ms\": " << summaryJson(p_total)
      << ",\n    \"nonground_points\": " << summaryJson(pcl_nonground) << "},\n  \"ari_vs_pcl\": " << listJson(ari) << ",\n  \"ari_fixed_threshold_vs_pcl\": " << listJson(ari_exact)
      << ",\n  \"cluster_fixed_threshold_ms\": " << summaryJson(t_exact)
+     << ",\n  \"ari_no_scan_line_vs_pcl\": " << listJson(ari_no_scan)
+     << ",\n  \"cluster_no_scan_line_ms\": " << summaryJson(t_no_scan)
      << ",\n  \"clusters_ours\": " << listJson(clusters_ours) << ", \"clusters_pcl\": " << listJson(clusters_pcl)
      << ",\n  \"tracker_micro\": {\"objects\": " << opt.tracker_objects << ", \"mean_tracks\": " << num(micro.mean_tracks)
      << ", \"update_ms\": " << summaryJson(micro.update_ms) << "},\n  \"exports\": [" << exports.str()

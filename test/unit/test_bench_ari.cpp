@@ -9,6 +9,7 @@
 
 #include "lidar_tracking/bench/adjusted_rand_index.h"
 #include "lidar_tracking/bench/stats.h"
+#include "lidar_tracking/bench/sweep_io.h"
 
 using lidar_tracking::bench::adjustedRandIndex;
 using lidar_tracking::bench::labelsFromClusters;
@@ -123,4 +124,32 @@ TEST(BenchStats, QuantilesInterpolateLikeNumpy)
   EXPECT_DOUBLE_EQ(s.min, 1.0);
   EXPECT_DOUBLE_EQ(s.max, 4.0);
   EXPECT_TRUE(std::isnan(summarize({}).median));
+}
+
+// KITTI lists the lasers one after another, each sweeping a full turn from the front
+// counter-clockwise (the -pi/+pi wrap inside the turn): the rings are recovered from the order,
+// as scripts/lidar_tracking_eval/kitti.py's rings_from_order does for the bags.
+TEST(SweepIo, RingsFromPointOrder)
+{
+  lidar_tracking::Cloud c;
+  const int per_ring = 720;
+  for (int ring = 0; ring < 3; ++ring)
+    for (int k = 0; k < per_ring; ++k)
+    {
+      // Start a little right of the front, so each turn passes the wrap at the back; each
+      // laser starts a little after the previous one's full turn, as the firing goes on.
+      const double az = -0.01 + 0.002 * ring + 2.0 * M_PI * k / per_ring;
+      lidar_tracking::PointXYZIRL p{};
+      p.x = static_cast<float>(10.0 * std::cos(az));
+      p.y = static_cast<float>(10.0 * std::sin(az));
+      p.z = static_cast<float>(-1.0 + 0.1 * ring);
+      c.points.push_back(p);
+    }
+  lidar_tracking::bench::assignRingsFromOrder(c);
+  for (int ring = 0; ring < 3; ++ring)
+    for (int k = 0; k < per_ring; ++k)
+      ASSERT_EQ(c.points[ring * per_ring + k].ring, ring) << "point " << k << " of ring " << ring;
+  lidar_tracking::Cloud empty;
+  lidar_tracking::bench::assignRingsFromOrder(empty);
+  EXPECT_TRUE(empty.points.empty());
 }

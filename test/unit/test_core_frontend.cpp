@@ -2,8 +2,8 @@
 // (against brute-force single linkage) and oriented box fitting.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <numeric>
@@ -202,7 +202,8 @@ TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
     }
     ClusterConfig cfg;
     cfg.tolerance = 0.6f;
-    cfg.range_factor = 0.0f;  // exact Euclidean clustering
+    cfg.range_factor = 0.0f;         // exact Euclidean clustering:
+    cfg.scan_line_max_step = 0.0f;   // no range-adaptive threshold, no scan-line join
     cfg.min_points = 1;
     Clusters clusters;
     cluster(c, cfg, clusters);
@@ -612,6 +613,81 @@ TEST(EuclideanGridClustering, RangeAdaptiveThresholdJoinsSparseFarPoints)
   EXPECT_EQ(clusters.size(), 4u);
   cfg.range_factor = -1.0f;
   EXPECT_FALSE(validate(cfg).empty());
+}
+
+namespace
+{
+/// A surface seen at a grazing angle, in the order a spinning lidar lists it (column by column,
+/// ring by ring inside a column): the line y = @p y from x = @p x0 to @p x1, 8 rings 0.12 m apart,
+/// columns every 0.1728 deg of azimuth from the sensor at the origin.
+void addGrazingSide(Cloud& c, float y, float x0, float x1, uint16_t ring0 = 0)
+{
+  const double step = 0.1728 * M_PI / 180.0;
+  for (double az = std::atan2(std::abs(y), x1); az <= std::atan2(std::abs(y), x0); az += step)
+    for (int k = 0; k < 8; ++k)
+    {
+      PointXYZIRL p = pt(static_cast<float>(std::abs(y) / std::tan(az)), y, -1.5f + 0.12f * k);
+      p.ring = static_cast<uint16_t>(ring0 + k);
+      c.points.push_back(p);
+    }
+}
+}  // namespace
+
+// A parked car's side 1.84 m beside the line of sight, 20-24.5 m away: one ring's points are
+// 0.65-1.0 m apart, more than the tolerance, so every column is a cluster of its own. The
+// scan-line join puts it together; a second car 2 m behind it on the same line stays apart (the
+// step across the gap is not the side's step); without rings, or with the join off, the columns
+// stay apart; the point cap stops the join.
+TEST(EuclideanGridClustering, ScanLineJoinJoinsAGrazingSurfaceButNotTheCarBehind)
+{
+  Cloud c;
+  addGrazingSide(c, -1.84f, 20.0f, 24.5f);
+  const std::size_t side_a = c.size();
+  addGrazingSide(c, -1.84f, 26.5f, 31.0f);
+  ClusterConfig cfg;
+  cfg.min_points = 1;
+  cfg.range_factor = 0.0f;
+  Clusters clusters;
+  cluster(c, cfg, clusters);
+  ASSERT_EQ(clusters.size(), 2u);
+  EXPECT_EQ(clusters[0].size(), side_a);
+  EXPECT_EQ(clusters[1].size(), c.size() - side_a);
+
+  ClusterConfig off = cfg;
+  off.scan_line_max_step = 0.0f;
+  cluster(c, off, clusters);
+  const std::size_t columns = clusters.size();
+  EXPECT_GT(columns, 8u);  // one cluster per column
+  Cloud no_rings = c;
+  for (auto& p : no_rings.points)
+    p.ring = kRingUnknown;
+  cluster(no_rings, cfg, clusters);
+  EXPECT_EQ(clusters.size(), columns);
+
+  // Steps longer than scan_line_max_step are not joined: 0.8 m takes only the nearest columns.
+  ClusterConfig short_steps = cfg;
+  short_steps.scan_line_max_step = 0.8f;
+  cluster(c, short_steps, clusters);
+  EXPECT_GT(clusters.size(), 2u);
+  EXPECT_LT(clusters.size(), columns);
+
+  ClusterConfig capped = cfg;
+  capped.scan_line_max_points = static_cast<int>(side_a) - 1;
+  cluster(c, capped, clusters);
+  EXPECT_GT(clusters.size(), 2u);
+  for (const auto& k : clusters)
+    EXPECT_LE(k.size(), side_a - 1);
+
+  // Steps that differ by more than scan_line_step_tolerance: nothing joins.
+  ClusterConfig strict = cfg;
+  strict.scan_line_step_tolerance = 0.0f;
+  cluster(c, strict, clusters);
+  EXPECT_EQ(clusters.size(), columns);
+  strict.scan_line_step_tolerance = 1.5f;
+  EXPECT_FALSE(validate(strict).empty());
+  strict.scan_line_step_tolerance = 0.2f;
+  strict.scan_line_max_points = 0;
+  EXPECT_FALSE(validate(strict).empty());
 }
 
 TEST(EuclideanGridClustering, RangeAdaptiveMatchesBruteForce)

@@ -25,9 +25,18 @@ std::string resolveSweepDir(const std::string& data, const std::string& seq, std
 std::vector<std::string> listSweeps(const std::string& dir);
 
 /**
+ * @brief Ring index of every point of @p cloud from its point order, as
+ * scripts/lidar_tracking_eval/kitti.py's rings_from_order gives the KITTI bags: a KITTI .bin
+ * lists the lasers one after another, each sweeping one full turn of azimuth, so a new ring
+ * starts where the unwrapped azimuth has completed a further turn since the first point.
+ */
+void assignRingsFromOrder(Cloud& cloud);
+
+/**
  * @brief Reads one KITTI .bin sweep (float32 x, y, z, reflectance per point) into @p cloud
- * (intensity = reflectance, ring = kRingUnknown, label = 0). False with @p error naming the
- * file when it cannot be read or its size is not a multiple of 16 bytes (truncated).
+ * (intensity = reflectance, ring from the point order as assignRingsFromOrder gives it, the
+ * same rings as the KITTI bags carry, label = 0). False with @p error naming the file when it
+ * cannot be read or its size is not a multiple of 16 bytes (truncated).
  */
 bool loadKittiBin(const std::string& path, Cloud& cloud, std::string& error);
 

@@ -32,6 +32,16 @@ struct ClusterConfig
   /// changes nothing within 25 m and joins the parts of distant cars that a fixed 0.5 m splits
   /// (roof, trunk and side seen through sparse rings).
   float range_factor = 0.02f;
+  /// euclidean_grid, clouds with a ring field: three successive points of one ring join when
+  /// both steps are longer than the tolerance, at most this long (m), and equal within
+  /// scan_line_step_tolerance: a surface seen at a grazing angle (a parked car's side along the
+  /// line of sight), whose columns are farther apart than the tolerance. 0 = off.
+  float scan_line_max_step = 3.0f;
+  /// The two steps' vector difference may be at most this fraction of the longer one.
+  float scan_line_step_tolerance = 0.2f;
+  /// The scan-line join builds objects of at most this many points: a far car's side, not a
+  /// wall extended through its gaps to whatever lies along its line.
+  int scan_line_max_points = 2000;
   // dbscan
   float dbscan_eps = 0.5f;   ///< neighbourhood radius (m)
   int dbscan_min_points = 5; ///< a point with at least this many neighbours (itself included) is core

@@ -115,6 +115,7 @@ private:
 struct ScanLineScratch
 {
   std::vector<std::array<int, 2>> last;  // the last two points of each ring
+  std::vector<std::array<int, 3>> triples;  // the evenly spaced triples found
 };
 
 /// Working memory of the grid clustering, kept per thread from sweep to sweep: a sweep's dozen
@@ -230,37 +231,28 @@ private:
  * spaced posts, which then is one object, a fence). Requiring adjacent columns as well changed
  * nothing on the simulator and lost some of KITTI's joins (HOTA 0.689 -> 0.665 at 1.5 column steps, 0.669 at 2.5). Each join
  * keeps the joined set within scan_line_max_points. Points without a ring (kRingUnknown) are
- * skipped. @p set_size holds the point count of every set, at its root.
+ * skipped. @p labels (the cell-set root of every point) are updated to the joined sets' roots;
+ * @p set_size is scratch.
  */
-void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, const std::vector<int>& cell_of,
-                   ScanLineScratch& scratch, std::vector<int>& set_size, DisjointSet& sets)
+void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch& scratch, std::vector<int>& labels,
+                   std::vector<int>& set_size, DisjointSet& sets)
 {
   const std::size_t n = cloud.points.size();
-  int max_ring = -1;
-  for (const auto& p : cloud.points)
-    if (p.ring != kRingUnknown)
-      max_ring = std::max(max_ring, static_cast<int>(p.ring));
-  if (max_ring < 0)
-    return;
-  auto& last = scratch.last;
   const float min2 = cfg.tolerance * cfg.tolerance;
   const float max2 = cfg.scan_line_max_step * cfg.scan_line_max_step;
   const float rel2 = cfg.scan_line_step_tolerance * cfg.scan_line_step_tolerance;
-  // Each pair joins only while the joined set stays within scan_line_max_points: a car's side
-  // is joined up, a wall is not extended through its gaps to whatever lies along its line.
-  const auto join = [&](int p, int q) {
-    const int rp = sets.find(cell_of[p]), rq = sets.find(cell_of[q]);
-    if (rp == rq || set_size[rp] + set_size[rq] > cfg.scan_line_max_points)
-      return;
-    sets.unite(rp, rq);
-    set_size[std::min(rp, rq)] += set_size[std::max(rp, rq)];
-  };
-  last.assign(static_cast<std::size_t>(max_ring) + 1, { -1, -1 });
+  // The evenly spaced triples first: few per sweep, most points fail the first test.
+  auto& last = scratch.last;
+  auto& triples = scratch.triples;
+  last.clear();
+  triples.clear();
   for (std::size_t i = 0; i < n; ++i)
   {
     const auto& c = cloud.points[i];
     if (c.ring == kRingUnknown)
       continue;
+    if (c.ring >= last.size())
+      last.resize(static_cast<std::size_t>(c.ring) + 1, { -1, -1 });
     auto& l = last[c.ring];
     const int a = l[0], b = l[1];
     l[0] = b, l[1] = static_cast<int>(i);
@@ -279,9 +271,33 @@ void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, const std::vect
     const float dx = s2x - s1x, dy = s2y - s1y, dz = s2z - s1z;
     if (dx * dx + dy * dy + dz * dz > rel2 * std::max(l1, l2))
       continue;
-    join(a, b);
-    join(b, static_cast<int>(i));
+    triples.push_back({ a, b, static_cast<int>(i) });
   }
+  if (triples.empty())
+    return;
+  // Point count of every set (at its root; labels are roots), then the joins: each keeps the
+  // joined set within scan_line_max_points, so that a car's side is joined up but a wall is not
+  // extended through its gaps to whatever lies along its line.
+  set_size.assign(sets.parent.size(), 0);
+  for (int l : labels)
+    ++set_size[l];
+  bool joined = false;
+  const auto join = [&](int p, int q) {
+    const int rp = sets.find(labels[p]), rq = sets.find(labels[q]);
+    if (rp == rq || set_size[rp] + set_size[rq] > cfg.scan_line_max_points)
+      return;
+    sets.unite(rp, rq);
+    set_size[std::min(rp, rq)] += set_size[std::max(rp, rq)];
+    joined = true;
+  };
+  for (const auto& t : triples)
+  {
+    join(t[0], t[1]);
+    join(t[1], t[2]);
+  }
+  if (joined)
+    for (int& l : labels)
+      l = sets.find(l);
 }
 
 /**
@@ -523,19 +539,10 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   columns.reset(col_xy);
   auto& labels = ws.labels;
   labels.resize(n);
-  if (cfg.scan_line_max_step > 0.0f)
-  {
-    auto& cell_of = ws.point_col;  // done with: the cell of every point, in cloud order
-    for (std::size_t k = 0; k < n; ++k)
-      cell_of[order[k]] = sorted_cell[k];
-    auto& set_size = ws.cell_z;  // done with: the point count of every set, at its root
-    set_size.assign(cells.size(), 0);
-    for (std::size_t c = 0; c < cells.size(); ++c)
-      set_size[sets.find(static_cast<int>(c))] += cells[c].end - cells[c].begin;
-    joinScanLines(cloud, cfg, cell_of, ws.scan_line, set_size, sets);
-  }
   for (std::size_t k = 0; k < n; ++k)
     labels[order[k]] = sets.find(sorted_cell[k]);
+  if (cfg.scan_line_max_step > 0.0f)
+    joinScanLines(cloud, cfg, ws.scan_line, labels, ws.cell_z /* done with: set sizes */, sets);
   clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);
 }
 

@@ -3,7 +3,9 @@
  */
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <numeric>
 #include <utility>
 
 #include "lidar_tracking/core/box_fitting.h"
@@ -139,6 +141,95 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   return true;
 }
 
+/**
+ * A group of people standing closer than the clustering tolerance (0.2 m between shoulders) is
+ * one cluster, longer than a pedestrian and too thin for anything else: unknown, or a cyclist by
+ * size. Its height profile along its length shows one head per person: bins of 0.1 m hold the
+ * highest point above the box's bottom; a head is a peak (the highest within 0.2 m either side,
+ * at least a pedestrian's min height) that stands person_group_min_dip above the profile 0.3-0.4 m
+ * to either side (past the shoulders), and two heads are two people when the profile between them
+ * dips at least person_group_min_dip below the lower one (shoulders, or the empty gap between
+ * two people). The cluster is cut at the lowest bin between such heads; the cut is kept only
+ * when every part is a pedestrian by its own box. A cyclist (one rider above wheels and frame)
+ * has a single head; a car is never cut. Returns the parts (empty: no cut).
+ */
+std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::vector<int>& cluster,
+                                               const ClassifiedBox& b, const ClassifierConfig& cfg,
+                                               float angle_step_deg, std::vector<ClassifiedBox>& part_boxes,
+                                               const std::function<ClassifiedBox(FittedBox)>& classified)
+{
+  std::vector<std::vector<int>> parts;
+  const Eigen::Vector3f& d = b.box.dimensions;
+  if (!(cfg.person_group_min_dip > 0.0f) || (b.label != kClassUnknown && b.label != kClassCyclist) ||
+      d.x() <= cfg.pedestrian.max_length || d.x() > 4.0f * cfg.pedestrian.max_length ||
+      d.y() > cfg.pedestrian.max_width || d.z() < cfg.pedestrian.min_height || d.z() > cfg.pedestrian.max_height ||
+      cluster.size() < 10)
+    return parts;
+  constexpr float kBin = 0.1f;
+  const float c = std::cos(b.box.yaw), s = std::sin(b.box.yaw);
+  const float half = 0.5f * d.x();
+  const int nbins = static_cast<int>(std::ceil(d.x() / kBin)) + 1;
+  std::vector<float> top(static_cast<std::size_t>(nbins), 0.0f);
+  const auto along = [&](int i) {
+    const auto& p = cloud.points[i];
+    return c * (p.x - b.box.center.x()) + s * (p.y - b.box.center.y()) + half;
+  };
+  for (int i : cluster)
+  {
+    const int k = std::clamp(static_cast<int>(along(i) / kBin), 0, nbins - 1);
+    top[k] = std::max(top[k], cloud.points[i].z - b.box.min_z);
+  }
+  std::vector<int> heads;
+  for (int k = 0; k < nbins; ++k)
+  {
+    if (top[k] < cfg.pedestrian.min_height)
+      continue;
+    bool peak = true;
+    for (int j = std::max(0, k - 2); j <= std::min(nbins - 1, k + 2) && peak; ++j)
+      peak = top[j] < top[k] || (top[j] == top[k] && j >= k);
+    // A head stands out: 0.3-0.4 m to either side of its first bin (past the shoulders) the
+    // profile is at least the dip lower. A car's roof or a hedge's top is flat.
+    const auto side = [&](int from, int to) {
+      float h = 0.0f;
+      for (int j = from; j <= to; ++j)
+        if (j >= 0 && j < nbins)
+          h = std::max(h, top[j]);
+      return h;
+    };
+    if (peak && top[k] - side(k - 4, k - 3) >= cfg.person_group_min_dip &&
+        top[k] - side(k + 3, k + 4) >= cfg.person_group_min_dip)
+      heads.push_back(k);
+  }
+  std::vector<float> cuts;  // positions along the box, increasing
+  for (std::size_t h = 1, cur = 0; h < heads.size(); ++h)
+  {
+    const int a = heads[cur], e = heads[h];
+    const auto low = std::min_element(top.begin() + a + 1, top.begin() + e);
+    if (low != top.begin() + e && std::min(top[a], top[e]) - *low >= cfg.person_group_min_dip)
+    {
+      cuts.push_back((static_cast<float>(low - top.begin()) + 0.5f) * kBin);
+      cur = h;
+    }
+    else if (top[e] > top[a])
+      cur = h;  // the same person: keep the higher head
+  }
+  if (cuts.empty())
+    return parts;
+  parts.resize(cuts.size() + 1);
+  for (int i : cluster)
+    parts[static_cast<std::size_t>(std::upper_bound(cuts.begin(), cuts.end(), along(i)) - cuts.begin())].push_back(i);
+  part_boxes.clear();
+  for (const auto& part : parts)
+  {
+    if (part.size() < 5)
+      return {};
+    part_boxes.push_back(classified(fitBox(cloud, part, angle_step_deg)));
+    if (part_boxes.back().label != kClassPedestrian)
+      return {};
+  }
+  return parts;
+}
+
 /// Boxes for every cluster, then the joining of fragments (see detectObjects).
 void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
                    float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor,
@@ -153,10 +244,54 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     b.label = classify(b.box, cfg, b.confidence);
     return b;
   };
-  const std::size_t n = clusters.size();
+  std::size_t n = clusters.size();
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i)
     out[i] = classified(fitBox(cloud, clusters[i], angle_step_deg));
+  // People standing in a group: one part per person (the parts keep the clusters ordered by
+  // smallest point index, as the joining below relies on).
+  {
+    std::vector<ClassifiedBox> part_boxes;
+    bool split = false;
+    Clusters split_clusters;
+    std::vector<ClassifiedBox> split_out;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      auto parts = splitPersonGroup(cloud, clusters[i], out[i], cfg, angle_step_deg, part_boxes, classified);
+      if (parts.empty())
+      {
+        split_clusters.push_back(std::move(clusters[i]));
+        split_out.push_back(std::move(out[i]));
+        continue;
+      }
+      split = true;
+      for (std::size_t k = 0; k < parts.size(); ++k)
+      {
+        split_clusters.push_back(std::move(parts[k]));
+        split_out.push_back(std::move(part_boxes[k]));
+      }
+    }
+    if (split)
+    {
+      std::vector<std::size_t> order(split_clusters.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::sort(order.begin(), order.end(),
+                [&](std::size_t a, std::size_t b) { return split_clusters[a].front() < split_clusters[b].front(); });
+      clusters.clear();
+      out.clear();
+      for (std::size_t k : order)
+      {
+        clusters.push_back(std::move(split_clusters[k]));
+        out.push_back(std::move(split_out[k]));
+      }
+    }
+    else
+    {
+      clusters = std::move(split_clusters);
+      out = std::move(split_out);
+    }
+    n = clusters.size();
+  }
   if (!(merge_gap > 0.0f) || n < 2)
     return;
 

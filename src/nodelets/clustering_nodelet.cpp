@@ -62,6 +62,7 @@ private:
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
     classifier_.person_min_points_height = paramFloat(pnh, "person_min_points_height", classifier_.person_min_points_height);
+    classifier_.person_group_min_dip = paramFloat(pnh, "person_group_min_dip", classifier_.person_group_min_dip);
     pnh.param("end_face_as_car", classifier_.end_face_as_car, classifier_.end_face_as_car);
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
     classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
@@ -83,6 +84,11 @@ private:
     {
       NODELET_ERROR("ground_search_radius must be >= 0; using 2.0");
       classifier_.ground_search_radius = 2.0f;
+    }
+    if (!(classifier_.person_group_min_dip >= 0.0f))
+    {
+      NODELET_ERROR("person_group_min_dip must be >= 0 (0 = off); using 0.25");
+      classifier_.person_group_min_dip = 0.25f;
     }
     int queue = 10;
     pnh.param("queue_size", queue, queue);
@@ -188,6 +194,7 @@ private:
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);
     classifier_.person_min_points_height = static_cast<float>(c.person_min_points_height);
+    classifier_.person_group_min_dip = static_cast<float>(c.person_group_min_dip);
     classifier_.end_face_as_car = c.end_face_as_car;
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
     classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);

@@ -1144,6 +1144,68 @@ TEST(DetectObjects, TwoParkedCarsStayTwo)
   EXPECT_EQ(boxes[1].label, kClassCar);
 }
 
+namespace
+{
+/// A person facing across the x axis at x = @p cx: a body 0.44 m wide (shoulders at 1.35 m) and
+/// a head 0.16 m wide up to 1.75 m.
+void addPerson(Cloud& c, float cx)
+{
+  addSlab(c, cx - 0.22f, cx + 0.22f, -0.1f, 0.1f, 0.0f, 1.35f);
+  addSlab(c, cx - 0.08f, cx + 0.08f, -0.08f, 0.08f, 1.4f, 1.75f);
+}
+}  // namespace
+
+// Three people standing 0.75 m apart (0.31 m between shoulders) are one cluster; the height
+// profile's three heads cut it into three pedestrians. Not with the cut off, not a flat-topped
+// slab of the same footprint (a hedge, a car's side), not a cyclist (one rider above its frame).
+TEST(DetectObjects, APersonGroupIsCutBetweenHeads)
+{
+  Cloud group;
+  for (float cx : { 0.0f, 0.75f, 1.5f })
+    addPerson(group, cx);
+  Clusters clusters = fixedThresholdClusters(group);
+  ASSERT_EQ(clusters.size(), 1u);
+  std::vector<ClassifiedBox> boxes;
+  detectObjects(group, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes);
+  ASSERT_EQ(boxes.size(), 3u);
+  std::vector<float> xs;
+  for (const auto& b : boxes)
+  {
+    EXPECT_EQ(b.label, kClassPedestrian);
+    xs.push_back(b.box.center.x());
+  }
+  std::sort(xs.begin(), xs.end());
+  EXPECT_NEAR(xs[0], 0.0f, 0.1f);
+  EXPECT_NEAR(xs[1], 0.75f, 0.1f);
+  EXPECT_NEAR(xs[2], 1.5f, 0.1f);
+  std::size_t points = 0;
+  for (const auto& k : clusters)
+    points += k.size();
+  EXPECT_EQ(points, group.size());  // every point in one of the parts
+
+  ClassifierConfig off;
+  off.person_group_min_dip = 0.0f;
+  clusters = fixedThresholdClusters(group);
+  detectObjects(group, clusters, off, 1.0f, 0.8f, boxes);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_NE(boxes[0].label, kClassPedestrian);
+
+  Cloud flat;
+  addSlab(flat, -0.22f, 1.72f, -0.1f, 0.1f, 0.0f, 1.6f);
+  clusters = fixedThresholdClusters(flat);
+  detectObjects(flat, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes);
+  EXPECT_EQ(boxes.size(), 1u);
+
+  Cloud cyclist;
+  addSlab(cyclist, -0.85f, 0.85f, -0.03f, 0.03f, 0.0f, 0.9f);  // wheels and frame
+  addSlab(cyclist, -0.2f, 0.2f, -0.15f, 0.15f, 0.9f, 1.45f);    // rider
+  addSlab(cyclist, -0.08f, 0.08f, -0.08f, 0.08f, 1.5f, 1.75f);  // head
+  clusters = fixedThresholdClusters(cyclist);
+  detectObjects(cyclist, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassCyclist);
+}
+
 // ---- map_server-style map file ------------------------------------------------------------
 #include <opencv2/imgcodecs.hpp>
 #include <unistd.h>

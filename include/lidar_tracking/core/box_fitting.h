@@ -117,6 +117,10 @@ struct ClassifierConfig
   /// A pedestrian or cyclist box needs its points to span at least this height (m): standing on
   /// the ground, a car's window pillar (0.4 m of points under its roof) has a person's size.
   float person_min_points_height = 0.7f;
+  /// People standing closer together than the clustering tolerance form one cluster, too long
+  /// for a pedestrian: it is cut between two heads whose height profile between them dips at
+  /// least this much (m) below the lower head, when every part is a pedestrian (0 = off).
+  float person_group_min_dip = 0.25f;
   /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the
   /// car's max width) but at most end_face_max_depth deep, no taller than end_face_max_height,
   /// whose points span at least a car's min_height (a face, not a roof line over the ground),

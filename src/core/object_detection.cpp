@@ -342,7 +342,11 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
         continue;
       const Eigen::Vector2f span = ea.hi.cwiseMax(eb.hi) - ea.lo.cwiseMin(eb.lo);
       const float height = std::max(ea.z_hi, eb.z_hi) - std::min(ea.z_lo, eb.z_lo);
-      if (span.norm() > max_diag || span.maxCoeff() < min_len * 0.7f || height < min_height || height > max_height)
+      // Two unknown fragments may join into an unknown box (join_unknown_fragments): no vehicle's
+      // minimum length or height for them (the upper half of a car behind a crest).
+      const bool unknown_pair = cfg.join_unknown_fragments && out[a].label == kClassUnknown && out[b].label == kClassUnknown;
+      if (span.norm() > max_diag || height > max_height ||
+          (!unknown_pair && (span.maxCoeff() < min_len * 0.7f || height < min_height)))
         continue;
       // Ordered by the gap between the bounding boxes (a lower bound of the footprints' gap);
       // the footprints themselves are checked when the pair comes up.

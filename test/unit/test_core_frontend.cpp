@@ -847,6 +847,27 @@ TEST(DetectObjects, UnknownSliversOfOneCarSideJoinUpToACarsLength)
     EXPECT_LE(b.box.dimensions.x(), cfg.car.max_length);
 }
 
+TEST(DetectObjects, LowUnknownFragmentsJoinToo)
+{
+  // The upper 0.6 m of a parked car behind a crest, in two pieces 0.6 m apart: lower than any
+  // vehicle, so only the unknown-pair rule can join them, into one unknown box.
+  Cloud c;
+  addSlab(c, 20.0f, 20.8f, 2.0f, 2.4f, 1.0f, 1.6f);
+  addSlab(c, 21.4f, 22.0f, 2.0f, 2.4f, 1.0f, 1.6f);
+  Clusters clusters = fixedThresholdClusters(c);
+  ASSERT_EQ(clusters.size(), 2u);
+  std::vector<ClassifiedBox> boxes;
+  ClassifierConfig cfg;
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassUnknown);
+  EXPECT_NEAR(boxes[0].box.dimensions.x(), 2.0f, 0.1f);
+  cfg.join_unknown_fragments = false;
+  clusters = fixedThresholdClusters(c);
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+  EXPECT_EQ(boxes.size(), 2u);
+}
+
 TEST(BoxFitting, ATreeHasACarsSizeButNoBase)
 {
   // Seen from 20 m, a roadside tree is its trunk (0.3 m wide, from the ground) and the underside

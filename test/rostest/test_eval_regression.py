@@ -88,7 +88,8 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # 0.759 / 2 -> 0.759 / 0.769 / 5 (cars hidden behind a passing truck are detected again, under
 # a new id), parked split 0.173 -> 0.055, pedestrian HOTA 0.392 -> 0.433; KITTI HOTA 0.663 ->
 # 0.689, velocity RMSE 0.784 -> 0.723. Scenario HOTA, KITTI HOTA, the split and velocity
-# ceilings tightened, a scenario pedestrian HOTA floor added.
+# ceilings tightened, a scenario pedestrian HOTA floor added. Then two unknown fragments joined
+# whatever their height: split 0.055 -> 0.050; ceiling 0.06.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.72, "tracking.vehicle.HOTA": 0.75, "tracking.cyclist.HOTA": 0.40,
@@ -97,7 +98,7 @@ SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
-                "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.07}
+                "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.06}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.85,
              "tracking.vehicle.HOTA": 0.66, "tracking.cyclist.HOTA": 0.70,
              "detection_targets.vehicle_recall_40m": 0.97,

@@ -89,21 +89,24 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # a new id), parked split 0.173 -> 0.055, pedestrian HOTA 0.392 -> 0.433; KITTI HOTA 0.663 ->
 # 0.689, velocity RMSE 0.784 -> 0.723. Scenario HOTA, KITTI HOTA, the split and velocity
 # ceilings tightened, a scenario pedestrian HOTA floor added. Then two unknown fragments joined
-# whatever their height: split 0.055 -> 0.050; ceiling 0.06.
+# whatever their height: split 0.055 -> 0.050; ceiling 0.06. Then still tracks coasted 15
+# sweeps (was 10): scenario MOTA / HOTA / IDS 0.759 / 0.769 / 5 -> 0.771 / 0.785 / 4; KITTI
+# 0.903 / 0.689 / 1 -> 0.918 / 0.704 / 0 (40 m 0.931 -> 0.947). Vehicle MOTA / HOTA raised on
+# both, the 40 m one too.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.72, "tracking.vehicle.HOTA": 0.75, "tracking.cyclist.HOTA": 0.40,
+                "tracking.vehicle.MOTA": 0.75, "tracking.vehicle.HOTA": 0.77, "tracking.cyclist.HOTA": 0.40,
                 "tracking.pedestrian.HOTA": 0.40,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
                 "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.06}
-KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.85,
-             "tracking.vehicle.HOTA": 0.66, "tracking.cyclist.HOTA": 0.70,
+KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.89,
+             "tracking.vehicle.HOTA": 0.68, "tracking.cyclist.HOTA": 0.70,
              "detection_targets.vehicle_recall_40m": 0.97,
              "ground.object_points_kept": 0.99}  # issue 5 target; first measured 0.9958
-KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.88}  # issue 7's target 0.7; first met at 0.714, now 0.931
+KITTI_40M_MIN = {"tracking.vehicle.MOTA": 0.92}  # issue 7's target 0.7; first met at 0.714, now 0.947
 KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "state.velocity_rmse": 0.76,
              "state.yaw_rate_rmse": 0.16, "state.vehicle_yaw_rate_rmse": 0.14, "tracking.vehicle.IDS": 2}
 

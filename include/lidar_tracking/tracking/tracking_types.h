@@ -63,7 +63,7 @@ struct TrackerConfig
   /// A confirmed track slower than still_speed (m/s) is kept for this many misses instead: a
   /// still object's prediction does not drift, so coasting it through an occlusion or a few
   /// sweeps of unclassifiable fragments costs nothing and keeps its id. 0 = max_misses.
-  int still_max_misses = 10;
+  int still_max_misses = 15;
   double still_speed = 0.5;
   /// Tentative tracks are deleted at this many consecutive misses (1: at the first miss, which
   /// keeps clutter from ever reaching confirm_hits).

@@ -180,7 +180,13 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
   out.reserve(tracks_.size());
   for (const Track& t : tracks_)
     if (t.state() != kTrackTentative || cfg_.publish_tentative)
+    {
       out.push_back(t.output(stamp));
+      // At rest the yaw rate is unobservable (what the filter has is box-heading noise, -0.6
+      // rad/s on a parked car at 0.1 m/s): a still track reports none turning.
+      if (t.isStill(cfg_))
+        out.back().yaw_rate = 0.0;
+    }
   return out;  // sorted by id (revived tracks are sorted back in)
 }
 

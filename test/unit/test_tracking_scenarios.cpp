@@ -875,6 +875,29 @@ TEST(TrackerScenario, ResetKeepsCountingIds)
   EXPECT_EQ(trk.tracks()[0].id(), 3u);
 }
 
+// A parked car whose box heading wobbles (0.1 rad noise, pi flips) has no observable yaw rate:
+// the filter's estimate is heading noise, and a still track reports 0 (the turning car above
+// keeps its yaw rate).
+TEST(TrackerScenario, StillTrackReportsNoYawRate)
+{
+  MultiObjectTracker trk;
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int still = 0;
+  for (int k = 0; k < 100; ++k)
+  {
+    const auto out = trk.update(k * kDt, {car(15 + 0.15 * n(rng), -6 + 0.15 * n(rng), 0.3 + 0.1 * n(rng) + (k % 2 ? M_PI : 0))});
+    for (const auto& o : out)
+      if (o.state == kTrackConfirmed && o.velocity.norm() < trk.config().still_speed)
+      {
+        ASSERT_TRUE(o.has_yaw_rate);
+        EXPECT_EQ(o.yaw_rate, 0.0) << "sweep " << k;
+        ++still;
+      }
+  }
+  EXPECT_GT(still, 80);
+}
+
 TEST(TrackerScenario, CtrvTurningTrackReportsYawRate)
 {
   MultiObjectTracker trk;

@@ -179,6 +179,13 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
     const int k = std::clamp(static_cast<int>(along(i) / kBin), 0, nbins - 1);
     top[k] = std::max(top[k], cloud.points[i].z - b.box.min_z);
   }
+  // The profile's highest bin in [from, to] (bins outside the box are empty).
+  const auto highest = [&](int from, int to) {
+    float h = 0.0f;
+    for (int j = std::max(0, from); j <= std::min(nbins - 1, to); ++j)
+      h = std::max(h, top[j]);
+    return h;
+  };
   std::vector<int> heads;
   for (int k = 0; k < nbins; ++k)
   {
@@ -189,15 +196,8 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
       peak = top[j] < top[k] || (top[j] == top[k] && j >= k);
     // A head stands out: 0.3-0.4 m to either side of its first bin (past the shoulders) the
     // profile is at least the dip lower. A car's roof or a hedge's top is flat.
-    const auto side = [&](int from, int to) {
-      float h = 0.0f;
-      for (int j = from; j <= to; ++j)
-        if (j >= 0 && j < nbins)
-          h = std::max(h, top[j]);
-      return h;
-    };
-    if (peak && top[k] - side(k - 4, k - 3) >= cfg.person_group_min_dip &&
-        top[k] - side(k + 3, k + 4) >= cfg.person_group_min_dip)
+    if (peak && top[k] - highest(k - 4, k - 3) >= cfg.person_group_min_dip &&
+        top[k] - highest(k + 3, k + 4) >= cfg.person_group_min_dip)
       heads.push_back(k);
   }
   std::vector<float> cuts;  // positions along the box, increasing
@@ -248,49 +248,43 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i)
     out[i] = classified(fitBox(cloud, clusters[i], angle_step_deg));
-  // People standing in a group: one part per person (the parts keep the clusters ordered by
-  // smallest point index, as the joining below relies on).
+  // People standing in a group: one part per person. A cut cluster's first part takes its
+  // place, the others go to the end, and the clusters are put back in order of their smallest
+  // point index, as the joining below relies on (a cluster's indices are sorted).
   {
     std::vector<ClassifiedBox> part_boxes;
-    bool split = false;
-    Clusters split_clusters;
-    std::vector<ClassifiedBox> split_out;
     for (std::size_t i = 0; i < n; ++i)
     {
       auto parts = splitPersonGroup(cloud, clusters[i], out[i], cfg, angle_step_deg, part_boxes, classified);
       if (parts.empty())
-      {
-        split_clusters.push_back(std::move(clusters[i]));
-        split_out.push_back(std::move(out[i]));
         continue;
-      }
-      split = true;
-      for (std::size_t k = 0; k < parts.size(); ++k)
+      clusters[i] = std::move(parts[0]);
+      out[i] = std::move(part_boxes[0]);
+      for (std::size_t k = 1; k < parts.size(); ++k)
       {
-        split_clusters.push_back(std::move(parts[k]));
-        split_out.push_back(std::move(part_boxes[k]));
+        clusters.push_back(std::move(parts[k]));
+        out.push_back(std::move(part_boxes[k]));
       }
     }
-    if (split)
+    if (clusters.size() != n)
     {
-      std::vector<std::size_t> order(split_clusters.size());
+      std::vector<std::size_t> order(clusters.size());
       std::iota(order.begin(), order.end(), 0);
       std::sort(order.begin(), order.end(),
-                [&](std::size_t a, std::size_t b) { return split_clusters[a].front() < split_clusters[b].front(); });
-      clusters.clear();
-      out.clear();
+                [&](std::size_t a, std::size_t b) { return clusters[a].front() < clusters[b].front(); });
+      Clusters sorted_clusters;
+      std::vector<ClassifiedBox> sorted_out;
+      sorted_clusters.reserve(order.size());
+      sorted_out.reserve(order.size());
       for (std::size_t k : order)
       {
-        clusters.push_back(std::move(split_clusters[k]));
-        out.push_back(std::move(split_out[k]));
+        sorted_clusters.push_back(std::move(clusters[k]));
+        sorted_out.push_back(std::move(out[k]));
       }
+      clusters = std::move(sorted_clusters);
+      out = std::move(sorted_out);
+      n = clusters.size();
     }
-    else
-    {
-      clusters = std::move(split_clusters);
-      out = std::move(split_out);
-    }
-    n = clusters.size();
   }
   if (!(merge_gap > 0.0f) || n < 2)
     return;

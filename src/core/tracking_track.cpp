@@ -216,10 +216,9 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
   return innovationNis(measure(det, sensor, cfg));
 }
 
-double Track::innovationNis(const Measurement& m) const
+Track::Innovation Track::innovation(const Measurement& m) const
 {
-  const Eigen::Vector2d nu = m.z - (filter_.position() + m.shift);
-  return nu.dot(filter_.innovationCovariance(m.R).inverse() * nu);
+  return { m.z - (filter_.position() + m.shift), filter_.innovationCovariance(m.R) };
 }
 
 void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg, double noise_scale)
@@ -249,10 +248,12 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
     // Normalised innovation squared (2 dof: 2 on average for a consistent filter), smoothed.
     if (!partial)
     {
-      nis_ema_ += 0.3 * (std::min(innovationNis(m), 100.0) - nis_ema_);
+      const Innovation in = innovation(m);
+      nis_ema_ += 0.3 * (std::min(in.nis(), 100.0) - nis_ema_);
+      // The CUSUM's sample: the same innovation along the heading, normalised.
       const Eigen::Vector2d u(std::cos(filter_.yaw()), std::sin(filter_.yaw()));
-      const double var = u.dot(filter_.innovationCovariance(m.R) * u);
-      const double e = var > 0 ? u.dot(m.z - (filter_.position() + m.shift)) / std::sqrt(var) : 0.0;
+      const double var = u.dot(in.S * u);
+      const double e = var > 0 ? u.dot(in.nu) / std::sqrt(var) : 0.0;
       cusum_ahead_ = std::max(0.0, cusum_ahead_ + e - cfg.maneuver_cusum_drift);
       cusum_behind_ = std::max(0.0, cusum_behind_ - e - cfg.maneuver_cusum_drift);
     }

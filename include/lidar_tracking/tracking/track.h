@@ -96,8 +96,16 @@ private:
   };
   Measurement measure(const Detection& det, const Eigen::Vector3d* sensor,
                       const TrackerConfig& cfg) const;
+  /// The measurement's anchored innovation (before the shift) and its covariance.
+  struct Innovation
+  {
+    Eigen::Vector2d nu;
+    Eigen::Matrix2d S;
+    double nis() const { return nu.dot(S.inverse() * nu); }  ///< squared Mahalanobis distance
+  };
+  Innovation innovation(const Measurement& m) const;
   /// Squared Mahalanobis distance of the measurement's anchored innovation (before the shift).
-  double innovationNis(const Measurement& m) const;
+  double innovationNis(const Measurement& m) const { return innovation(m).nis(); }
 
   /// Whether the detector's heading is worth measuring (elongated, not a pedestrian).
   static bool yawObservable(const Detection& det);

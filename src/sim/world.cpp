@@ -30,11 +30,21 @@ void World::addRoadUser(RoadUser user)
   for (Shape& p : user.parts)
   {
     p.finalize();
-    // Footprint corners of the part in the object frame (exact for boxes, bounding for round).
-    const double ex = p.kind == ShapeKind::Box ? p.ex : p.radius;
-    const double ey = p.kind == ShapeKind::Box ? p.ey : p.radius;
-    const double hx = std::abs(p.cos_yaw) * ex + std::abs(p.sin_yaw) * ey;
-    const double hy = std::abs(p.sin_yaw) * ex + std::abs(p.cos_yaw) * ey;
+    // The part's exact half extents along the object's axes: a box's corners, a cylinder's
+    // radius, and for an ellipsoid the support of its rotated footprint ellipse (its widest
+    // horizontal section is the one through the centre).
+    const double c = p.cos_yaw, s = p.sin_yaw;
+    double hx = p.radius, hy = p.radius;
+    if (p.kind == ShapeKind::Box)
+    {
+      hx = std::abs(c) * p.ex + std::abs(s) * p.ey;
+      hy = std::abs(s) * p.ex + std::abs(c) * p.ey;
+    }
+    else if (p.kind == ShapeKind::Ellipsoid)
+    {
+      hx = std::sqrt(c * c * p.ex * p.ex + s * s * p.ey * p.ey);
+      hy = std::sqrt(s * s * p.ex * p.ex + c * c * p.ey * p.ey);
+    }
     lo[0] = std::min(lo[0], p.cx - hx);
     hi[0] = std::max(hi[0], p.cx + hx);
     lo[1] = std::min(lo[1], p.cy - hy);

@@ -129,9 +129,8 @@ struct GridWorkspace
   };
   struct Neighbour
   {
-    int col;
-    std::size_t rank;
-    int from;
+    int from, end;  // the neighbour column's cells still in reach, [from, end)
+    int rank;       // the column offset's rank
   };
   std::vector<int> point_col, point_z, col_start, order, by_z, zstart, fill, col_first_cell, point_cell, cell_radius,
       cell_z, labels;
@@ -489,7 +488,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     {
       const int other = columns.find(xy[0] + offsets[o][0], xy[1] + offsets[o][1]);
       if (other >= 0)
-        neighbours.push_back({ other, o, col_first_cell[other] });
+        neighbours.push_back({ col_first_cell[other], col_first_cell[other + 1], static_cast<int>(o) });
     }
     for (int ci = first; ci < last; ++ci)
     {
@@ -515,14 +514,14 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       // Own column: the cells above.
       for (int cj = ci + 1; cj < last && cell_z[cj] <= a.z + radius; ++cj)
         tryPair(cj);
-      const std::size_t reach = half_count[radius];
+      const int reach = static_cast<int>(half_count[radius]);
       for (Neighbour& nb : neighbours)
       {
         if (nb.rank >= reach)
           break;
         // Both columns are sorted by z and a's z only grows: the neighbour column's cells below
         // reach of this column's cells are skipped once, not once per cell of a tall column.
-        const int end = col_first_cell[nb.col + 1];
+        const int end = nb.end;
         while (nb.from < end && cell_z[nb.from] < a.z - col_radius)
           ++nb.from;
         for (int cj = nb.from; cj < end; ++cj)

@@ -300,12 +300,56 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   const float max_height = std::max({ cfg.car.max_height, cfg.truck.max_height, cfg.bus.max_height });
   std::vector<Extent> ext(n);
   std::vector<float> gap_limit(n);  // the gap allowed at each box's range (its nearest corner)
+  std::vector<float> near_range(n);
   for (std::size_t i = 0; i < n; ++i)
   {
     ext[i] = extentOf(out[i].box);
     const Eigen::Vector2f near = ext[i].lo.cwiseMax(0.0f) - ext[i].hi.cwiseMin(0.0f);
-    gap_limit[i] = std::max(merge_gap, merge_gap_range_factor * near.norm());
+    near_range[i] = near.norm();  // of the bounding box: at most the footprint's nearest range
+    gap_limit[i] = std::max(merge_gap, merge_gap_range_factor * near_range[i]);
   }
+  const bool shadow_joins = cfg.join_unknown_fragments && cfg.merge_gap_shadow > 0.0f;
+  const auto isUnknown = [&](std::size_t i) { return out[i].label == kClassUnknown; };
+  // Bearing interval of a footprint, relative to the bearing of its centre (computed on demand).
+  std::vector<Eigen::Vector3f> bearing(n, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  const auto bearingOf = [&](std::size_t i) -> const Eigen::Vector3f& {
+    Eigen::Vector3f& r = bearing[i];
+    if (std::isnan(r.x()))
+    {
+      const Eigen::Vector2f c = 0.5f * (ext[i].lo + ext[i].hi);
+      const float centre = std::atan2(c.y(), c.x());
+      float lo = 0.0f, hi = 0.0f;
+      for (const auto& v : out[i].box.footprint)
+      {
+        const float d = std::remainder(std::atan2(v.y(), v.x()) - centre, 2.0f * static_cast<float>(M_PI));
+        lo = std::min(lo, d), hi = std::max(hi, d);
+      }
+      r = Eigen::Vector3f(centre, lo, hi);
+    }
+    return r;
+  };
+  // One of a and b lies wholly beyond the other (its nearest footprint vertex no nearer than the
+  // other's farthest) and at least half inside the other's bearing interval.
+  const auto rangeSpan = [&](std::size_t i) {
+    float lo = std::numeric_limits<float>::max(), hi = 0.0f;
+    for (const auto& v : out[i].box.footprint)
+      lo = std::min(lo, v.norm()), hi = std::max(hi, v.norm());
+    return std::make_pair(lo, hi);
+  };
+  const auto inShadow = [&](std::size_t a, std::size_t b) {
+    const auto ra = rangeSpan(a), rb = rangeSpan(b);
+    const bool a_nearer = ra.second <= rb.first;
+    if (!a_nearer && rb.second > ra.first)  // neither lies beyond the other
+      return false;
+    const std::size_t nearer = a_nearer ? a : b, farther = a_nearer ? b : a;
+    if (near_range[nearer] < 1.0f)  // around the sensor bearings mean little
+      return false;
+    const Eigen::Vector3f &bn = bearingOf(nearer), &bf = bearingOf(farther);
+    const float shift = std::remainder(bf.x() - bn.x(), 2.0f * static_cast<float>(M_PI));
+    const float lo = bf.y() + shift, hi = bf.z() + shift;
+    const float overlap = std::min(hi, bn.z()) - std::max(lo, bn.y());
+    return overlap >= 0.5f * (hi - lo);
+  };
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i)
     order[i] = i;
@@ -314,7 +358,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   {
     float gap;
     int a, b;
-    float limit;  // the larger gap allowed for the nearer of the two
+    float limit;         // the larger gap allowed for the nearer of the two
+    float shadow_limit;  // merge_gap_shadow for two unknowns, one in the other's shadow, else 0
   };
   std::vector<Pair> pairs;
   for (std::size_t ia = 0; ia < n; ++ia)
@@ -322,32 +367,35 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     const std::size_t a = order[ia];
     if (isPersonClass(out[a].label))
       continue;
-    // The pair's limit is that of the nearer box, so at most a's own.
-    for (std::size_t ib = ia + 1; ib < n && ext[order[ib]].lo.x() <= ext[a].hi.x() + gap_limit[a]; ++ib)
+    // The pair's limit is that of the nearer box, so at most a's own (or the shadow gap).
+    const float reach_a = shadow_joins && isUnknown(a) ? std::max(gap_limit[a], cfg.merge_gap_shadow) : gap_limit[a];
+    for (std::size_t ib = ia + 1; ib < n && ext[order[ib]].lo.x() <= ext[a].hi.x() + reach_a; ++ib)
     {
       const std::size_t b = order[ib];
       if (isPersonClass(out[b].label) || (isVehicleClass(out[a].label) && isVehicleClass(out[b].label)))
         continue;
+      // Two unknown fragments may join into an unknown box (join_unknown_fragments): no vehicle's
+      // minimum length or height for them (the upper half of a car behind a crest).
+      const bool unknown_pair = cfg.join_unknown_fragments && isUnknown(a) && isUnknown(b);
       const float limit = std::min(gap_limit[a], gap_limit[b]);
+      const float reach = unknown_pair && shadow_joins ? std::max(limit, cfg.merge_gap_shadow) : limit;
       const Extent &ea = ext[a], &eb = ext[b];
-      if (eb.lo.y() > ea.hi.y() + limit || ea.lo.y() > eb.hi.y() + limit)
+      if (eb.lo.y() > ea.hi.y() + reach || ea.lo.y() > eb.hi.y() + reach)
         continue;
-      if (eb.z_lo > ea.z_hi + limit || ea.z_lo > eb.z_hi + limit)
+      if (eb.z_lo > ea.z_hi + reach || ea.z_lo > eb.z_hi + reach)
         continue;
       const Eigen::Vector2f span = ea.hi.cwiseMax(eb.hi) - ea.lo.cwiseMin(eb.lo);
       const float height = std::max(ea.z_hi, eb.z_hi) - std::min(ea.z_lo, eb.z_lo);
-      // Two unknown fragments may join into an unknown box (join_unknown_fragments): no vehicle's
-      // minimum length or height for them (the upper half of a car behind a crest).
-      const bool unknown_pair = cfg.join_unknown_fragments && out[a].label == kClassUnknown && out[b].label == kClassUnknown;
       if (span.norm() > max_diag || height > max_height ||
           (!unknown_pair && (span.maxCoeff() < min_len * 0.7f || height < min_height)))
         continue;
       // Ordered by the gap between the bounding boxes (a lower bound of the footprints' gap);
       // the footprints themselves are checked when the pair comes up.
       const Eigen::Vector2f d = (ea.lo - eb.hi).cwiseMax(eb.lo - ea.hi).cwiseMax(0.0f);
-      if (d.norm() > limit)
+      const float shadow_limit = unknown_pair && shadow_joins && d.norm() <= reach && inShadow(a, b) ? reach : 0.0f;
+      if (d.norm() > limit && shadow_limit == 0.0f)
         continue;
-      pairs.push_back({ d.norm(), static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)), limit });
+      pairs.push_back({ d.norm(), static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)), limit, shadow_limit });
     }
   }
   if (pairs.empty())
@@ -366,9 +414,18 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     bool unknown_pair = false;  // two unknown fragments that together fit inside a car's size
     const int ra = sets.find(p.a), rb = sets.find(p.b);
     if (ra == rb || isPersonClass(out[ra].label) || isPersonClass(out[rb].label) ||
-        (isVehicleClass(out[ra].label) && isVehicleClass(out[rb].label)) ||
-        !footprintsWithin(footprints[p.a], footprints[p.b], p.limit))
+        (isVehicleClass(out[ra].label) && isVehicleClass(out[rb].label)))
       continue;
+    // Farther apart than the gap, but within the shadow gap of two unknowns: a shadow join,
+    // which may only mend one car (both still unknown, the result no larger than a car).
+    bool shadow = false;
+    if (!footprintsWithin(footprints[p.a], footprints[p.b], p.limit))
+    {
+      if (!(p.shadow_limit > 0.0f && out[ra].label == kClassUnknown && out[rb].label == kClassUnknown &&
+            footprintsWithin(footprints[p.a], footprints[p.b], p.shadow_limit)))
+        continue;
+      shadow = true;
+    }
     // A cheap trial first: the minimum-area rectangle of the two footprints must already fit a
     // vehicle class (the search-based fit below is at least as long, rarely wider).
     {
@@ -382,7 +439,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       float confidence;
       unknown_pair = cfg.join_unknown_fragments && out[ra].label == kClassUnknown &&
                      out[rb].label == kClassUnknown && withinCar(trial.dimensions, cfg);
-      if (!isVehicleClass(classify(trial, cfg, confidence)) && !unknown_pair)
+      if ((!isVehicleClass(classify(trial, cfg, confidence)) || shadow) && !unknown_pair)
         continue;
     }
     // Both groups' indices are sorted: a linear merge keeps the union sorted.
@@ -395,6 +452,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       endFaceToCar(merged, cfg);
     if (!isVehicleClass(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
                                       withinCar(merged.box.dimensions, cfg)))
+      continue;
+    if (shadow && !withinCar(merged.box.dimensions, cfg))
       continue;
     sets.unite(ra, rb);
     const int root = sets.find(ra);

@@ -59,6 +59,7 @@ private:
     }
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
+    classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
     classifier_.person_min_points_height = paramFloat(pnh, "person_min_points_height", classifier_.person_min_points_height);
@@ -84,6 +85,11 @@ private:
     {
       NODELET_ERROR("ground_search_radius must be >= 0; using 2.0");
       classifier_.ground_search_radius = 2.0f;
+    }
+    if (!(classifier_.merge_gap_shadow >= 0.0f))
+    {
+      NODELET_ERROR("merge_gap_shadow must be >= 0 (0 = off); using 2.0");
+      classifier_.merge_gap_shadow = 2.0f;
     }
     if (!(classifier_.person_group_min_dip >= 0.0f))
     {
@@ -191,6 +197,7 @@ private:
     cfg_ = next;
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
+    classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);
     classifier_.person_min_points_height = static_cast<float>(c.person_min_points_height);

@@ -792,7 +792,11 @@ TEST(DetectObjects, FarFragmentsJoinAcrossARangeAdaptiveGap)
 {
   // The same end-on car, its two faces 1.2 m apart (a far car's rings are that sparse): at 40 m
   // the range-adaptive gap (0.04 * 40 = 1.6 m) joins them, the fixed 0.8 m does not; at 10 m
-  // the gap is 0.8 m either way and they stay apart.
+  // the gap is 0.8 m either way and they stay apart. (The cabin lies behind the rear face, in
+  // its shadow, where merge_gap_shadow would join the two at any range: off here, this is the
+  // range-adaptive gap's test; UnknownFragmentsJoinAcrossTheNearersShadow is the shadow's.)
+  ClassifierConfig cfg;
+  cfg.merge_gap_shadow = 0.0f;
   for (const float x : { 40.0f, 10.0f })
   {
     Cloud c;
@@ -803,9 +807,9 @@ TEST(DetectObjects, FarFragmentsJoinAcrossARangeAdaptiveGap)
     ASSERT_EQ(clusters.size(), 2u);
     std::vector<ClassifiedBox> boxes;
     Clusters fixed = clusters;
-    detectObjects(c, fixed, ClassifierConfig(), 1.0f, 0.8f, boxes, 0.0f);
+    detectObjects(c, fixed, cfg, 1.0f, 0.8f, boxes, 0.0f);
     EXPECT_EQ(boxes.size(), 2u) << "x " << x;
-    detectObjects(c, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes, 0.04f);
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f);
     if (x > 20.0f)
     {
       ASSERT_EQ(boxes.size(), 1u);
@@ -865,6 +869,37 @@ TEST(DetectObjects, LowUnknownFragmentsJoinToo)
   cfg.join_unknown_fragments = false;
   clusters = fixedThresholdClusters(c);
   detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+  EXPECT_EQ(boxes.size(), 2u);
+}
+
+TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
+{
+  // A parked car 13 m ahead and 6 m to the side: its trunk (a face 1.5 m wide, 0.9 m high) and,
+  // behind the dark rear window, a slice of its roof, 1.1 m farther along the same bearings:
+  // more than the 0.8 m gap apart, but the gap lies in the trunk's shadow.
+  Cloud c;
+  addSlab(c, 11.6f, 11.7f, 5.7f, 7.2f, 0.0f, 0.9f);
+  addSlab(c, 12.8f, 12.85f, 6.45f, 7.05f, 0.1f, 1.25f);
+  Clusters clusters = fixedThresholdClusters(c);
+  ASSERT_EQ(clusters.size(), 2u);
+  std::vector<ClassifiedBox> boxes;
+  ClassifierConfig cfg;
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassUnknown);
+  EXPECT_EQ(boxes[0].box.num_points, c.size());
+  cfg.merge_gap_shadow = 0.0f;  // off: the gap decides alone
+  clusters = fixedThresholdClusters(c);
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f);
+  EXPECT_EQ(boxes.size(), 2u);
+
+  // The same slice as far from the trunk but beside it, on other bearings: seen apart.
+  Cloud side;
+  addSlab(side, 11.6f, 11.7f, 5.7f, 7.2f, 0.0f, 0.9f);
+  addSlab(side, 11.6f, 11.65f, 8.3f, 8.9f, 0.1f, 1.25f);
+  clusters = fixedThresholdClusters(side);
+  ASSERT_EQ(clusters.size(), 2u);
+  detectObjects(side, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes, 0.06f);
   EXPECT_EQ(boxes.size(), 2u);
 }
 

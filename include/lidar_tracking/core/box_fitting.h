@@ -107,6 +107,13 @@ struct ClassifierConfig
   /// largest car (it stays unknown unless it then fits a class): a far parked car seen side-on
   /// through its windows breaks into slivers that fit no class alone or together.
   bool join_unknown_fragments = true;
+  /// Two unknown fragments of which the farther is seen behind the nearer (wholly beyond it in
+  /// range, at least half of its bearing interval inside the nearer's) also join across a gap
+  /// of up to this much (m; 2.0 took the hilly street's parked-car split 0.065 -> 0.050): the
+  /// space between them lies in the nearer's shadow, so the gap says nothing of whether they are
+  /// one object (a parked car's trunk and, behind its dark rear window, its roof). The joined box
+  /// must still be no larger than the largest car. 0 = off.
+  float merge_gap_shadow = 2.0f;
   /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen
   /// through its trunk and the underside of its canopy has a car's size but no base.
   float vehicle_min_base_fraction = 0.3f;
@@ -176,7 +183,9 @@ struct ClassifiedBox
  * clusters concatenated, in order of their smallest point index) and @p out holds one entry per
  * resulting cluster. merge_gap <= 0 disables the merging. With @p merge_gap_range_factor > 0 the gap
  * grows with range as the clustering threshold does: max(merge_gap, factor * range of the nearer
- * box's nearest corner), since a far car's slabs lie farther apart. With @p ground (the ground
+ * box's nearest corner), since a far car's slabs lie farther apart. Two unknown fragments, one
+ * wholly beyond the other and within its bearings (in its shadow), may also join across
+ * cfg.merge_gap_shadow when both are still unknown and the result is no larger than a car. With @p ground (the ground
  * stage's grid of the same sweep, same frame) every box stands on the local ground before it is
  * classified (standOnGround, within cfg.ground_search_radius); without it, heights are the
  * points' z extent.

@@ -851,6 +851,19 @@ TEST(DetectObjects, UnknownSliversOfOneCarSideJoinUpToACarsLength)
     EXPECT_LE(b.box.dimensions.x(), cfg.car.max_length);
 }
 
+namespace
+{
+/// detectObjects (fragment gap 0.8 m, growing by @p range_factor) on the fixed-threshold
+/// clusters of @p c.
+std::vector<ClassifiedBox> joinedBoxes(const Cloud& c, const ClassifierConfig& cfg, float range_factor = 0.0f)
+{
+  Clusters clusters = fixedThresholdClusters(c);
+  std::vector<ClassifiedBox> boxes;
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, range_factor);
+  return boxes;
+}
+}  // namespace
+
 TEST(DetectObjects, LowUnknownFragmentsJoinToo)
 {
   // The upper 0.6 m of a parked car behind a crest, in two pieces 0.6 m apart: lower than any
@@ -858,18 +871,14 @@ TEST(DetectObjects, LowUnknownFragmentsJoinToo)
   Cloud c;
   addSlab(c, 20.0f, 20.8f, 2.0f, 2.4f, 1.0f, 1.6f);
   addSlab(c, 21.4f, 22.0f, 2.0f, 2.4f, 1.0f, 1.6f);
-  Clusters clusters = fixedThresholdClusters(c);
-  ASSERT_EQ(clusters.size(), 2u);
-  std::vector<ClassifiedBox> boxes;
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
   ClassifierConfig cfg;
-  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg);
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_EQ(boxes[0].label, kClassUnknown);
   EXPECT_NEAR(boxes[0].box.dimensions.x(), 2.0f, 0.1f);
   cfg.join_unknown_fragments = false;
-  clusters = fixedThresholdClusters(c);
-  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
-  EXPECT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(joinedBoxes(c, cfg).size(), 2u);
 }
 
 TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
@@ -880,27 +889,21 @@ TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
   Cloud c;
   addSlab(c, 11.6f, 11.7f, 5.7f, 7.2f, 0.0f, 0.9f);
   addSlab(c, 12.8f, 12.85f, 6.45f, 7.05f, 0.1f, 1.25f);
-  Clusters clusters = fixedThresholdClusters(c);
-  ASSERT_EQ(clusters.size(), 2u);
-  std::vector<ClassifiedBox> boxes;
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
   ClassifierConfig cfg;
-  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f);
+  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, 0.06f);
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_EQ(boxes[0].label, kClassUnknown);
   EXPECT_EQ(boxes[0].box.num_points, c.size());
   cfg.merge_gap_shadow = 0.0f;  // off: the gap decides alone
-  clusters = fixedThresholdClusters(c);
-  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f);
-  EXPECT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(joinedBoxes(c, cfg, 0.06f).size(), 2u);
 
   // The same slice as far from the trunk but beside it, on other bearings: seen apart.
   Cloud side;
   addSlab(side, 11.6f, 11.7f, 5.7f, 7.2f, 0.0f, 0.9f);
   addSlab(side, 11.6f, 11.65f, 8.3f, 8.9f, 0.1f, 1.25f);
-  clusters = fixedThresholdClusters(side);
-  ASSERT_EQ(clusters.size(), 2u);
-  detectObjects(side, clusters, ClassifierConfig(), 1.0f, 0.8f, boxes, 0.06f);
-  EXPECT_EQ(boxes.size(), 2u);
+  ASSERT_EQ(fixedThresholdClusters(side).size(), 2u);
+  EXPECT_EQ(joinedBoxes(side, ClassifierConfig(), 0.06f).size(), 2u);
 }
 
 TEST(BoxFitting, ATreeHasACarsSizeButNoBase)

@@ -2,6 +2,7 @@
  * Boxes for every cluster of a sweep, and the joining of a vehicle's fragments (box_fitting.h).
  */
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -535,6 +536,71 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     }
   out.resize(k), clusters.resize(k);
 }
+
+/**
+ * A pedestrian box whose highest points lie on the sensor's top beam (within
+ * cfg.person_fov_margin_deg of the sweep's highest elevation) is cut off by the field of view:
+ * its height is unknown, and at close range a tree trunk or a pole seen up to the top beam has
+ * a person's size. Such boxes become unknown (not cyclists: no post is as long as a bicycle,
+ * and a cyclist uphill of the sensor rises into the top beam). The top beam is the highest elevation of the
+ * sweep's returns above the sensor (the cloud's origin), taken only when at least kMinSupport
+ * of them lie within the margin of it, spread over at least kMinSectors of the 72 sectors of
+ * 5 deg around the sensor: a top ring that sees structure around, not the head of one tall
+ * person in the open.
+ */
+void unknownWhenCutByTheView(const Cloud& cloud, const Clusters& clusters, const ClassifierConfig& cfg,
+                             std::vector<ClassifiedBox>& out)
+{
+  constexpr int kMinSupport = 100, kMinSectors = 4, kSectors = 72;
+  if (!(cfg.person_fov_margin_deg > 0.0f))
+    return;
+  bool any = false;
+  for (const ClassifiedBox& b : out)
+    any = any || b.label == kClassPedestrian;
+  if (!any)
+    return;
+  // Squared slopes (z / horizontal range) of the returns above the sensor, and their maximum.
+  float top2 = 0.0f;
+  for (const auto& p : cloud.points)
+  {
+    const float r2 = p.x * p.x + p.y * p.y;
+    if (p.z > 0.0f && r2 > 1.0f)
+      top2 = std::max(top2, p.z * p.z / r2);
+  }
+  if (!(top2 > 0.0f))
+    return;
+  const float band = std::tan(std::atan(std::sqrt(top2)) - cfg.person_fov_margin_deg * static_cast<float>(M_PI) / 180.0f);
+  if (!(band > 0.0f))
+    return;
+  const float band2 = band * band;
+  const auto onTopBeam = [&](const PointXYZIRL& p) {
+    const float r2 = p.x * p.x + p.y * p.y;
+    return p.z > 0.0f && r2 > 1.0f && p.z * p.z >= band2 * r2;
+  };
+  int support = 0, sectors = 0;
+  std::array<bool, kSectors> seen{};
+  for (const auto& p : cloud.points)
+  {
+    if (!onTopBeam(p))
+      continue;
+    ++support;
+    const int k = std::min(kSectors - 1, static_cast<int>((std::atan2(p.y, p.x) + static_cast<float>(M_PI)) *
+                                                          (kSectors / (2.0f * static_cast<float>(M_PI)))));
+    if (!seen[k])
+      seen[k] = true, ++sectors;
+    if (support >= kMinSupport && sectors >= kMinSectors)
+      break;
+  }
+  if (support < kMinSupport || sectors < kMinSectors)
+    return;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (out[i].label == kClassPedestrian &&
+        std::any_of(clusters[i].begin(), clusters[i].end(), [&](int k) { return onTopBeam(cloud.points[k]); }))
+    {
+      out[i].label = kClassUnknown;
+      out[i].confidence = 0.0f;
+    }
+}
 }  // namespace
 
 void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
@@ -545,6 +611,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   for (ClassifiedBox& b : out)
     endFaceToCar(b, cfg);
   absorbSlivers(clusters, cfg, out);
+  unknownWhenCutByTheView(cloud, clusters, cfg, out);
 }
 
 }  // namespace lidar_tracking

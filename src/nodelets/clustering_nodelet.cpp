@@ -64,6 +64,7 @@ private:
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
     classifier_.person_min_points_height = paramFloat(pnh, "person_min_points_height", classifier_.person_min_points_height);
     classifier_.person_group_min_dip = paramFloat(pnh, "person_group_min_dip", classifier_.person_group_min_dip);
+    classifier_.person_fov_margin_deg = paramFloat(pnh, "person_fov_margin_deg", classifier_.person_fov_margin_deg);
     pnh.param("end_face_as_car", classifier_.end_face_as_car, classifier_.end_face_as_car);
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
     classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
@@ -90,6 +91,11 @@ private:
     {
       NODELET_ERROR("merge_gap_shadow must be >= 0 (0 = off); using 2.0");
       classifier_.merge_gap_shadow = 2.0f;
+    }
+    if (!(classifier_.person_fov_margin_deg >= 0.0f))
+    {
+      NODELET_ERROR("person_fov_margin_deg must be >= 0 (0 = off); using 0.2");
+      classifier_.person_fov_margin_deg = 0.2f;
     }
     if (!(classifier_.person_group_min_dip >= 0.0f))
     {
@@ -202,6 +208,7 @@ private:
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);
     classifier_.person_min_points_height = static_cast<float>(c.person_min_points_height);
     classifier_.person_group_min_dip = static_cast<float>(c.person_group_min_dip);
+    classifier_.person_fov_margin_deg = static_cast<float>(c.person_fov_margin_deg);
     classifier_.end_face_as_car = c.end_face_as_car;
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
     classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);

@@ -96,7 +96,7 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.75, "tracking.vehicle.HOTA": 0.77, "tracking.cyclist.HOTA": 0.40,
-                "tracking.pedestrian.HOTA": 0.40,
+                "tracking.pedestrian.HOTA": 0.44, "tracking.pedestrian.MOTA": 0.40,  # 0.476 / 0.461 since person_fov_margin_deg
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,

@@ -906,6 +906,40 @@ TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
   EXPECT_EQ(joinedBoxes(side, ClassifierConfig(), 0.06f).size(), 2u);
 }
 
+TEST(DetectObjects, APersonSizedColumnUpToTheTopBeamIsNoPerson)
+{
+  // Sensor frame, the sensor 1.73 m up, its top beam at +2 deg. A tree trunk 5 m ahead is seen
+  // from the ground up to the top beam (0.17 m above the sensor there): a column of a person's
+  // size, its true height unknown. A pedestrian 8 m away stays below the sensor's height.
+  Cloud c;
+  addSlab(c, 4.8f, 5.15f, -0.175f, 0.175f, -1.73f, 0.17f);  // the trunk
+  addSlab(c, 8.0f, 8.4f, 3.0f, 3.3f, -1.73f, -0.05f);      // the pedestrian
+  Cloud open = c;
+  // The top beam sees walls all around at 30 m: one return per degree of azimuth.
+  const float top = std::tan(2.0f * static_cast<float>(M_PI) / 180.0f);
+  for (int a = 0; a < 360; ++a)
+  {
+    const float az = a * static_cast<float>(M_PI) / 180.0f;
+    c.points.push_back(pt(30.0f * std::cos(az), 30.0f * std::sin(az), 30.0f * top));
+    c.points.back().ring = kRingUnknown;  // single returns, 0.52 m apart: no clusters
+  }
+  const auto labels = [](const std::vector<ClassifiedBox>& boxes) {
+    std::vector<int> l;
+    for (const auto& b : boxes)
+      l.push_back(b.label);
+    std::sort(l.begin(), l.end());
+    return l;
+  };
+  ClassifierConfig cfg;
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
+  EXPECT_EQ(labels(joinedBoxes(c, cfg)), (std::vector<int>{ kClassUnknown, kClassPedestrian }));
+  // In the open (nothing else on the top beam) the sweep's highest elevation is the trunk's
+  // own top, which says nothing of the field of view: both stay pedestrians.
+  EXPECT_EQ(labels(joinedBoxes(open, cfg)), (std::vector<int>{ kClassPedestrian, kClassPedestrian }));
+  cfg.person_fov_margin_deg = 0.0f;  // off
+  EXPECT_EQ(labels(joinedBoxes(c, cfg)), (std::vector<int>{ kClassPedestrian, kClassPedestrian }));
+}
+
 TEST(BoxFitting, ATreeHasACarsSizeButNoBase)
 {
   // Seen from 20 m, a roadside tree is its trunk (0.3 m wide, from the ground) and the underside

@@ -128,6 +128,12 @@ struct ClassifierConfig
   /// for a pedestrian: it is cut between two heads whose height profile between them dips at
   /// least this much (m) below the lower head, when every part is a pedestrian (0 = off).
   float person_group_min_dip = 0.25f;
+  /// A pedestrian box whose highest points lie within this angle (deg) of the sweep's highest
+  /// elevation above the sensor (the cloud's origin), its top beam, is cut off by the field of
+  /// view and becomes unknown: at close range a tree trunk or a pole seen up to the top beam has
+  /// a person's size. Only when at least 100 returns in 4 or more 5-deg sectors around the
+  /// sensor lie on that beam (structure, not one tall person's head in the open). 0 = off.
+  float person_fov_margin_deg = 0.2f;
   /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the
   /// car's max width) but at most end_face_max_depth deep, no taller than end_face_max_height,
   /// whose points span at least a car's min_height (a face, not a roof line over the ground),

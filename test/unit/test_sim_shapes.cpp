@@ -6,6 +6,7 @@
 #include "lidar_tracking/sim/ray_caster.h"
 #include "lidar_tracking/sim/shapes.h"
 #include "lidar_tracking/sim/terrain.h"
+#include "lidar_tracking/sim/world.h"
 
 using namespace lidar_tracking::sim;
 
@@ -90,6 +91,25 @@ Terrain curbTerrain()
   return Terrain(p);
 }
 }  // namespace
+
+TEST(SimWorld, ARoadUsersBoxIsTightAroundItsRoundParts)
+{
+  // A torso-like ellipsoid (semi-axes 0.14 x 0.22 m, yawed 90 deg: 0.44 m along x, 0.28 m
+  // along y) and two leg cylinders of radius 0.075 m at y = +-0.1: the box is the parts' exact
+  // extent, not their bounding circles (0.44 x 0.44 m for the ellipsoid alone).
+  World w;
+  RoadUser u;
+  u.parts.push_back(makeEllipsoid(0.0, 0.0, 1.2, 0.14, 0.22, 0.33, M_PI / 2, 0));
+  u.parts.push_back(makeCylinder(0.05, 0.1, 0.075, 0.0, 0.9, 0));
+  u.parts.push_back(makeCylinder(0.05, -0.1, 0.075, 0.0, 0.9, 0));
+  w.addRoadUser(u);
+  const RoadUser& r = w.roadUsers().back();
+  EXPECT_NEAR(r.length, 0.44, 1e-9);  // the ellipsoid's 2 x 0.22 along x
+  EXPECT_NEAR(r.width, 0.35, 1e-9);   // the legs: 0.1 + 0.075 each side
+  EXPECT_NEAR(r.height, 1.53, 1e-9);  // ground to the ellipsoid's top
+  EXPECT_NEAR(r.box_cx, 0.0, 1e-9);
+  EXPECT_NEAR(r.box_cy, 0.0, 1e-9);
+}
 
 TEST(SimTerrain, HeightsAroundACurb)
 {

@@ -44,6 +44,7 @@ private:
       NODELET_ERROR("motion_model '%s' is unknown (static, cv, ca, ctrv, imm); using imm", model.c_str());
     pnh.param("confirm_hits", cfg.confirm_hits, cfg.confirm_hits);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
+    pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
     pnh.param("still_speed", cfg.still_speed, cfg.still_speed);
     pnh.param("gate_chi2", cfg.gate_chi2, cfg.gate_chi2);
@@ -78,10 +79,10 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+    if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, gate_chi2 and "
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, tentative_max_misses >= 1, gate_chi2 and "
                     "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();
@@ -140,6 +141,7 @@ private:
     }
     next.confirm_hits = c.confirm_hits;
     next.max_misses = c.max_misses;
+    next.tentative_max_misses = c.tentative_max_misses;
     next.still_max_misses = c.still_max_misses;
     next.still_speed = c.still_speed;
     next.vehicle_partial_views = c.vehicle_partial_views;

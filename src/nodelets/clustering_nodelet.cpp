@@ -82,26 +82,18 @@ private:
     merge_gap_range_factor_ = paramFloat(pnh, "merge_gap_range_factor", merge_gap_range_factor_);
     pnh.param("use_ground_grid", use_ground_grid_, use_ground_grid_);
     classifier_.ground_search_radius = paramFloat(pnh, "ground_search_radius", classifier_.ground_search_radius);
-    if (!(classifier_.ground_search_radius >= 0.0f))
-    {
-      NODELET_ERROR("ground_search_radius must be >= 0; using 2.0");
-      classifier_.ground_search_radius = 2.0f;
-    }
-    if (!(classifier_.merge_gap_shadow >= 0.0f))
-    {
-      NODELET_ERROR("merge_gap_shadow must be >= 0 (0 = off); using 2.0");
-      classifier_.merge_gap_shadow = 2.0f;
-    }
-    if (!(classifier_.person_fov_margin_deg >= 0.0f))
-    {
-      NODELET_ERROR("person_fov_margin_deg must be >= 0 (0 = off); using 0.2");
-      classifier_.person_fov_margin_deg = 0.2f;
-    }
-    if (!(classifier_.person_group_min_dip >= 0.0f))
-    {
-      NODELET_ERROR("person_group_min_dip must be >= 0 (0 = off); using 0.25");
-      classifier_.person_group_min_dip = 0.25f;
-    }
+    // Distances and angles that must be >= 0: an invalid one is reported and takes its default.
+    const ClassifierConfig defaults;
+    const auto nonNegative = [&](const char* name, float& value, float fallback, const char* zero) {
+      if (value >= 0.0f)
+        return;
+      NODELET_ERROR("%s must be >= 0%s; using %g", name, zero, fallback);
+      value = fallback;
+    };
+    nonNegative("ground_search_radius", classifier_.ground_search_radius, defaults.ground_search_radius, "");
+    nonNegative("merge_gap_shadow", classifier_.merge_gap_shadow, defaults.merge_gap_shadow, " (0 = off)");
+    nonNegative("person_fov_margin_deg", classifier_.person_fov_margin_deg, defaults.person_fov_margin_deg, " (0 = off)");
+    nonNegative("person_group_min_dip", classifier_.person_group_min_dip, defaults.person_group_min_dip, " (0 = off)");
     int queue = 10;
     pnh.param("queue_size", queue, queue);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ClusteringConfig>>(pnh);

@@ -311,44 +311,44 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   }
   const bool shadow_joins = cfg.join_unknown_fragments && cfg.merge_gap_shadow > 0.0f;
   const auto isUnknown = [&](std::size_t i) { return out[i].label == kClassUnknown; };
-  // Bearing interval of a footprint, relative to the bearing of its centre (computed on demand).
-  std::vector<Eigen::Vector3f> bearing(n, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
-  const auto bearingOf = [&](std::size_t i) -> const Eigen::Vector3f& {
-    Eigen::Vector3f& r = bearing[i];
-    if (std::isnan(r.x()))
+  // A footprint as seen from the sensor: the bearing of its centre, its vertices' bearings
+  // relative to that (lo, hi) and their ranges (near, far). Computed on demand, once per box.
+  struct Sight
+  {
+    bool known = false;
+    float centre = 0.0f, lo = 0.0f, hi = 0.0f, near = 0.0f, far = 0.0f;
+  };
+  std::vector<Sight> sights(n);
+  const auto sightOf = [&](std::size_t i) -> const Sight& {
+    Sight& v = sights[i];
+    if (!v.known)
     {
       const Eigen::Vector2f c = 0.5f * (ext[i].lo + ext[i].hi);
-      const float centre = std::atan2(c.y(), c.x());
-      float lo = 0.0f, hi = 0.0f;
-      for (const auto& v : out[i].box.footprint)
+      v.centre = std::atan2(c.y(), c.x());
+      v.near = std::numeric_limits<float>::max();
+      for (const auto& p : out[i].box.footprint)
       {
-        const float d = std::remainder(std::atan2(v.y(), v.x()) - centre, 2.0f * static_cast<float>(M_PI));
-        lo = std::min(lo, d), hi = std::max(hi, d);
+        const float d = std::remainder(std::atan2(p.y(), p.x()) - v.centre, 2.0f * static_cast<float>(M_PI));
+        v.lo = std::min(v.lo, d), v.hi = std::max(v.hi, d);
+        v.near = std::min(v.near, p.norm()), v.far = std::max(v.far, p.norm());
       }
-      r = Eigen::Vector3f(centre, lo, hi);
+      v.known = true;
     }
-    return r;
+    return v;
   };
   // One of a and b lies wholly beyond the other (its nearest footprint vertex no nearer than the
   // other's farthest) and at least half inside the other's bearing interval.
-  const auto rangeSpan = [&](std::size_t i) {
-    float lo = std::numeric_limits<float>::max(), hi = 0.0f;
-    for (const auto& v : out[i].box.footprint)
-      lo = std::min(lo, v.norm()), hi = std::max(hi, v.norm());
-    return std::make_pair(lo, hi);
-  };
   const auto inShadow = [&](std::size_t a, std::size_t b) {
-    const auto ra = rangeSpan(a), rb = rangeSpan(b);
-    const bool a_nearer = ra.second <= rb.first;
-    if (!a_nearer && rb.second > ra.first)  // neither lies beyond the other
+    const Sight &sa = sightOf(a), &sb = sightOf(b);
+    const bool a_nearer = sa.far <= sb.near;
+    if (!a_nearer && sb.far > sa.near)  // neither lies beyond the other
       return false;
-    const std::size_t nearer = a_nearer ? a : b, farther = a_nearer ? b : a;
-    if (near_range[nearer] < 1.0f)  // around the sensor bearings mean little
+    if (near_range[a_nearer ? a : b] < 1.0f)  // around the sensor bearings mean little
       return false;
-    const Eigen::Vector3f &bn = bearingOf(nearer), &bf = bearingOf(farther);
-    const float shift = std::remainder(bf.x() - bn.x(), 2.0f * static_cast<float>(M_PI));
-    const float lo = bf.y() + shift, hi = bf.z() + shift;
-    const float overlap = std::min(hi, bn.z()) - std::max(lo, bn.y());
+    const Sight &sn = a_nearer ? sa : sb, &sf = a_nearer ? sb : sa;
+    const float shift = std::remainder(sf.centre - sn.centre, 2.0f * static_cast<float>(M_PI));
+    const float lo = sf.lo + shift, hi = sf.hi + shift;
+    const float overlap = std::min(hi, sn.hi) - std::max(lo, sn.lo);
     return overlap >= 0.5f * (hi - lo);
   };
   std::vector<std::size_t> order(n);

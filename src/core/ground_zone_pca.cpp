@@ -463,16 +463,27 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
   int* order = ws.order.data();
   float *bx = ws.bx.data(), *by = ws.by.data(), *bz = ws.bz.data();
   const auto* points = cloud.points.data();
+  // Consecutive points mostly fall in the same bin: its fill position is kept in a register for
+  // the run, not loaded back from the store of the previous point.
+  int run_bin = -1, k = 0;
   for (std::size_t i = 0; i < n; ++i)
   {
     const int b = bin_of[i];
-    if (b >= 0)
+    if (b < 0)
+      continue;
+    if (b != run_bin)
     {
-      const int k = fill[b]++;
-      order[k] = static_cast<int>(i);
-      bx[k] = points[i].x, by[k] = points[i].y, bz[k] = points[i].z;
+      if (run_bin >= 0)
+        fill[run_bin] = k;
+      run_bin = b;
+      k = fill[b];
     }
+    order[k] = static_cast<int>(i);
+    bx[k] = points[i].x, by[k] = points[i].y, bz[k] = points[i].z;
+    ++k;
   }
+  if (run_bin >= 0)
+    fill[run_bin] = k;
 
   GroundReference reference(cfg.sensor_height);
   std::vector<float>& zs = ws.zs;

@@ -111,6 +111,14 @@ private:
   std::size_t mask_ = 0;
 };
 
+/// floor(v) as an integer, for |v| < 2^31: a truncation and a compare (std::floor is a longer
+/// sequence without SSE4.1's rounding instruction, and the cells take three per point).
+inline int32_t floorToInt(float v)
+{
+  const int32_t t = static_cast<int32_t>(v);
+  return t - (static_cast<float>(t) > v);
+}
+
 /// Working memory of joinScanLines.
 struct ScanLineScratch
 {
@@ -133,7 +141,8 @@ struct GridWorkspace
     int rank;       // the column offset's rank
   };
   std::vector<int> point_col, point_z, col_start, order, by_z, zstart, fill, col_first_cell, point_cell, cell_radius,
-      cell_z, labels;
+      cell_z, cell_of, cell_root, slot;
+  std::vector<int*> next;
   std::vector<std::array<int32_t, 2>> col_xy;
   std::vector<float> xyz, cell_threshold;
   std::vector<Cell> cells;
@@ -184,8 +193,8 @@ public:
   int find(int32_t x, int32_t y) const
   {
     const int32_t i = x - x0_, j = y - y0_;
-    if (i < 0 || j < 0 || i >= nx_ || j >= ny_)
-      return -1;
+    if (static_cast<uint32_t>(i) >= static_cast<uint32_t>(nx_) || static_cast<uint32_t>(j) >= static_cast<uint32_t>(ny_))
+      return -1;  // outside [0, nx) x [0, ny): one unsigned compare per axis
     return index_[static_cast<std::size_t>(i) * ny_ + j];
   }
   /// Back to all -1 for the next sweep: only the inserted columns were set.
@@ -230,10 +239,10 @@ private:
  * spaced posts, which then is one object, a fence). Requiring adjacent columns as well changed
  * nothing on the simulator and lost some of KITTI's joins (HOTA 0.689 -> 0.665 at 1.5 column steps, 0.669 at 2.5). Each join
  * keeps the joined set within scan_line_max_points. Points without a ring (kRingUnknown) are
- * skipped. @p labels (the cell-set root of every point) are updated to the joined sets' roots;
- * @p set_size is scratch.
+ * skipped. @p cell_of is every point's cell, whose set in @p sets is joined; @p set_size holds
+ * the point count of every set at its root and is kept so.
  */
-void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch& scratch, std::vector<int>& labels,
+void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch& scratch, const std::vector<int>& cell_of,
                    std::vector<int>& set_size, DisjointSet& sets)
 {
   const std::size_t n = cloud.points.size();
@@ -272,31 +281,57 @@ void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch
       continue;
     triples.push_back({ a, b, static_cast<int>(i) });
   }
-  if (triples.empty())
-    return;
-  // Point count of every set (at its root; labels are roots), then the joins: each keeps the
-  // joined set within scan_line_max_points, so that a car's side is joined up but a wall is not
-  // extended through its gaps to whatever lies along its line.
-  set_size.assign(sets.parent.size(), 0);
-  for (int l : labels)
-    ++set_size[l];
-  bool joined = false;
+  // The joins: each keeps the joined set within scan_line_max_points, so that a car's side is
+  // joined up but a wall is not extended through its gaps to whatever lies along its line.
   const auto join = [&](int p, int q) {
-    const int rp = sets.find(labels[p]), rq = sets.find(labels[q]);
+    const int rp = sets.find(cell_of[p]), rq = sets.find(cell_of[q]);
     if (rp == rq || set_size[rp] + set_size[rq] > cfg.scan_line_max_points)
       return;
     sets.unite(rp, rq);
     set_size[std::min(rp, rq)] += set_size[std::max(rp, rq)];
-    joined = true;
   };
   for (const auto& t : triples)
   {
     join(t[0], t[1]);
     join(t[1], t[2]);
   }
-  if (joined)
-    for (int& l : labels)
-      l = sets.find(l);
+}
+
+/**
+ * The clusters of the cell sets: every point's cell (@p cell_of), the sets' point counts at
+ * their roots (@p set_size); the same clusters as clustersFromLabels() on the points' roots
+ * (ordered by smallest point index, sets outside [min_points, max_points] dropped), in one pass
+ * over the points.
+ */
+void clustersFromCells(const std::vector<int>& cell_of, const std::vector<int>& set_size, DisjointSet& sets,
+                       int min_points, int max_points, std::vector<int>& root, std::vector<int>& slot,
+                       std::vector<int*>& next, Clusters& out)
+{
+  const std::size_t cells = sets.parent.size();
+  root.resize(cells);
+  for (std::size_t c = 0; c < cells; ++c)
+    root[c] = sets.find(static_cast<int>(c));
+  constexpr int kUnseen = -1, kDropped = -2;
+  slot.assign(cells, kUnseen);
+  next.clear();
+  for (std::size_t i = 0; i < cell_of.size(); ++i)
+  {
+    const int r = root[cell_of[i]];
+    int s = slot[r];
+    if (s == kUnseen)
+    {
+      s = kDropped;
+      if (set_size[r] >= min_points && set_size[r] <= max_points)
+      {
+        s = static_cast<int>(out.size());
+        out.emplace_back(static_cast<std::size_t>(set_size[r]));
+        next.push_back(out.back().data());
+      }
+      slot[r] = s;
+    }
+    if (s >= 0)
+      *next[s]++ = static_cast<int>(i);
+  }
 }
 
 /**
@@ -329,12 +364,12 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   for (std::size_t i = 0; i < n; ++i)
   {
     const auto& p = cloud.points[i];
-    const int32_t cx = static_cast<int32_t>(std::floor(p.x * cell_inv)), cy = static_cast<int32_t>(std::floor(p.y * cell_inv));
+    const int32_t cx = floorToInt(p.x * cell_inv), cy = floorToInt(p.y * cell_inv);
     const int idx = columns.insert(cx, cy, static_cast<int>(col_xy.size()));
     if (idx == static_cast<int>(col_xy.size()))
       col_xy.push_back({ cx, cy });
     point_col[i] = idx;
-    point_z[i] = static_cast<int32_t>(std::floor(p.z * cell_inv));
+    point_z[i] = floorToInt(p.z * cell_inv);
   }
   // Points sorted by column, then by z cell inside a column: two counting sorts (z first, then a
   // stable one by column), coordinates and z cells copied alongside for cache locality.
@@ -390,7 +425,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   auto& cells = ws.cells;
   cells.clear();
   auto& col_first_cell = ws.col_first_cell;
-  col_first_cell.resize(ncol + 1);
+  col_first_cell.resize(ncol + 2);
   auto& sorted_cell = ws.point_cell;  // cell of every sorted point
   sorted_cell.resize(n);
   for (std::size_t c = 0; c < ncol; ++c)
@@ -409,7 +444,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       sorted_cell[k] = static_cast<int>(cells.size() - 1);
     }
   }
-  col_first_cell[ncol] = static_cast<int>(cells.size());
+  col_first_cell[ncol] = col_first_cell[ncol + 1] = static_cast<int>(cells.size());  // ncol: an empty sentinel
 
   // Threshold of a cell: max(tolerance, range_factor * range of the cell's nearest corner).
   const auto threshold = [&](const Cell& cell) {
@@ -483,12 +518,17 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     const int first = col_first_cell[col], last = col_first_cell[col + 1];
     const int col_radius = *std::max_element(cell_radius.begin() + first, cell_radius.begin() + last);
     grow(col_radius);
-    neighbours.clear();
+    // Every offset's entry is written, an empty column's to an empty range (the sentinel column
+    // ncol) and not counted: no branch on whether a column is occupied, which is unpredictable.
+    if (neighbours.size() < half_count[col_radius])
+      neighbours.resize(half_count[col_radius]);
+    std::size_t occupied = 0;
     for (std::size_t o = 0; o < half_count[col_radius]; ++o)
     {
-      const int other = columns.find(xy[0] + offsets[o][0], xy[1] + offsets[o][1]);
-      if (other >= 0)
-        neighbours.push_back({ col_first_cell[other], col_first_cell[other + 1], static_cast<int>(o) });
+      const int found = columns.find(xy[0] + offsets[o][0], xy[1] + offsets[o][1]);
+      const int other = found + ((found >> 31) & (static_cast<int>(ncol) + 1));  // -1 -> ncol
+      neighbours[occupied] = { col_first_cell[other], col_first_cell[other + 1], static_cast<int>(o) };
+      occupied += found >= 0;
     }
     for (int ci = first; ci < last; ++ci)
     {
@@ -515,8 +555,9 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       for (int cj = ci + 1; cj < last && cell_z[cj] <= a.z + radius; ++cj)
         tryPair(cj);
       const int reach = static_cast<int>(half_count[radius]);
-      for (Neighbour& nb : neighbours)
+      for (std::size_t m = 0; m < occupied; ++m)
       {
+        Neighbour& nb = neighbours[m];
         if (nb.rank >= reach)
           break;
         // Both columns are sorted by z and a's z only grows: the neighbour column's cells below
@@ -524,25 +565,25 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
         const int end = nb.end;
         while (nb.from < end && cell_z[nb.from] < a.z - col_radius)
           ++nb.from;
-        for (int cj = nb.from; cj < end; ++cj)
-        {
-          if (cell_z[cj] < a.z - radius)
-            continue;
-          if (cell_z[cj] > a.z + radius)
-            break;
+        for (int cj = nb.from; cj < end && cell_z[cj] <= a.z + radius; ++cj)
           tryPair(cj);
-        }
       }
     }
   }
   columns.reset(col_xy);
-  auto& labels = ws.labels;
-  labels.resize(n);
+  // Every point's cell, the sets' point counts at their roots, the scan-line joins, the clusters.
+  auto& cell_of = ws.cell_of;
+  cell_of.resize(n);
   for (std::size_t k = 0; k < n; ++k)
-    labels[order[k]] = sets.find(sorted_cell[k]);
+    cell_of[order[k]] = sorted_cell[k];
+  auto& set_size = ws.cell_z;  // done with
+  set_size.assign(cells.size(), 0);
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    set_size[sets.find(static_cast<int>(c))] += cells[c].end - cells[c].begin;
   if (cfg.scan_line_max_step > 0.0f)
-    joinScanLines(cloud, cfg, ws.scan_line, labels, ws.cell_z /* done with: set sizes */, sets);
-  clustersFromLabels(labels, cfg.min_points, cfg.max_points, out);
+    joinScanLines(cloud, cfg, ws.scan_line, cell_of, set_size, sets);
+  out.clear();
+  clustersFromCells(cell_of, set_size, sets, cfg.min_points, cfg.max_points, ws.cell_root, ws.slot, ws.next, out);
 }
 
 /// The x-y bounds of the cells, then the grid clustering with a dense column index when the

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_set>
 
 namespace lidar_tracking
@@ -46,9 +47,10 @@ void prefilter(const Cloud& in, const PrefilterConfig& cfg, Cloud& out)
 {
   out.clear();
   out.header = in.header;
-  out.points.reserve(in.points.size());
   const float min_r2 = cfg.min_range * cfg.min_range;
-  const float max_r2 = cfg.max_range * cfg.max_range;
+  // At most the largest float, so that a point with an infinite x or y (r2 = inf) fails the
+  // range test whatever max_range is; a NaN fails every comparison.
+  const float max_r2 = std::min(cfg.max_range * cfg.max_range, std::numeric_limits<float>::max());
   std::unordered_set<uint64_t> voxels;
   const float inv_voxel = cfg.thinning == Thinning::Voxel ? 1.0f / cfg.voxel_size : 0.0f;
   std::size_t kept_before_uniform = 0;
@@ -68,24 +70,29 @@ void prefilter(const Cloud& in, const PrefilterConfig& cfg, Cloud& out)
       ego_reach2 = std::max(ego_reach2, reach * reach);
     }
   }
+  // The configuration in locals, which the stores into the output cannot alias.
+  const AxisBox crop = cfg.crop, ego = cfg.ego;
+  const bool crop_enabled = cfg.crop_enabled, ego_enabled = cfg.ego_enabled;
+  const Thinning thinning = cfg.thinning;
+  const std::size_t uniform_n = static_cast<std::size_t>(std::max(1, cfg.uniform_n));
+  out.points.reserve(in.points.size());
   for (const auto& p : in.points)
   {
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      continue;
+    // The range test also drops non-finite x and y (see max_r2); z is tested on its own.
     const float r2 = p.x * p.x + p.y * p.y;
-    if (r2 < min_r2 || r2 > max_r2)
+    if (!(r2 >= min_r2 && r2 <= max_r2 && std::abs(p.z) <= std::numeric_limits<float>::max()))
       continue;
-    if (cfg.crop_enabled && !cfg.crop.contains(p.x, p.y, p.z))
+    if (crop_enabled && !crop.contains(p.x, p.y, p.z))
       continue;
-    if (cfg.ego_enabled && r2 <= ego_reach2)
+    if (ego_enabled && r2 <= ego_reach2)
     {
       const Eigen::Vector3f q = ego_from_cloud * Eigen::Vector4f(p.x, p.y, p.z, 1.0f);
-      if (cfg.ego.contains(q.x(), q.y(), q.z()))
+      if (ego.contains(q.x(), q.y(), q.z()))
         continue;
     }
-    if (cfg.thinning == Thinning::Uniform && (kept_before_uniform++ % static_cast<std::size_t>(cfg.uniform_n)) != 0)
+    if (thinning == Thinning::Uniform && (kept_before_uniform++ % uniform_n) != 0)
       continue;
-    if (cfg.thinning == Thinning::Voxel && !voxels.insert(voxelKey(p.x, p.y, p.z, inv_voxel)).second)
+    if (thinning == Thinning::Voxel && !voxels.insert(voxelKey(p.x, p.y, p.z, inv_voxel)).second)
       continue;
     out.points.push_back(p);
   }

@@ -141,7 +141,8 @@ struct GridWorkspace
     int rank;       // the column offset's rank
   };
   std::vector<int> point_col, point_z, col_start, order, by_z, zstart, fill, col_first_cell, point_cell, cell_radius,
-      cell_z, cell_of, cell_root, slot;
+      cell_z, cell_of, cell_root, slot, neighbour_col;
+  std::vector<uint8_t> whole;
   std::vector<int*> next;
   std::vector<std::array<int32_t, 2>> col_xy;
   std::vector<float> xyz, cell_threshold;
@@ -508,10 +509,47 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     cell_threshold[c] = threshold(cells[c]);
     cell_radius[c] = std::max(2, static_cast<int>(std::ceil(cell_threshold[c] * inv - 1e-4f)));
   }
-  // Per column, its occupied neighbour columns in order of Chebyshev radius: the column, the
-  // offset's rank (a cell of radius r reaches the ranks below half_count[r]) and the first cell
-  // of that column still in reach.
+  // A pair of cells a, b (b in a's half neighbourhood): joined when linked. root_a is a's root,
+  // kept current by the caller: only this pair's union changes a's set while a is processed.
+  const auto tryPair = [&](int ci, int cj, int& root_a) {
+    // Most candidates are in a's set already, most of those one step below its root.
+    if (sets.parent[cj] == root_a)
+      return;
+    const int root_b = sets.find(cj);
+    if (root_b == root_a)
+      return;
+    const float t = std::min(cell_threshold[ci], cell_threshold[cj]);
+    if (linked(cells[ci], cells[cj], t * t))
+    {
+      sets.unite(root_a, root_b);
+      root_a = std::min(root_a, root_b);  // unite() roots the set at its smallest member
+    }
+  };
+  // Each column's own cells first (a cell and those above it in reach). A column whose cells are
+  // then one set (most: a wall's, a car's) is "whole": a pair of whole columns already in one
+  // set needs no look at their cells.
+  auto& whole = ws.whole;
+  whole.assign(ncol + 2, 0);
+  for (std::size_t col = 0; col < ncol; ++col)
+  {
+    const int first = col_first_cell[col], last = col_first_cell[col + 1];
+    for (int ci = first; ci < last; ++ci)
+    {
+      int root_a = sets.find(ci);
+      for (int cj = ci + 1; cj < last && cell_z[cj] <= cells[ci].z + cell_radius[ci]; ++cj)
+        tryPair(ci, cj, root_a);
+    }
+    const int root = sets.find(first);
+    bool one = true;
+    for (int ci = first + 1; ci < last && one; ++ci)
+      one = sets.find(ci) == root;
+    whole[col] = one;
+  }
+  // Then per column, its occupied neighbour columns in order of Chebyshev radius: the column's
+  // cells, the offset's rank (a cell of radius r reaches the ranks below half_count[r]) and the
+  // first cell of that column still in reach.
   auto& neighbours = ws.neighbours;
+  auto& neighbour_col = ws.neighbour_col;
   for (std::size_t col = 0; col < ncol; ++col)
   {
     const auto& xy = col_xy[col];
@@ -521,39 +559,31 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     // Every offset's entry is written, an empty column's to an empty range (the sentinel column
     // ncol) and not counted: no branch on whether a column is occupied, which is unpredictable.
     if (neighbours.size() < half_count[col_radius])
-      neighbours.resize(half_count[col_radius]);
+      neighbours.resize(half_count[col_radius]), neighbour_col.resize(half_count[col_radius]);
     std::size_t occupied = 0;
     for (std::size_t o = 0; o < half_count[col_radius]; ++o)
     {
       const int found = columns.find(xy[0] + offsets[o][0], xy[1] + offsets[o][1]);
       const int other = found + ((found >> 31) & (static_cast<int>(ncol) + 1));  // -1 -> ncol
       neighbours[occupied] = { col_first_cell[other], col_first_cell[other + 1], static_cast<int>(o) };
+      neighbour_col[occupied] = other;
       occupied += found >= 0;
     }
-    for (int ci = first; ci < last; ++ci)
+    if (whole[col])  // drop the whole neighbour columns already in this column's set
     {
-      const Cell& a = cells[ci];
-      const float t_a = cell_threshold[ci];
-      const int radius = cell_radius[ci];
-      // a's root, kept current: only the unions below join a's set while a is being processed.
+      const int root = sets.find(first);
+      std::size_t kept = 0;
+      for (std::size_t m = 0; m < occupied; ++m)
+      {
+        neighbours[kept] = neighbours[m];
+        kept += !(whole[neighbour_col[m]] && sets.find(neighbours[m].from) == root);
+      }
+      occupied = kept;
+    }
+    for (int ci = first; ci < last && occupied > 0; ++ci)
+    {
+      const int z = cells[ci].z, radius = cell_radius[ci];
       int root_a = sets.find(ci);
-      const auto tryPair = [&](int cj) {
-        // Most candidates are in a's set already, most of those one step below its root.
-        if (sets.parent[cj] == root_a)
-          return;
-        const int root_b = sets.find(cj);
-        if (root_b == root_a)
-          return;
-        const float t = std::min(t_a, cell_threshold[cj]);
-        if (linked(a, cells[cj], t * t))
-        {
-          sets.unite(root_a, root_b);
-          root_a = std::min(root_a, root_b);  // unite() roots the set at its smallest member
-        }
-      };
-      // Own column: the cells above.
-      for (int cj = ci + 1; cj < last && cell_z[cj] <= a.z + radius; ++cj)
-        tryPair(cj);
       const int reach = static_cast<int>(half_count[radius]);
       for (std::size_t m = 0; m < occupied; ++m)
       {
@@ -563,10 +593,10 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
         // Both columns are sorted by z and a's z only grows: the neighbour column's cells below
         // reach of this column's cells are skipped once, not once per cell of a tall column.
         const int end = nb.end;
-        while (nb.from < end && cell_z[nb.from] < a.z - col_radius)
+        while (nb.from < end && cell_z[nb.from] < z - col_radius)
           ++nb.from;
-        for (int cj = nb.from; cj < end && cell_z[cj] <= a.z + radius; ++cj)
-          tryPair(cj);
+        for (int cj = nb.from; cj < end && cell_z[cj] <= z + radius; ++cj)
+          tryPair(ci, cj, root_a);
       }
     }
   }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -162,7 +163,8 @@ GridWorkspace& gridWorkspace()
 
 /**
  * Column (x-y cell) -> column index as a dense array over the cloud's bounding rectangle in
- * cells: one read per look-up instead of a hashed probe. Used when the rectangle holds at most
+ * cells, padded by the largest neighbour reach so that a look-up needs no bounds test: one read
+ * per look-up instead of a hashed probe. Used when the padded rectangle holds at most
  * kMaxDenseCells cells or 16 per point (the hash table takes over for clouds spread wider). The
  * array lives in the workspace; the columns used are reset to -1 afterwards.
  */
@@ -191,13 +193,8 @@ public:
       slot = value;
     return slot;
   }
-  int find(int32_t x, int32_t y) const
-  {
-    const int32_t i = x - x0_, j = y - y0_;
-    if (static_cast<uint32_t>(i) >= static_cast<uint32_t>(nx_) || static_cast<uint32_t>(j) >= static_cast<uint32_t>(ny_))
-      return -1;  // outside [0, nx) x [0, ny): one unsigned compare per axis
-    return index_[static_cast<std::size_t>(i) * ny_ + j];
-  }
+  /// Only for cells within the padding of an inserted one (see the constructor's caller).
+  int find(int32_t x, int32_t y) const { return index_[static_cast<std::size_t>(x - x0_) * ny_ + (y - y0_)]; }
   /// Back to all -1 for the next sweep: only the inserted columns were set.
   void reset(const std::vector<std::array<int32_t, 2>>& inserted)
   {
@@ -630,12 +627,19 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
     x0 = std::min(x0, p.x), x1 = std::max(x1, p.x);
     y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
   }
-  const int32_t lo[2] = { n ? static_cast<int32_t>(std::floor(x0 * inv)) : 0, n ? static_cast<int32_t>(std::floor(y0 * inv)) : 0 };
-  const int32_t hi[2] = { n ? static_cast<int32_t>(std::floor(x1 * inv)) : 0, n ? static_cast<int32_t>(std::floor(y1 * inv)) : 0 };
-  const int64_t nx = n ? int64_t(hi[0]) - lo[0] + 1 : 0, ny = n ? int64_t(hi[1]) - lo[1] + 1 : 0;
-  if (DenseColumns::fits(nx, ny, n))
+  // The dense index reaches `pad` cells beyond them on every side: no neighbour look-up leaves it
+  // (a cell's reach is ceil(threshold / side), its threshold at most range_factor times the
+  // farthest point's horizontal range, or the tolerance).
+  const double far = std::hypot(std::max<double>(std::abs(x0), std::abs(x1)), std::max<double>(std::abs(y0), std::abs(y1)));
+  const double max_threshold = std::max<double>(cfg.tolerance, cfg.range_factor > 0.0f ? cfg.range_factor * far : 0.0);
+  const int64_t pad = static_cast<int64_t>(std::min(std::ceil(max_threshold * inv) + 1.0, double(1 << 24)));
+  const int64_t lo[2] = { n ? static_cast<int64_t>(std::floor(x0 * inv)) - pad : 0, n ? static_cast<int64_t>(std::floor(y0 * inv)) - pad : 0 };
+  const int64_t hi[2] = { n ? static_cast<int64_t>(std::floor(x1 * inv)) + pad : 0, n ? static_cast<int64_t>(std::floor(y1 * inv)) + pad : 0 };
+  const int64_t nx = n ? hi[0] - lo[0] + 1 : 0, ny = n ? hi[1] - lo[1] + 1 : 0;
+  if (n && DenseColumns::fits(nx, ny, n) && lo[0] >= INT32_MIN && lo[1] >= INT32_MIN && hi[0] <= INT32_MAX && hi[1] <= INT32_MAX)
   {
-    DenseColumns columns(lo[0], lo[1], static_cast<int32_t>(nx), static_cast<int32_t>(ny), ws.dense_index, ws.dense_clean);
+    DenseColumns columns(static_cast<int32_t>(lo[0]), static_cast<int32_t>(lo[1]), static_cast<int32_t>(nx),
+                         static_cast<int32_t>(ny), ws.dense_index, ws.dense_clean);
     clusterEuclideanGrid(cloud, cfg, inv, columns, ws, out);
   }
   else

@@ -1,6 +1,7 @@
 #include "lidar_tracking/core/clustering.h"
 
 #include "lidar_tracking/core/disjoint_set.h"
+#include "lidar_tracking/core/floor_to_int.h"
 
 #include <algorithm>
 #include <array>
@@ -111,14 +112,6 @@ private:
   std::vector<int> values_;
   std::size_t mask_ = 0;
 };
-
-/// floor(v) as an integer, for |v| < 2^31: a truncation and a compare (std::floor is a longer
-/// sequence without SSE4.1's rounding instruction, and the cells take three per point).
-inline int32_t floorToInt(float v)
-{
-  const int32_t t = static_cast<int32_t>(v);
-  return t - (static_cast<float>(t) > v);
-}
 
 /// Working memory of joinScanLines.
 struct ScanLineScratch

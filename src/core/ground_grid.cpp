@@ -1,4 +1,5 @@
 #include "lidar_tracking/core/ground_grid.h"
+#include "lidar_tracking/core/floor_to_int.h"
 
 #include <algorithm>
 #include <cmath>
@@ -71,7 +72,7 @@ void buildGroundGrid(const Cloud& cloud, const std::vector<uint8_t>& is_ground, 
     const auto& p = cloud.points[i];
     if (!(std::fabs(p.x) <= max_range && std::fabs(p.y) <= max_range && std::isfinite(p.z)))
       continue;
-    const int ix = static_cast<int>(std::floor(p.x * inv)) + half, iy = static_cast<int>(std::floor(p.y * inv)) + half;
+    const int ix = floorToInt(p.x * inv) + half, iy = floorToInt(p.y * inv) + half;
     Sum& c = sum[static_cast<std::size_t>(iy) * full + ix];
     c.z += p.z;
     ++c.n;

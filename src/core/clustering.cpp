@@ -416,30 +416,34 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     xyz[3 * k] = p.x, xyz[3 * k + 1] = p.y, xyz[3 * k + 2] = p.z;
     sorted_z[k] = point_z[i];
   }
-  // Cells: runs of equal z inside a column, with their bounding boxes.
-  auto& cells = ws.cells;
-  cells.clear();
+  // Cells: runs of equal z inside a column, with their bounding boxes. The storage holds a cell
+  // per point at most and only grows (no per-cell push_back); ncells are used.
+  auto& cell_store = ws.cells;
+  if (cell_store.size() < n)
+    cell_store.resize(n);
+  Cell* const cells = cell_store.data();
+  int ncells = 0;
   auto& col_first_cell = ws.col_first_cell;
   col_first_cell.resize(ncol + 2);
   auto& sorted_cell = ws.point_cell;  // cell of every sorted point
   sorted_cell.resize(n);
   for (std::size_t c = 0; c < ncol; ++c)
   {
-    col_first_cell[c] = static_cast<int>(cells.size());
+    col_first_cell[c] = ncells;
     for (int k = col_start[c]; k < col_start[c + 1]; ++k)
     {
       const int z = sorted_z[k];
       const float* q = &xyz[3 * k];
-      if (cells.size() == static_cast<std::size_t>(col_first_cell[c]) || cells.back().z != z)
-        cells.push_back({ k, k, z, { q[0], q[1], q[2] }, { q[0], q[1], q[2] } });
-      Cell& cell = cells.back();
+      if (ncells == col_first_cell[c] || cells[ncells - 1].z != z)
+        cells[ncells++] = { k, k, z, { q[0], q[1], q[2] }, { q[0], q[1], q[2] } };
+      Cell& cell = cells[ncells - 1];
       cell.end = k + 1;
       for (int a = 0; a < 3; ++a)
         cell.lo[a] = std::min(cell.lo[a], q[a]), cell.hi[a] = std::max(cell.hi[a], q[a]);
-      sorted_cell[k] = static_cast<int>(cells.size() - 1);
+      sorted_cell[k] = ncells - 1;
     }
   }
-  col_first_cell[ncol] = col_first_cell[ncol + 1] = static_cast<int>(cells.size());  // ncol: an empty sentinel
+  col_first_cell[ncol] = col_first_cell[ncol + 1] = ncells;  // ncol: an empty sentinel
 
   // Threshold of a cell: max(tolerance, range_factor * range of the cell's nearest corner).
   const auto threshold = [&](const Cell& cell) {
@@ -466,7 +470,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   grow(2);
 
   DisjointSet& sets = ws.sets;
-  sets.reset(cells.size());
+  sets.reset(static_cast<std::size_t>(ncells));
   const auto linked = [&](const Cell& a, const Cell& b, float t2) {
     float dmin = 0.0f, dmax = 0.0f;
     for (int k = 0; k < 3; ++k)
@@ -496,8 +500,8 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   auto& cell_threshold = ws.cell_threshold;
   auto& cell_radius = ws.cell_radius;
   auto& cell_z = ws.cell_z;  // the cells' z, apart from the rest for the scans below
-  cell_threshold.resize(cells.size()), cell_radius.resize(cells.size()), cell_z.resize(cells.size());
-  for (std::size_t c = 0; c < cells.size(); ++c)
+  cell_threshold.resize(ncells), cell_radius.resize(ncells), cell_z.resize(ncells);
+  for (int c = 0; c < ncells; ++c)
   {
     cell_z[c] = cells[c].z;
     cell_threshold[c] = threshold(cells[c]);
@@ -601,9 +605,9 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   for (std::size_t k = 0; k < n; ++k)
     cell_of[order[k]] = sorted_cell[k];
   auto& set_size = ws.cell_z;  // done with
-  set_size.assign(cells.size(), 0);
-  for (std::size_t c = 0; c < cells.size(); ++c)
-    set_size[sets.find(static_cast<int>(c))] += cells[c].end - cells[c].begin;
+  set_size.assign(ncells, 0);
+  for (int c = 0; c < ncells; ++c)
+    set_size[sets.find(c)] += cells[c].end - cells[c].begin;
   if (cfg.scan_line_max_step > 0.0f)
     joinScanLines(cloud, cfg, ws.scan_line, cell_of, set_size, sets);
   out.clear();

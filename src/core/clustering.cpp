@@ -509,19 +509,20 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   }
   // A pair of cells a, b (b in a's half neighbourhood): joined when linked. root_a is a's root,
   // kept current by the caller: only this pair's union changes a's set while a is processed.
+  // True when the pair joined two sets.
   const auto tryPair = [&](int ci, int cj, int& root_a) {
     // Most candidates are in a's set already, most of those one step below its root.
     if (sets.parent[cj] == root_a)
-      return;
+      return false;
     const int root_b = sets.find(cj);
     if (root_b == root_a)
-      return;
+      return false;
     const float t = std::min(cell_threshold[ci], cell_threshold[cj]);
-    if (linked(cells[ci], cells[cj], t * t))
-    {
-      sets.unite(root_a, root_b);
-      root_a = std::min(root_a, root_b);  // unite() roots the set at its smallest member
-    }
+    if (!linked(cells[ci], cells[cj], t * t))
+      return false;
+    sets.unite(root_a, root_b);
+    root_a = std::min(root_a, root_b);  // unite() roots the set at its smallest member
+    return true;
   };
   // Each column's own cells first (a cell and those above it in reach). A column whose cells are
   // then one set (most: a wall's, a car's) is "whole": a pair of whole columns already in one
@@ -567,13 +568,15 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       neighbour_col[occupied] = other;
       occupied += found >= 0;
     }
-    if (whole[col])  // drop the whole neighbour columns already in this column's set
+    const bool col_whole = whole[col];
+    if (col_whole)  // drop the whole neighbour columns already in this column's set
     {
       const int root = sets.find(first);
       std::size_t kept = 0;
       for (std::size_t m = 0; m < occupied; ++m)
       {
         neighbours[kept] = neighbours[m];
+        neighbour_col[kept] = neighbour_col[m];
         kept += !(whole[neighbour_col[m]] && sets.find(neighbours[m].from) == root);
       }
       occupied = kept;
@@ -593,8 +596,12 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
         const int end = nb.end;
         while (nb.from < end && cell_z[nb.from] < z - col_radius)
           ++nb.from;
+        bool joined = false;
         for (int cj = nb.from; cj < end && cell_z[cj] <= z + radius; ++cj)
-          tryPair(ci, cj, root_a);
+          joined |= tryPair(ci, cj, root_a);
+        // Two whole columns just joined: every pair of their cells is in one set now.
+        if (joined && col_whole && whole[neighbour_col[m]])
+          nb.end = nb.from;
       }
     }
   }

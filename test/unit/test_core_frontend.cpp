@@ -8,6 +8,7 @@
 #include <map>
 #include <numeric>
 #include <random>
+#include <string>
 
 #include "lidar_tracking/core/box_fitting.h"
 #include "lidar_tracking/core/clustering.h"
@@ -184,6 +185,25 @@ static std::vector<int> bruteForceLabels(const Cloud& c, float tol)
   return label;
 }
 
+/// The clusters cover every point and equal @p ref (labels per point) up to relabelling: a
+/// bijection between the two labelings.
+static void expectSamePartition(const Clusters& clusters, const std::vector<int>& ref, const std::string& context)
+{
+  std::vector<int> got(ref.size(), -1);
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    for (int i : clusters[k])
+      got[i] = static_cast<int>(k);
+  std::map<int, int> a2b, b2a;
+  for (std::size_t i = 0; i < ref.size(); ++i)
+  {
+    ASSERT_GE(got[i], 0) << context;
+    auto ia = a2b.emplace(ref[i], got[i]);
+    auto ib = b2a.emplace(got[i], ref[i]);
+    ASSERT_EQ(ia.first->second, got[i]) << context;
+    ASSERT_EQ(ib.first->second, ref[i]) << context;
+  }
+}
+
 TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
 {
   for (uint32_t seed = 0; seed < 10; ++seed)
@@ -207,21 +227,42 @@ TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
     cfg.min_points = 1;
     Clusters clusters;
     cluster(c, cfg, clusters);
-    const std::vector<int> ref = bruteForceLabels(c, cfg.tolerance);
-    std::vector<int> got(c.size(), -1);
-    for (std::size_t k = 0; k < clusters.size(); ++k)
-      for (int i : clusters[k])
-        got[i] = static_cast<int>(k);
-    // Equal up to relabelling: a bijection between the two labelings.
-    std::map<int, int> a2b, b2a;
-    for (std::size_t i = 0; i < c.size(); ++i)
+    expectSamePartition(clusters, bruteForceLabels(c, cfg.tolerance), "seed " + std::to_string(seed));
+  }
+}
+
+// Tall, dense structures: posts and wall pieces whose columns hold many cells, some with a gap
+// in z wider than the tolerance (two sets in one column), side by side within and beyond the
+// tolerance. The grid method joins a column's own cells first and skips pairs of columns that
+// are each one set and already joined; the partition is still exactly Euclidean clustering's.
+TEST(EuclideanGridClustering, TallStructuresMatchBruteForce)
+{
+  for (uint32_t seed = 0; seed < 8; ++seed)
+  {
+    std::mt19937 rng(100 + seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    Cloud c;
+    for (int s = 0; s < 15; ++s)
     {
-      ASSERT_GE(got[i], 0);
-      auto ia = a2b.emplace(ref[i], got[i]);
-      auto ib = b2a.emplace(got[i], ref[i]);
-      ASSERT_EQ(ia.first->second, got[i]) << "seed " << seed;
-      ASSERT_EQ(ib.first->second, ref[i]) << "seed " << seed;
+      const float x0 = 4.0f * u(rng) - 2.0f, y0 = 4.0f * u(rng) - 2.0f;
+      const float len = u(rng) < 0.5f ? 0.2f : 0.5f + 1.0f * u(rng);  // a post or a wall piece
+      const float dz = 0.1f + 0.3f * u(rng), top = 0.5f + 2.5f * u(rng);
+      const float gap_lo = top * u(rng), gap = u(rng) < 0.4f ? 0.5f + 0.6f * u(rng) : 0.0f;
+      for (float a = 0.0f; a <= len; a += 0.1f)
+        for (float z = 0.0f; z <= top; z += dz)
+          if (!(z > gap_lo && z < gap_lo + gap))
+            c.points.push_back(pt(x0 + a, y0 + 0.05f * u(rng), z));
     }
+    for (int i = 0; i < 200; ++i)  // loose points among them
+      c.points.push_back(pt(5.0f * u(rng) - 2.5f, 5.0f * u(rng) - 2.5f, 3.0f * u(rng)));
+    ClusterConfig cfg;
+    cfg.tolerance = 0.5f;
+    cfg.range_factor = 0.0f;
+    cfg.scan_line_max_step = 0.0f;
+    cfg.min_points = 1;
+    Clusters clusters;
+    cluster(c, cfg, clusters);
+    expectSamePartition(clusters, bruteForceLabels(c, cfg.tolerance), "seed " + std::to_string(seed));
   }
 }
 

@@ -185,6 +185,20 @@ static std::vector<int> bruteForceLabels(const Cloud& c, float tol)
   return label;
 }
 
+/// The grid method as exact Euclidean clustering (no range-adaptive threshold, no scan-line
+/// join, every cluster kept).
+static Clusters exactEuclideanClusters(const Cloud& c, float tolerance)
+{
+  ClusterConfig cfg;
+  cfg.tolerance = tolerance;
+  cfg.range_factor = 0.0f;
+  cfg.scan_line_max_step = 0.0f;
+  cfg.min_points = 1;
+  Clusters clusters;
+  cluster(c, cfg, clusters);
+  return clusters;
+}
+
 /// The clusters cover every point and equal @p ref (labels per point) up to relabelling: a
 /// bijection between the two labelings.
 static void expectSamePartition(const Clusters& clusters, const std::vector<int>& ref, const std::string& context)
@@ -220,14 +234,7 @@ TEST(EuclideanGridClustering, MatchesBruteForceOnRandomClouds)
       c.points.push_back(pt(5000.0f, -5000.0f, 0.0f));
       c.points.push_back(pt(5000.3f, -5000.2f, 0.1f));
     }
-    ClusterConfig cfg;
-    cfg.tolerance = 0.6f;
-    cfg.range_factor = 0.0f;         // exact Euclidean clustering:
-    cfg.scan_line_max_step = 0.0f;   // no range-adaptive threshold, no scan-line join
-    cfg.min_points = 1;
-    Clusters clusters;
-    cluster(c, cfg, clusters);
-    expectSamePartition(clusters, bruteForceLabels(c, cfg.tolerance), "seed " + std::to_string(seed));
+    expectSamePartition(exactEuclideanClusters(c, 0.6f), bruteForceLabels(c, 0.6f), "seed " + std::to_string(seed));
   }
 }
 
@@ -255,14 +262,7 @@ TEST(EuclideanGridClustering, TallStructuresMatchBruteForce)
     }
     for (int i = 0; i < 200; ++i)  // loose points among them
       c.points.push_back(pt(5.0f * u(rng) - 2.5f, 5.0f * u(rng) - 2.5f, 3.0f * u(rng)));
-    ClusterConfig cfg;
-    cfg.tolerance = 0.5f;
-    cfg.range_factor = 0.0f;
-    cfg.scan_line_max_step = 0.0f;
-    cfg.min_points = 1;
-    Clusters clusters;
-    cluster(c, cfg, clusters);
-    expectSamePartition(clusters, bruteForceLabels(c, cfg.tolerance), "seed " + std::to_string(seed));
+    expectSamePartition(exactEuclideanClusters(c, 0.5f), bruteForceLabels(c, 0.5f), "seed " + std::to_string(seed));
   }
 }
 

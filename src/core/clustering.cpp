@@ -289,11 +289,43 @@ void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch
 }
 
 /**
- * The clusters of the cell sets: every point's cell (@p cell_of), the sets' point counts at
- * their roots (@p set_size); the same clusters as clustersFromLabels() on the points' roots
- * (ordered by smallest point index, sets outside [min_points, max_points] dropped), in one pass
- * over the points.
+ * Clusters of point groups in one pass over the points: @p group_of(i) is point i's group (< 0:
+ * none) and @p size[g] the point count of group g. Clusters come out ordered by their smallest
+ * point index, each with its points in increasing order; groups outside [min_points, max_points]
+ * are dropped. @p slot and @p next are scratch.
  */
+template <class GroupOf>
+void clustersOfGroups(std::size_t n, GroupOf group_of, const std::vector<int>& size, int min_points, int max_points,
+                      std::vector<int>& slot, std::vector<int*>& next, Clusters& out)
+{
+  constexpr int kUnseen = -1, kDropped = -2;
+  slot.assign(size.size(), kUnseen);
+  next.clear();
+  out.clear();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const int g = group_of(i);
+    if (g < 0)
+      continue;
+    int s = slot[g];
+    if (s == kUnseen)
+    {
+      s = kDropped;
+      if (size[g] >= min_points && size[g] <= max_points)
+      {
+        s = static_cast<int>(out.size());
+        out.emplace_back(static_cast<std::size_t>(size[g]));  // each kept cluster allocated once
+        next.push_back(out.back().data());
+      }
+      slot[g] = s;
+    }
+    if (s >= 0)
+      *next[s]++ = static_cast<int>(i);
+  }
+}
+
+/// The clusters of the cell sets: every point's cell (@p cell_of), the sets' point counts at
+/// their roots (@p set_size).
 void clustersFromCells(const std::vector<int>& cell_of, const std::vector<int>& set_size, DisjointSet& sets,
                        int min_points, int max_points, std::vector<int>& root, std::vector<int>& slot,
                        std::vector<int*>& next, Clusters& out)
@@ -302,27 +334,8 @@ void clustersFromCells(const std::vector<int>& cell_of, const std::vector<int>& 
   root.resize(cells);
   for (std::size_t c = 0; c < cells; ++c)
     root[c] = sets.find(static_cast<int>(c));
-  constexpr int kUnseen = -1, kDropped = -2;
-  slot.assign(cells, kUnseen);
-  next.clear();
-  for (std::size_t i = 0; i < cell_of.size(); ++i)
-  {
-    const int r = root[cell_of[i]];
-    int s = slot[r];
-    if (s == kUnseen)
-    {
-      s = kDropped;
-      if (set_size[r] >= min_points && set_size[r] <= max_points)
-      {
-        s = static_cast<int>(out.size());
-        out.emplace_back(static_cast<std::size_t>(set_size[r]));
-        next.push_back(out.back().data());
-      }
-      slot[r] = s;
-    }
-    if (s >= 0)
-      *next[s]++ = static_cast<int>(i);
-  }
+  clustersOfGroups(cell_of.size(), [&](std::size_t i) { return root[cell_of[i]]; }, set_size, min_points, max_points,
+                   slot, next, out);
 }
 
 /**
@@ -617,7 +630,6 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     set_size[sets.find(c)] += cells[c].end - cells[c].begin;
   if (cfg.scan_line_max_step > 0.0f)
     joinScanLines(cloud, cfg, ws.scan_line, cell_of, set_size, sets);
-  out.clear();
   clustersFromCells(cell_of, set_size, sets, cfg.min_points, cfg.max_points, ws.cell_root, ws.slot, ws.next, out);
 }
 
@@ -663,33 +675,14 @@ void clustersFromLabels(const std::vector<int>& labels, int min_points, int max_
   int max_label = -1;
   for (int l : labels)
     max_label = std::max(max_label, l);
-  // Sizes first, so each kept cluster is allocated once and the others never.
   std::vector<int> count(static_cast<std::size_t>(max_label + 1), 0);
   for (int l : labels)
     if (l >= 0)
       ++count[l];
-  constexpr int kUnseen = -1, kDropped = -2;
-  std::vector<int> slot(static_cast<std::size_t>(max_label + 1), kUnseen);
-  out.clear();
-  for (std::size_t i = 0; i < labels.size(); ++i)
-  {
-    const int l = labels[i];
-    if (l < 0)
-      continue;
-    if (slot[l] == kUnseen)
-    {
-      if (count[l] >= min_points && count[l] <= max_points)
-      {
-        slot[l] = static_cast<int>(out.size());
-        out.emplace_back();
-        out.back().reserve(count[l]);
-      }
-      else
-        slot[l] = kDropped;
-    }
-    if (slot[l] >= 0)
-      out[slot[l]].push_back(static_cast<int>(i));
-  }
+  std::vector<int> slot;
+  std::vector<int*> next;
+  clustersOfGroups(labels.size(), [&](std::size_t i) { return labels[i]; }, count, min_points, max_points, slot, next,
+                   out);
 }
 
 /// DBSCAN labels to clusters (noise dropped), then the same size filter as the grid method.

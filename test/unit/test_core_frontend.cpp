@@ -903,6 +903,21 @@ std::vector<ClassifiedBox> joinedBoxes(const Cloud& c, const ClassifierConfig& c
   detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, range_factor);
   return boxes;
 }
+
+/// @p c's two fixed-threshold clusters become one unknown box (@p joined) with the default
+/// classifier, and stay two boxes once @p off has switched the joining rule off.
+void expectOneUnknownOfTwo(const Cloud& c, float range_factor, const std::function<void(ClassifierConfig&)>& off,
+                           ClassifiedBox& joined)
+{
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
+  ClassifierConfig cfg;
+  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, range_factor);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassUnknown);
+  joined = boxes[0];
+  off(cfg);
+  EXPECT_EQ(joinedBoxes(c, cfg, range_factor).size(), 2u);
+}
 }  // namespace
 
 TEST(DetectObjects, LowUnknownFragmentsJoinToo)
@@ -912,14 +927,9 @@ TEST(DetectObjects, LowUnknownFragmentsJoinToo)
   Cloud c;
   addSlab(c, 20.0f, 20.8f, 2.0f, 2.4f, 1.0f, 1.6f);
   addSlab(c, 21.4f, 22.0f, 2.0f, 2.4f, 1.0f, 1.6f);
-  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
-  ClassifierConfig cfg;
-  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg);
-  ASSERT_EQ(boxes.size(), 1u);
-  EXPECT_EQ(boxes[0].label, kClassUnknown);
-  EXPECT_NEAR(boxes[0].box.dimensions.x(), 2.0f, 0.1f);
-  cfg.join_unknown_fragments = false;
-  EXPECT_EQ(joinedBoxes(c, cfg).size(), 2u);
+  ClassifiedBox joined;
+  expectOneUnknownOfTwo(c, 0.0f, [](ClassifierConfig& cfg) { cfg.join_unknown_fragments = false; }, joined);
+  EXPECT_NEAR(joined.box.dimensions.x(), 2.0f, 0.1f);
 }
 
 TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
@@ -930,14 +940,10 @@ TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
   Cloud c;
   addSlab(c, 11.6f, 11.7f, 5.7f, 7.2f, 0.0f, 0.9f);
   addSlab(c, 12.8f, 12.85f, 6.45f, 7.05f, 0.1f, 1.25f);
-  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
-  ClassifierConfig cfg;
-  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, 0.06f);
-  ASSERT_EQ(boxes.size(), 1u);
-  EXPECT_EQ(boxes[0].label, kClassUnknown);
-  EXPECT_EQ(boxes[0].box.num_points, c.size());
-  cfg.merge_gap_shadow = 0.0f;  // off: the gap decides alone
-  EXPECT_EQ(joinedBoxes(c, cfg, 0.06f).size(), 2u);
+  ClassifiedBox joined;
+  // merge_gap_shadow 0 is off: the gap decides alone.
+  expectOneUnknownOfTwo(c, 0.06f, [](ClassifierConfig& cfg) { cfg.merge_gap_shadow = 0.0f; }, joined);
+  EXPECT_EQ(joined.box.num_points, c.size());
 
   // The same slice as far from the trunk but beside it, on other bearings: seen apart.
   Cloud side;

@@ -186,6 +186,11 @@ def read_bag(path):
     return tf, info, masks, gt, clouds
 
 
+# View angle bins (deg between heading and camera ray): a box-shaped object's silhouette fills its
+# projected box from every side; a person's (limbs and torso inside the box) only end-on.
+VIEW_BINS = ("end-on 0-30", "oblique 30-60", "broadside 60-90")
+
+
 def check_bag(path, dilation, min_px, min_depth=0.5):
     tf, info, masks, gt, clouds = read_bag(path)
     K = np.array(info.K).reshape(3, 3)
@@ -195,11 +200,12 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
     T_cam_lidar = inv_tf(T_base_cam) @ tf.static["lidar"]
     ious, all_ious, counted = [], [], {"object": [0, 0], "static": [0, 0], "ground": [0, 0]}
     sides, coverage = [], []
-    by_class = {}
+    by_class, by_view = {}, {}
     frames = 0
     for stamp in sorted(masks):
         mask = masks[stamp]
         T_cam_odom = inv_tf(tf.odom_base(stamp * 1e-9) @ T_base_cam)
+        cam_xy = inv_tf(T_cam_odom)[:2, 3]
         static_px = None  # static-structure lidar points in the image: (u, v, depth)
         if stamp in clouds:
             pts = clouds[stamp]
@@ -221,8 +227,13 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
                 r = rect_of(px, W, H)
                 if r[2] <= r[0] or r[3] <= r[1]:
                     continue
-                boxes.append((o.id, r, float(c[:, 2].min()), inside, CLASS_NAMES.get(o.label, str(o.label))))
-            for oid, r, depth, inside, cls in boxes:
+                # View angle: between the object's heading and the ray from the camera to it,
+                # folded to [0, 90] deg (0 end-on, 90 broadside).
+                ray = np.array([o.pose.position.x, o.pose.position.y]) - cam_xy
+                view = math.degrees(math.atan2(ray[1], ray[0]) - o.yaw) % 180.0
+                boxes.append((o.id, r, float(c[:, 2].min()), inside, CLASS_NAMES.get(o.label, str(o.label)),
+                              min(view, 180.0 - view)))
+            for oid, r, depth, inside, cls, view in boxes:
                 ys, xs = np.nonzero(mask == oid)
                 if xs.size == 0:
                     continue
@@ -233,7 +244,7 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
                 m = (float(xs.min()) - 0.5, float(ys.min()) - 0.5, float(xs.max()) + 0.5, float(ys.max()) + 0.5)
                 value = iou(r, m)
                 all_ious.append(value)
-                occluded = any(d2 < depth and iou(r, r2) > 0 for o2, r2, d2, _, _ in boxes if o2 != oid)
+                occluded = any(d2 < depth and iou(r, r2) > 0 for o2, r2, d2, _, _, _ in boxes if o2 != oid)
                 if static_px is not None and not occluded:
                     # Static structure (a pole, a parked trailer's edge, a wall) in front of the
                     # object occludes it too: a static lidar point nearer than the box, inside it.
@@ -243,6 +254,7 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
                 if inside and not occluded and tall:
                     ious.append(value)
                     by_class.setdefault(cls, []).append(value)
+                    by_view.setdefault(cls, {}).setdefault(VIEW_BINS[min(int(view // 30), 2)], []).append(value)
                     # Signed side offsets mask - projection (left, top, right, bottom), pixels.
                     sides.append([m[0] - r[0], m[1] - r[1], m[2] - r[2], m[3] - r[3]])
                     coverage.append(float(np.mean((xs >= r[0] - 0.5) & (xs <= r[2] + 0.5) &
@@ -267,6 +279,8 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
     out = {"frames": frames, "iou_unoccluded": stats(ious), "iou_all_visible": stats(all_ious),
            "iou_unoccluded_fraction_ge_0_9": (float(np.mean(np.asarray(ious) >= 0.9)) if ious else None),
            "iou_unoccluded_by_class": {k: stats(v) for k, v in sorted(by_class.items())},
+           "iou_unoccluded_by_class_view": {k: {b: stats(v[b]) for b in VIEW_BINS if b in v}
+                                            for k, v in sorted(by_view.items())},
            "side_offset_px_unoccluded": ({k: float(v) for k, v in zip(("left", "top", "right", "bottom"),
                                                                       np.mean(sides, axis=0))} if sides else None),
            "mask_inside_box_unoccluded": stats(coverage),
@@ -278,7 +292,10 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
         print("  box vs mask IoU, unoccluded (%d boxes): mean %.3f, median %.3f, min %.3f; %.1f %% >= 0.9" %
               (s["n"], s["mean"], s["median"], s["min"], 100 * out["iou_unoccluded_fraction_ge_0_9"]))
     for cls, st in out["iou_unoccluded_by_class"].items():
-        print("    %-10s (%d boxes): mean %.3f, median %.3f, min %.3f" % (cls, st["n"], st["mean"], st["median"], st["min"]))
+        print("    %-10s (%d boxes): mean %.3f, median %.3f, min %.3f; by view angle: %s" %
+              (cls, st["n"], st["mean"], st["median"], st["min"],
+               ", ".join("%s %.3f (%d)" % (b, v["mean"], v["n"])
+                         for b, v in out["iou_unoccluded_by_class_view"][cls].items())))
     if sides:
         o = out["side_offset_px_unoccluded"]
         print("  mean side offset mask - projected box (px): left %+.2f, top %+.2f, right %+.2f, bottom %+.2f; "

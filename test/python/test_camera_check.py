@@ -57,6 +57,10 @@ def test_simulator_boxes_cover_masks_and_mask_filter_keeps_objects(tmp_path):
     assert iou["min"] >= 0.8, iou
     assert r["iou_unoccluded_by_class"]["car"]["mean"] >= 0.92, r["iou_unoccluded_by_class"]
     assert r["mask_inside_box_unoccluded"]["min"] >= 0.99, r
+    # Every counted box falls in one view-angle bin of its class.
+    views = r["iou_unoccluded_by_class_view"]
+    for cls, st in r["iou_unoccluded_by_class"].items():
+        assert sum(v["n"] for v in views[cls].values()) == st["n"], (cls, views[cls])
     for side in ("left", "right"):
         assert abs(r["side_offset_px_unoccluded"][side]) <= 0.5, r["side_offset_px_unoccluded"]
     assert abs(r["side_offset_px_unoccluded"]["top"]) <= 1.0, r["side_offset_px_unoccluded"]

@@ -987,6 +987,26 @@ TEST(DetectObjects, APersonSizedColumnUpToTheTopBeamIsNoPerson)
   EXPECT_EQ(labels(joinedBoxes(c, cfg)), (std::vector<int>{ kClassPedestrian, kClassPedestrian }));
 }
 
+TEST(BoxFitting, AVanSeenAShadeShortIsATruck)
+{
+  // A 5.3 m van, 2.3 m tall, whose L-shape shows 4.7 m of its side: too tall for a car, and
+  // a truck from 4.5 m (with the 5 m minimum it was unknown).
+  Cloud van;
+  addSlab(van, 20.0f, 24.7f, 0.0f, 0.0f, 0.3f, 2.3f);
+  addSlab(van, 20.0f, 20.0f, 0.0f, 2.0f, 0.3f, 2.3f);
+  std::vector<int> idx(van.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  FittedBox b = fitBox(van, idx);
+  b.min_z = 0.0f;  // standing on the ground
+  b.dimensions.z() = 2.3f;
+  ASSERT_NEAR(b.dimensions.x(), 4.7f, 0.05f);
+  ClassifierConfig cfg;
+  float confidence;
+  EXPECT_EQ(classify(b, cfg, confidence), kClassTruck);
+  cfg.truck.min_length = 5.0f;
+  EXPECT_EQ(classify(b, cfg, confidence), kClassUnknown);
+}
+
 TEST(BoxFitting, ATreeHasACarsSizeButNoBase)
 {
   // Seen from 20 m, a roadside tree is its trunk (0.3 m wide, from the ground) and the underside

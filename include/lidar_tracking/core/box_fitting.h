@@ -91,11 +91,12 @@ struct ClassBounds
 struct ClassifierConfig
 {
   // Defaults from typical road-user sizes; length >= width always holds for fitted boxes.
-  /// A car's points are at most 2.1 m tall (a taller van is over 5 m long: a truck by size);
-  /// clutter of a car's footprint and 2.2-2.4 m height (a booth, a tree's trunk and canopy)
-  /// was a car with 2.4 m.
+  /// A car's points are at most 2.1 m tall (a taller van is a truck by size); clutter of a
+  /// car's footprint and 2.2-2.4 m height (a booth, a tree's trunk and canopy) was a car with
+  /// 2.4 m. A truck from 4.5 m long: a 5.3 m van seen a little short (4.5-5 m) was unknown
+  /// with 5 m.
   ClassBounds car{ 2.0f, 6.0f, 1.0f, 2.6f, 0.9f, 2.1f };
-  ClassBounds truck{ 5.0f, 12.0f, 1.9f, 3.0f, 1.8f, 4.5f };
+  ClassBounds truck{ 4.5f, 12.0f, 1.9f, 3.0f, 1.8f, 4.5f };
   ClassBounds bus{ 9.0f, 20.0f, 2.2f, 3.2f, 2.5f, 4.5f };
   /// A cyclist is often seen only in part (rider and rear wheel): 0.9 m is enough length.
   ClassBounds cyclist{ 0.9f, 2.3f, 0.3f, 1.2f, 1.0f, 2.2f };

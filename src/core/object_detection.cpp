@@ -142,6 +142,35 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   return true;
 }
 
+/// A car's side seen at a grazing angle (ClassifierConfig::grazing_side_as_car): widens the box
+/// away from the ray into a car. True when it did.
+bool grazingSideToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
+{
+  constexpr float kMinPointsHeight = 0.8f;
+  if (!cfg.grazing_side_as_car || b.label != kClassUnknown)
+    return false;
+  const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
+  if (d.x() < cfg.grazing_side_min_length || d.x() > cfg.car.max_length || d.y() >= cfg.car.min_width ||
+      d.z() < cfg.car.min_height || d.z() > cfg.car.max_height || b.box.pointsHeight() < kMinPointsHeight ||
+      b.box.base_fraction < cfg.vehicle_min_base_fraction)
+    return false;
+  const Eigen::Vector2f ray = b.box.center.head<2>();
+  const float range = ray.norm();
+  if (range < 1e-3f || range > cfg.grazing_side_max_range)
+    return false;
+  // The long side within 30 deg of the ray: its normal at least 60 deg off it.
+  const Eigen::Vector2f normal(-std::sin(b.box.yaw), std::cos(b.box.yaw));
+  const float facing = normal.dot(ray / range);
+  if (std::fabs(facing) > std::cos(60.0f * static_cast<float>(M_PI) / 180.0f))
+    return false;
+  const float width = std::max(d.y(), cfg.grazing_side_width);
+  b.box.center.head<2>() += (0.5f * (width - d.y()) * (facing >= 0.0f ? 1.0f : -1.0f)) * normal;
+  b.box.dimensions.y() = width;
+  b.label = kClassCar;
+  b.confidence = 0.3f;
+  return true;
+}
+
 /**
  * A group of people standing closer than the clustering tolerance (0.2 m between shoulders) is
  * one cluster, longer than a pedestrian and too thin for anything else: unknown, or a cyclist by
@@ -609,7 +638,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
 {
   joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor, ground);
   for (ClassifiedBox& b : out)
-    endFaceToCar(b, cfg);
+    endFaceToCar(b, cfg) || grazingSideToCar(b, cfg);
   absorbSlivers(clusters, cfg, out);
   unknownWhenCutByTheView(cloud, clusters, cfg, out);
 }

@@ -69,6 +69,10 @@ private:
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
     classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
     classifier_.end_face_length = paramFloat(pnh, "end_face_length", classifier_.end_face_length);
+    pnh.param("grazing_side_as_car", classifier_.grazing_side_as_car, classifier_.grazing_side_as_car);
+    classifier_.grazing_side_max_range = paramFloat(pnh, "grazing_side_max_range", classifier_.grazing_side_max_range);
+    classifier_.grazing_side_min_length = paramFloat(pnh, "grazing_side_min_length", classifier_.grazing_side_min_length);
+    classifier_.grazing_side_width = paramFloat(pnh, "grazing_side_width", classifier_.grazing_side_width);
     classifier_.absorb_margin = paramFloat(pnh, "absorb_margin", classifier_.absorb_margin);
     pnh.param("absorb_max_points", classifier_.absorb_max_points, classifier_.absorb_max_points);
     classifier_.absorb_max_extent = paramFloat(pnh, "absorb_max_extent", classifier_.absorb_max_extent);
@@ -205,6 +209,10 @@ private:
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
     classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);
     classifier_.end_face_length = static_cast<float>(c.end_face_length);
+    classifier_.grazing_side_as_car = c.grazing_side_as_car;
+    classifier_.grazing_side_max_range = static_cast<float>(c.grazing_side_max_range);
+    classifier_.grazing_side_min_length = static_cast<float>(c.grazing_side_min_length);
+    classifier_.grazing_side_width = static_cast<float>(c.grazing_side_width);
     classifier_.absorb_margin = static_cast<float>(c.absorb_margin);
     classifier_.absorb_max_points = c.absorb_max_points;
     classifier_.absorb_max_extent = static_cast<float>(c.absorb_max_extent);

@@ -1069,6 +1069,45 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
   EXPECT_EQ(detect(tall, true).label, detect(tall, false).label);
 }
 
+// A car parked 15 m behind the sensor, 2.3 m to its right, seen along its near side at a grazing
+// angle with a sliver of its end: a 4.3 x 0.6 m box, 1.4 m tall, too thin for a car. With
+// grazing_side_as_car it is a car 1.8 m wide whose near side stays where it was (the box extends
+// away from the ray); the same box beyond grazing_side_max_range, or square to the ray (a wall
+// seen face-on), stays unknown.
+TEST(DetectObjects, AGrazingSideIsACarWithinItsRange)
+{
+  auto detect = [](const Cloud& c, bool on) {
+    Clusters clusters = fixedThresholdClusters(c);
+    EXPECT_EQ(clusters.size(), 1u);
+    ClassifierConfig cfg;
+    cfg.grazing_side_as_car = on;
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+    EXPECT_EQ(boxes.size(), 1u);
+    return boxes.empty() ? ClassifiedBox() : boxes[0];
+  };
+  auto car_side = [](float x0) {
+    Cloud c;
+    addSlab(c, x0, x0 + 4.3f, -2.0f, -2.0f, 0.3f, 1.4f);  // the near side
+    addSlab(c, x0 + 4.3f, x0 + 4.3f, -2.6f, -2.0f, 0.3f, 1.4f);  // a sliver of the end
+    return c;
+  };
+  const Cloud near = car_side(-19.3f);
+  EXPECT_EQ(detect(near, false).label, kClassUnknown);
+  const ClassifiedBox on = detect(near, true);
+  EXPECT_EQ(on.label, kClassCar);
+  EXPECT_NEAR(std::remainder(on.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);
+  EXPECT_NEAR(on.box.dimensions.x(), 4.3f, 0.1f);
+  EXPECT_NEAR(on.box.dimensions.y(), 1.8f, 1e-3f);
+  EXPECT_NEAR(on.box.center.y(), -2.0f - 0.9f, 0.05f);  // from the seen side, away from the ray
+  EXPECT_EQ(detect(car_side(-32.0f), true).label, kClassUnknown);  // 30 m out: beyond 25 m
+
+  Cloud face_on;  // the same slab square to the ray, 15 m to the side
+  addSlab(face_on, -2.15f, 2.15f, -15.0f, -15.0f, 0.3f, 1.4f);
+  addSlab(face_on, 2.15f, 2.15f, -15.6f, -15.0f, 0.3f, 1.4f);
+  EXPECT_EQ(detect(face_on, true).label, kClassUnknown);
+}
+
 // A parked car 10 m ahead (an L, 4.4 x 1.8 m) and a few-point sliver (a pillar seen alone) 0.9 m
 // beyond its end: too far for fragment joining (0.8 m), within absorb_margin. The sliver's
 // points join the car's cluster and the car keeps its box; a sliver 1.5 m away, a person-sized

@@ -146,6 +146,18 @@ struct ClassifierConfig
   float end_face_max_depth = 0.8f;
   float end_face_max_height = 1.6f;
   float end_face_length = 4.0f;
+  /// A car ahead of or behind the sensor, beside its line of sight, shows its near side at a
+  /// grazing angle and a sliver of its end: a box grazing_side_min_length to a car's max length
+  /// long but thinner than a car's min width, of a car's height, whose points span at least
+  /// 0.8 m with a vehicle base, whose long side lies within 30 deg of the ray from the cloud's
+  /// origin, within grazing_side_max_range of it. With grazing_side_as_car such a box becomes a
+  /// car grazing_side_width wide: the seen side stays and the box extends away from the ray.
+  /// Farther out a wall or a fence seen along the ray has that shape too (and its visible end
+  /// slides with the ego: a false moving car).
+  bool grazing_side_as_car = true;
+  float grazing_side_max_range = 25.0f;
+  float grazing_side_min_length = 3.0f;
+  float grazing_side_width = 1.8f;
   /// Unknown fragments of at most absorb_max_points points and absorb_max_extent metres whose
   /// centre is within absorb_margin of a vehicle box (heights overlapping) join that vehicle's
   /// cluster; its box stays as fitted. 0 = off.

@@ -29,7 +29,7 @@ private:
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     pnh.param("enabled", enabled_, true);
-    margin_ = paramFloat(pnh, "margin", 1.0f);
+    margin_ = paramFloat(pnh, "margin", 3.0f);
     pnh.param("free_threshold", free_threshold_, 50);
     pnh.param("drop_without_map", drop_without_map_, false);
     int queue = 10;
@@ -167,7 +167,7 @@ private:
   }
 
   bool enabled_ = true;
-  float margin_ = 1.0f;
+  float margin_ = 3.0f;
   int free_threshold_ = 50;
   bool drop_without_map_ = false;
   std::unique_ptr<StageDiagnostics> diagnostics_;

@@ -6,7 +6,7 @@
   <arg name="input_topic" default="/points" doc="sensor_msgs/PointCloud2 input"/>
   <arg name="fixed_frame" default="odom" doc="frame the tracks live in (empty: sensor frame, no ego compensation)"/>
   <arg name="base_frame" default="base_link" doc="ego vehicle frame, for velocities relative to the ego"/>
-  <arg name="map_topic" default="/map/drivable_area" doc="nav_msgs/OccupancyGrid drivable area for the ROI stage"/>
+  <arg name="map_topic" default="/map/drivable_area" doc="nav_msgs/OccupancyGrid drivable area, for the ROI stage and the tracker's off-road vehicle check"/>
   <arg name="enable_prefilter" default="true"/>
   <arg name="enable_ground" default="true"/>
   <arg name="enable_roi" default="false" doc="off by default: only useful when the data come with a map"/>
@@ -59,6 +59,7 @@
     </node>
 
     <node pkg="nodelet" type="nodelet" name="tracker" args="load lidar_tracking/TrackerNodelet $(arg manager)" output="screen">
+      <remap from="drivable_area" to="$(arg map_topic)"/>
       <param name="fixed_frame" value="$(arg fixed_frame)"/>
       <param name="base_frame" value="$(arg base_frame)"/>
       <param name="motion_model" value="$(arg motion_model)"/>

@@ -75,6 +75,13 @@ bool DrivableArea::drivable(double x, double y) const
   return mask_[static_cast<std::size_t>(cy) * width_ + static_cast<std::size_t>(cx)] != 0;
 }
 
+bool DrivableArea::covers(double x, double y) const
+{
+  const Eigen::Vector3d g = map_to_grid_ * Eigen::Vector3d(x, y, 0.0);
+  return g.x() >= 0 && g.y() >= 0 && g.x() < width_ * static_cast<double>(resolution_) &&
+         g.y() < height_ * static_cast<double>(resolution_);
+}
+
 void DrivableArea::filter(const Cloud& in, const Eigen::Isometry3d& sensor_to_map, Cloud& out) const
 {
   out.clear();

@@ -16,10 +16,14 @@
 #include <deque>
 #include <map>
 #include <memory>
+#include <mutex>
+
+#include <nav_msgs/OccupancyGrid.h>
 
 #include "lidar_tracking/DetectedObjectArray.h"
 #include "lidar_tracking/TrackerNodeletConfig.h"
 #include "lidar_tracking/TrackedObjectArray.h"
+#include "lidar_tracking/core/drivable_area.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
 #include "lidar_tracking/nodelets/transform_wait_queue.h"
@@ -127,6 +131,10 @@ private:
                                 fixed_frame_.c_str(), m->header.stamp.toSec(), why.c_str());
         });
     waiting_->setTargetFrame(fixed_frame_);
+    pnh.param("offroad_vehicles_unknown", offroad_unknown_, offroad_unknown_);
+    offroad_margin_ = paramFloat(pnh, "offroad_margin", offroad_margin_);
+    if (offroad_unknown_)
+      map_sub_ = nh.subscribe<nav_msgs::OccupancyGrid>("drivable_area", 1, &TrackerNodelet::mapCallback, this);
     plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,
                                                    [this](const DetectedObjectArrayConstPtr& m) { waiting_->add(m); });
   }
@@ -203,6 +211,69 @@ private:
     }
   }
 
+  /// A drivable-area map (offroad_vehicles_unknown): kept with offroad_margin around its free cells.
+  void mapCallback(const nav_msgs::OccupancyGridConstPtr& grid)
+  {
+    Eigen::Isometry3d origin;
+    tf2::fromMsg(grid->info.origin, origin);
+    auto area = std::make_shared<DrivableArea>();
+    std::string error;
+    if (!area->set(grid->info.width, grid->info.height, grid->info.resolution, origin, grid->data, offroad_margin_, 50,
+                   error))
+    {
+      NODELET_ERROR("ignoring drivable-area map: %s", error.c_str());
+      return;
+    }
+    std::string frame = grid->header.frame_id;
+    if (!frame.empty() && frame[0] == '/')
+      frame.erase(0, 1);
+    {
+      std::lock_guard<std::mutex> lock(map_mutex_);
+      map_ = area;
+      map_frame_ = frame;
+    }
+    NODELET_INFO("drivable-area map in frame '%s': car, truck and bus detections more than %.1f m off it are unknown",
+                 frame.c_str(), offroad_margin_);
+  }
+
+  /// Vehicle-class detections (fixed frame) whose centre lies on the map but off its drivable
+  /// area and margin become unknown: a building's corner or a wall has a truck's size, a car
+  /// does not park inside a building. Without a map, or its transform at @p stamp, nothing.
+  void markOffroadVehicles(std::vector<Detection>& detections, const ros::Time& stamp)
+  {
+    std::shared_ptr<const DrivableArea> area;
+    std::string frame;
+    {
+      std::lock_guard<std::mutex> lock(map_mutex_);
+      area = map_;
+      frame = map_frame_;
+    }
+    if (!area)
+      return;
+    Eigen::Isometry3d fixed_to_map;
+    try
+    {
+      fixed_to_map = tf2::transformToEigen(tf_buffer_->lookupTransform(frame, fixed_frame_, stamp));
+    }
+    catch (const tf2::TransformException& e)
+    {
+      NODELET_WARN_THROTTLE(10.0, "no transform %s -> %s at %.3f: off-road vehicle check skipped (%s)",
+                            fixed_frame_.c_str(), frame.c_str(), stamp.toSec(), e.what());
+      return;
+    }
+    for (Detection& d : detections)
+    {
+      if (!isVehicleClass(d.label))
+        continue;
+      const Eigen::Vector3d p = fixed_to_map * d.center;
+      if (area->covers(p.x(), p.y()) && !area->drivable(p.x(), p.y()))
+      {
+        d.label = kClassUnknown;
+        d.confidence = 0.0f;
+      }
+    }
+  }
+
   /// Ego velocity (linear, in the fixed frame) and yaw rate from two base-frame poses 0.1 s apart.
   bool egoMotion(const ros::Time& stamp, Eigen::Vector3d& position, Eigen::Vector3d& velocity, double& yaw_rate) const
   {
@@ -253,6 +324,8 @@ private:
       d.num_points = o.num_points;
       detections.push_back(d);
     }
+    if (sensor_to_fixed && offroad_unknown_)
+      markOffroadVehicles(detections, lookup_stamp);
     const double stamp = msg->header.stamp.toSec();
     // With the sensor's position the tracker knows which side of a box is the visible one.
     const std::vector<TrackOutput> tracks = sensor_to_fixed ? tracker_->update(stamp, detections, sensor_to_fixed->translation())
@@ -378,8 +451,13 @@ private:
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<TransformWaitQueue<DetectedObjectArrayConstPtr>> waiting_;
-  ros::Subscriber plain_sub_;
+  ros::Subscriber plain_sub_, map_sub_;
   ros::Publisher pub_tracks_, pub_markers_;
+  bool offroad_unknown_ = true;
+  float offroad_margin_ = 3.0f;
+  std::mutex map_mutex_;
+  std::shared_ptr<const DrivableArea> map_;
+  std::string map_frame_;
 };
 }  // namespace lidar_tracking
 

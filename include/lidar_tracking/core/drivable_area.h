@@ -51,6 +51,8 @@ public:
   bool empty() const { return width_ == 0; }
   /// True when map-frame point (x, y) lies on a drivable (or margin) cell.
   bool drivable(double x, double y) const;
+  /// True when map-frame point (x, y) lies on the map at all (any cell).
+  bool covers(double x, double y) const;
 
   /**
    * @brief Keeps the points of @p in that are drivable once moved into the map frame by

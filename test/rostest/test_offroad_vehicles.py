@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""rostest: the tracker's off-road vehicle check (offroad_vehicles.test).
+
+The drivable area is a road |y| <= 4 m in `map` (40 x 40 m, 0.5 m cells), occupied elsewhere;
+map -> odom is a 2 m shift in +y and odom -> lidar the identity. Twelve sweeps 0.1 s apart each
+hold a still car at (10, -1) in the lidar frame (map y 1: on the road) and a truck-sized box at
+(10, 9) (map y 11: 7 m off the road, beyond the 3 m margin). The tracker with the check reports
+the car and not the truck; the one without reports both.
+"""
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
+from lidar_tracking.msg import DetectedObject, DetectedObjectArray, TrackedObjectArray
+from nav_msgs.msg import OccupancyGrid
+
+CAR, TRUCK = 1, 2
+
+
+def transform(parent, child, stamp, y):
+    t = TransformStamped()
+    t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
+    t.transform.translation.y = y
+    t.transform.rotation.w = 1.0
+    return t
+
+
+def box(label, x, y, length, width, height):
+    o = DetectedObject()
+    o.label, o.label_confidence, o.num_points = label, 0.5, 200
+    o.pose.position.x, o.pose.position.y, o.pose.position.z = x, y, height / 2 - 1.73
+    o.pose.orientation.w = 1.0
+    o.dimensions.x, o.dimensions.y, o.dimensions.z = length, width, height
+    return o
+
+
+def road_map():
+    m = OccupancyGrid()
+    m.header.frame_id = "map"
+    m.info.resolution, m.info.width, m.info.height = 0.5, 80, 80
+    m.info.origin.position.x, m.info.origin.position.y = -20.0, -20.0
+    m.info.origin.orientation.w = 1.0
+    m.data = [0 if abs(-20.0 + (row + 0.5) * 0.5) <= 4.0 else 100 for row in range(80) for _ in range(80)]
+    return m
+
+
+class OffroadVehicles(unittest.TestCase):
+    def test_offroad_truck_is_not_tracked(self):
+        got = {"/or/tracks": [], "/or/tracks_no_check": []}
+        cv = threading.Condition()
+
+        def on(topic):
+            def cb(msg):
+                with cv:
+                    got[topic].append(msg)
+                    cv.notify_all()
+            return cb
+        for topic in got:
+            rospy.Subscriber(topic, TrackedObjectArray, on(topic))
+        map_pub = rospy.Publisher("/or_map", OccupancyGrid, queue_size=1, latch=True)
+        det_pub = rospy.Publisher("/or_detections", DetectedObjectArray, queue_size=20)
+        tf = tf2_ros.TransformBroadcaster()
+        deadline = time.time() + 20
+        while time.time() < deadline and (det_pub.get_num_connections() < 2 or map_pub.get_num_connections() < 2):
+            time.sleep(0.1)
+        map_pub.publish(road_map())
+        time.sleep(1.0)  # the map reaches both trackers first
+        t0 = rospy.Time.now()
+        n = 12
+        for k in range(n):
+            stamp = t0 + rospy.Duration(0.1 * k)
+            tf.sendTransform([transform("map", "odom", stamp, 2.0), transform("odom", "lidar", stamp, 0.0)])
+            msg = DetectedObjectArray()
+            msg.header.stamp, msg.header.frame_id = stamp, "lidar"
+            msg.objects = [box(CAR, 10.0, -1.0, 4.5, 1.8, 1.5), box(TRUCK, 10.0, 9.0, 9.0, 2.8, 2.7)]
+            det_pub.publish(msg)
+            time.sleep(0.15)
+        with cv:
+            cv.wait_for(lambda: all(len(v) >= n for v in got.values()), timeout=20)
+        for topic, msgs in got.items():
+            self.assertGreaterEqual(len(msgs), n, topic)
+        last = {topic: msgs[-1].objects for topic, msgs in got.items()}
+        near = lambda objs, y: [o for o in objs if abs(o.pose.position.y - y) < 1.0]
+        # odom = lidar here: the car at y -1, the truck at y 9
+        self.assertEqual(len(near(last["/or/tracks"], -1.0)), 1, last["/or/tracks"])
+        self.assertEqual(near(last["/or/tracks"], -1.0)[0].label, CAR)
+        self.assertEqual(near(last["/or/tracks"], 9.0), [], "the off-road truck was tracked")
+        self.assertEqual(len(near(last["/or/tracks_no_check"], -1.0)), 1)
+        self.assertEqual(len(near(last["/or/tracks_no_check"], 9.0)), 1, "without the check the truck is tracked")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_offroad_vehicles")
+    rostest.rosrun("lidar_tracking", "test_offroad_vehicles", OffroadVehicles)

@@ -436,6 +436,10 @@ TEST(DrivableArea, GridLookupMarginAndTransform)
   EXPECT_TRUE(area.drivable(0.5, 2.0));
   EXPECT_FALSE(area.drivable(1.5, 2.0));
   EXPECT_FALSE(area.drivable(100, 0));
+  EXPECT_TRUE(area.covers(1.5, 2.0));  // on the map, not drivable
+  EXPECT_TRUE(area.covers(-4.9, 4.9));
+  EXPECT_FALSE(area.covers(100, 0));   // off the map: no judgement
+  EXPECT_FALSE(area.covers(0, 5.1));
   ASSERT_TRUE(area.set(10, 10, 1.0f, origin, cells, 1.0f, 50, error));
   EXPECT_TRUE(area.drivable(1.5, 2.0));
   EXPECT_FALSE(area.drivable(2.5, 2.0));

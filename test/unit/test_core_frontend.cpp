@@ -1042,17 +1042,26 @@ TEST(BoxFitting, ATreeHasACarsSizeButNoBase)
 // It fits no class as it is (a cyclist at most); with end_face_as_car it is a car heading along
 // the ray, end_face_length long, its face where it was. The same face seen edge-on (its long side
 // along the ray) and a taller face (a cyclist's height) stay what they were.
+namespace
+{
+/// The one box detectObjects() makes of @p c, a single fixed-threshold cluster.
+ClassifiedBox detectOne(const Cloud& c, const ClassifierConfig& cfg)
+{
+  Clusters clusters = fixedThresholdClusters(c);
+  EXPECT_EQ(clusters.size(), 1u);
+  std::vector<ClassifiedBox> boxes;
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+  EXPECT_EQ(boxes.size(), 1u);
+  return boxes.empty() ? ClassifiedBox() : boxes[0];
+}
+}  // namespace
+
 TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
 {
   auto detect = [](const Cloud& c, bool end_face) {
-    Clusters clusters = fixedThresholdClusters(c);
-    EXPECT_EQ(clusters.size(), 1u);
     ClassifierConfig cfg;
     cfg.end_face_as_car = end_face;
-    std::vector<ClassifiedBox> boxes;
-    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
-    EXPECT_EQ(boxes.size(), 1u);
-    return boxes.empty() ? ClassifiedBox() : boxes[0];
+    return detectOne(c, cfg);
   };
   Cloud rear;
   addSlab(rear, 20.0f, 20.3f, -0.9f, 0.9f, 0.3f, 1.6f);
@@ -1081,14 +1090,9 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
 TEST(DetectObjects, AGrazingSideIsACarWithinItsRange)
 {
   auto detect = [](const Cloud& c, bool on) {
-    Clusters clusters = fixedThresholdClusters(c);
-    EXPECT_EQ(clusters.size(), 1u);
     ClassifierConfig cfg;
     cfg.grazing_side_as_car = on;
-    std::vector<ClassifiedBox> boxes;
-    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
-    EXPECT_EQ(boxes.size(), 1u);
-    return boxes.empty() ? ClassifiedBox() : boxes[0];
+    return detectOne(c, cfg);
   };
   auto car_side = [](float x0) {
     Cloud c;

@@ -108,6 +108,7 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
   const double yaw_var = yawObservable(det) ? cfg.meas_yaw_std * cfg.meas_yaw_std : M_PI * M_PI;
   filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
   votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
+  on_map_car_ = det.label == kClassCar && det.on_drivable_area;
 }
 
 void Track::predict(double dt, const TrackerConfig& cfg)
@@ -275,8 +276,10 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   max_travel_ = std::max(max_travel_, (filter_.position() - birth_position_).norm());
   ++hits_;
   misses_ = 0;
-  if (state_ == kTrackCoasting || (state_ == kTrackTentative && hits_ >= static_cast<uint32_t>(
-                                                                            cfg.confirm_hits)))
+  on_map_car_ = on_map_car_ && det.label == kClassCar && det.on_drivable_area;
+  const uint32_t needed = static_cast<uint32_t>(
+      on_map_car_ && cfg.map_confirm_hits > 0 ? std::min(cfg.map_confirm_hits, cfg.confirm_hits) : cfg.confirm_hits);
+  if (state_ == kTrackCoasting || (state_ == kTrackTentative && hits_ >= needed))
     state_ = kTrackConfirmed;
 }
 

@@ -47,6 +47,7 @@ private:
     if (!parseModel(model, cfg.model))
       NODELET_ERROR("motion_model '%s' is unknown (static, cv, ca, ctrv, imm); using imm", model.c_str());
     pnh.param("confirm_hits", cfg.confirm_hits, cfg.confirm_hits);
+    pnh.param("map_confirm_hits", cfg.map_confirm_hits, cfg.map_confirm_hits);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
@@ -83,10 +84,10 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, max_misses >= 0, tentative_max_misses >= 1, gate_chi2 and "
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits >= 0, max_misses >= 0, tentative_max_misses >= 1, gate_chi2 and "
                     "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();
@@ -148,6 +149,7 @@ private:
       return;
     }
     next.confirm_hits = c.confirm_hits;
+    next.map_confirm_hits = c.map_confirm_hits;
     next.max_misses = c.max_misses;
     next.tentative_max_misses = c.tentative_max_misses;
     next.still_max_misses = c.still_max_misses;
@@ -266,11 +268,15 @@ private:
       if (!isVehicleClass(d.label))
         continue;
       const Eigen::Vector3d p = fixed_to_map * d.center;
-      if (area->covers(p.x(), p.y()) && !area->drivable(p.x(), p.y()))
+      if (!area->covers(p.x(), p.y()))
+        continue;
+      if (!area->drivable(p.x(), p.y()))
       {
         d.label = kClassUnknown;
         d.confidence = 0.0f;
       }
+      else
+        d.on_drivable_area = true;
     }
   }
 

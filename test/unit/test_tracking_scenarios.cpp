@@ -83,6 +83,32 @@ TEST(TrackerScenario, ConfirmedAfterConfirmHits)
   EXPECT_NEAR(out[0].age, 0.5, 1e-9);
 }
 
+TEST(TrackerScenario, CarOnTheDrivableAreaIsConfirmedSooner)
+{
+  // Every detection a car on a drivable-area map: confirmed at map_confirm_hits (3). Without
+  // the map flag, or when its first detection was off the map, at confirm_hits (6); and by
+  // default (map_confirm_hits 0) at confirm_hits too.
+  auto hitsToConfirm = [](bool on_map_first, bool on_map_later, int map_hits = 3) {
+    TrackerConfig cfg;
+    cfg.map_confirm_hits = map_hits;
+    MultiObjectTracker trk(cfg);
+    for (int k = 0; k < 10; ++k)
+    {
+      Detection d = car(10 + k, 0, 0);
+      d.on_drivable_area = k == 0 ? on_map_first : on_map_later;
+      const auto out = trk.update(k * kDt, { d });
+      if (!out.empty())
+        return static_cast<int>(out[0].hits);
+    }
+    return -1;
+  };
+  EXPECT_EQ(hitsToConfirm(true, true), 3);
+  EXPECT_EQ(hitsToConfirm(false, false), 6);
+  EXPECT_EQ(hitsToConfirm(false, true), 6);
+  EXPECT_EQ(hitsToConfirm(true, false), 6);
+  EXPECT_EQ(hitsToConfirm(true, true, TrackerConfig().map_confirm_hits), 6);
+}
+
 TEST(TrackerScenario, PublishTentativeAndTentativeDiesAtFirstMiss)
 {
   TrackerConfig cfg;

@@ -34,6 +34,9 @@ struct Detection
   uint8_t label = 0;
   float confidence = 0;
   uint32_t num_points = 0;
+  /// On a drivable-area map's free cells or their margin (the nodelet's off-road check); false
+  /// without a map.
+  bool on_drivable_area = false;
 };
 
 /// @brief Motion model of every track's Kalman filter.
@@ -59,6 +62,10 @@ struct TrackerConfig
   /// still object from 0.15 to 0.04 m/s RMS (table in test_tracking_filter, README).
   MotionModel model = MotionModel::IMM;
   int confirm_hits = 6;  ///< original design: shown after matched in more than 5 frames
+  /// A tentative track whose every detection so far was a car on a drivable-area map
+  /// (Detection::on_drivable_area) is confirmed at this many hits instead (0 = off, the
+  /// default: at 3, street furniture on crowded_pedestrian's plaza became cars).
+  int map_confirm_hits = 0;
   int max_misses = 5;    ///< a track is deleted at its max_misses-th consecutive miss
   /// A confirmed track slower than still_speed (m/s) is kept for this many misses instead: a
   /// still object's prediction does not drift, so coasting it through an occlusion or a few

@@ -18,6 +18,7 @@
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
 #include "lidar_tracking/nodelets/transform_wait_queue.h"
+#include "lidar_tracking/ros/drivable_area_conversion.h"
 
 namespace lidar_tracking
 {
@@ -89,20 +90,14 @@ private:
 
   void mapCallback(const nav_msgs::OccupancyGridConstPtr& grid)
   {
-    Eigen::Isometry3d origin;
-    tf2::fromMsg(grid->info.origin, origin);
-    auto area = std::make_shared<DrivableArea>();
-    std::string error;
-    if (!area->set(grid->info.width, grid->info.height, grid->info.resolution, origin, grid->data, margin_,
-                   free_threshold_, error))
+    std::string frame, error;
+    auto area = drivableAreaFromGrid(*grid, margin_, free_threshold_, frame, error);
+    if (!area)
     {
       NODELET_ERROR("ignoring drivable-area map: %s", error.c_str());
       return;
     }
     area_ = area;
-    std::string frame = grid->header.frame_id;
-    if (!frame.empty() && frame[0] == '/')
-      frame.erase(0, 1);
     waiting_->setTargetFrame(frame);
     NODELET_INFO("drivable-area map: %ux%u cells of %.2f m in frame '%s'", grid->info.width, grid->info.height,
                  grid->info.resolution, waiting_->targetFrame().c_str());

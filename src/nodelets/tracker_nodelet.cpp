@@ -23,10 +23,10 @@
 #include "lidar_tracking/DetectedObjectArray.h"
 #include "lidar_tracking/TrackerNodeletConfig.h"
 #include "lidar_tracking/TrackedObjectArray.h"
-#include "lidar_tracking/core/drivable_area.h"
 #include "lidar_tracking/nodelets/param_helpers.h"
 #include "lidar_tracking/nodelets/stage_diagnostics.h"
 #include "lidar_tracking/nodelets/transform_wait_queue.h"
+#include "lidar_tracking/ros/drivable_area_conversion.h"
 #include "lidar_tracking/ros/object_conversion.h"
 #include "lidar_tracking/tracking/multi_object_tracker.h"
 
@@ -216,19 +216,13 @@ private:
   /// A drivable-area map (offroad_vehicles_unknown): kept with offroad_margin around its free cells.
   void mapCallback(const nav_msgs::OccupancyGridConstPtr& grid)
   {
-    Eigen::Isometry3d origin;
-    tf2::fromMsg(grid->info.origin, origin);
-    auto area = std::make_shared<DrivableArea>();
-    std::string error;
-    if (!area->set(grid->info.width, grid->info.height, grid->info.resolution, origin, grid->data, offroad_margin_, 50,
-                   error))
+    std::string frame, error;
+    auto area = drivableAreaFromGrid(*grid, offroad_margin_, 50, frame, error);
+    if (!area)
     {
       NODELET_ERROR("ignoring drivable-area map: %s", error.c_str());
       return;
     }
-    std::string frame = grid->header.frame_id;
-    if (!frame.empty() && frame[0] == '/')
-      frame.erase(0, 1);
     {
       std::lock_guard<std::mutex> lock(map_mutex_);
       map_ = area;

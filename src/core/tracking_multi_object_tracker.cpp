@@ -62,7 +62,7 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
   // How many confirmed tracks cover each detection (one, or more): a view inside two boxes is
   // ambiguous.
   covering_.assign(nd, 0);
-  if (cfg_.moving_views_ungated)
+  if (cfg_.moving_views_ungated || cfg_.moving_boxes_ungated)
     for (int j = 0; j < nd; ++j)
       covering_[j] = coveringTracks(detections[j], max_d2, 2);
   for (int i = 0; i < nt; ++i)
@@ -85,7 +85,11 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
       // from the track's: it passes at the gate's cost when no other track's box covers it
       // too (a coasting truck's track drifting over a parked car took the car's end face).
       const bool own_view = view && moving && cfg_.moving_views_ungated && covering_[j] == 1;
-      if (m2 <= cfg_.gate_chi2 || (d.squaredNorm() <= min_d2 && moving) || own_view)
+      // The same for a whole box of the track's class centred inside its box (a car coming into
+      // full view, its centre half the hidden length away).
+      const bool own_box = compatible && moving && cfg_.moving_boxes_ungated && covering_[j] == 1 &&
+                           isVehicleClass(label) && t.state() != kTrackTentative && t.covers(detections[j], cfg_.partial_view_margin);
+      if (m2 <= cfg_.gate_chi2 || (d.squaredNorm() <= min_d2 && moving) || own_view || own_box)
         cost_(i, j) = std::min(m2, cfg_.gate_chi2) + t.yawCost(detections[j], cfg_);
     }
   }

@@ -72,6 +72,7 @@ private:
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
     pnh.param("moving_views_ungated", cfg.moving_views_ungated, cfg.moving_views_ungated);
+    pnh.param("moving_boxes_ungated", cfg.moving_boxes_ungated, cfg.moving_boxes_ungated);
     pnh.param("vehicle_unknown_views", cfg.vehicle_unknown_views, cfg.vehicle_unknown_views);
     pnh.param("vehicle_min_length", cfg.vehicle_min_length, cfg.vehicle_min_length);
     pnh.param("vehicle_min_width", cfg.vehicle_min_width, cfg.vehicle_min_width);
@@ -134,6 +135,14 @@ private:
     waiting_->setTargetFrame(fixed_frame_);
     pnh.param("offroad_vehicles_unknown", offroad_unknown_, offroad_unknown_);
     offroad_margin_ = paramFloat(pnh, "offroad_margin", offroad_margin_);
+    map_confirm_margin_ = paramFloat(pnh, "map_confirm_margin", map_confirm_margin_);
+    if (!(offroad_margin_ >= 0.0f) || !(map_confirm_margin_ >= 0.0f))
+    {
+      NODELET_ERROR("offroad_margin (%.2f) and map_confirm_margin (%.2f) must be >= 0; using 3.0 and 0.0",
+                    offroad_margin_, map_confirm_margin_);
+      offroad_margin_ = 3.0f;
+      map_confirm_margin_ = 0.0f;
+    }
     if (offroad_unknown_)
       map_sub_ = nh.subscribe<nav_msgs::OccupancyGrid>("drivable_area", 1, &TrackerNodelet::mapCallback, this);
     plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,
@@ -157,6 +166,7 @@ private:
     next.vehicle_partial_views = c.vehicle_partial_views;
     next.partial_view_margin = c.partial_view_margin;
     next.moving_views_ungated = c.moving_views_ungated;
+    next.moving_boxes_ungated = c.moving_boxes_ungated;
     next.vehicle_unknown_views = c.vehicle_unknown_views;
     next.vehicle_min_length = c.vehicle_min_length;
     next.vehicle_min_width = c.vehicle_min_width;
@@ -213,12 +223,14 @@ private:
     }
   }
 
-  /// A drivable-area map (offroad_vehicles_unknown): kept with offroad_margin around its free cells.
+  /// A drivable-area map (offroad_vehicles_unknown): kept twice, with offroad_margin around its
+  /// free cells for the off-road check and with map_confirm_margin for map_confirm_hits.
   void mapCallback(const nav_msgs::OccupancyGridConstPtr& grid)
   {
     std::string frame, error;
     auto area = drivableAreaFromGrid(*grid, offroad_margin_, 50, frame, error);
-    if (!area)
+    auto road = area ? drivableAreaFromGrid(*grid, map_confirm_margin_, 50, frame, error) : nullptr;
+    if (!area || !road)
     {
       NODELET_ERROR("ignoring drivable-area map: %s", error.c_str());
       return;
@@ -226,6 +238,7 @@ private:
     {
       std::lock_guard<std::mutex> lock(map_mutex_);
       map_ = area;
+      road_ = road;
       map_frame_ = frame;
     }
     NODELET_INFO("drivable-area map in frame '%s': car, truck and bus detections more than %.1f m off it are unknown",
@@ -234,14 +247,17 @@ private:
 
   /// Vehicle-class detections (fixed frame) whose centre lies on the map but off its drivable
   /// area and margin become unknown: a building's corner or a wall has a truck's size, a car
-  /// does not park inside a building. Without a map, or its transform at @p stamp, nothing.
+  /// does not park inside a building. Those whose centre lies within map_confirm_margin of the
+  /// drivable area are marked on it (map_confirm_hits). Without a map, or its transform at
+  /// @p stamp, nothing.
   void markOffroadVehicles(std::vector<Detection>& detections, const ros::Time& stamp)
   {
-    std::shared_ptr<const DrivableArea> area;
+    std::shared_ptr<const DrivableArea> area, road;
     std::string frame;
     {
       std::lock_guard<std::mutex> lock(map_mutex_);
       area = map_;
+      road = road_;
       frame = map_frame_;
     }
     if (!area)
@@ -270,7 +286,7 @@ private:
         d.confidence = 0.0f;
       }
       else
-        d.on_drivable_area = true;
+        d.on_drivable_area = road->drivable(p.x(), p.y());
     }
   }
 
@@ -455,8 +471,9 @@ private:
   ros::Publisher pub_tracks_, pub_markers_;
   bool offroad_unknown_ = true;
   float offroad_margin_ = 3.0f;
+  float map_confirm_margin_ = 0.0f;
   std::mutex map_mutex_;
-  std::shared_ptr<const DrivableArea> map_;
+  std::shared_ptr<const DrivableArea> map_, road_;
   std::string map_frame_;
 };
 }  // namespace lidar_tracking

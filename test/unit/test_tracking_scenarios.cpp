@@ -86,8 +86,8 @@ TEST(TrackerScenario, ConfirmedAfterConfirmHits)
 TEST(TrackerScenario, CarOnTheDrivableAreaIsConfirmedSooner)
 {
   // Every detection a car on a drivable-area map: confirmed at map_confirm_hits (3). Without
-  // the map flag, or when its first detection was off the map, at confirm_hits (6); and by
-  // default (map_confirm_hits 0) at confirm_hits too.
+  // the map flag, or when its first detection was off the map, at confirm_hits (6); with
+  // map_confirm_hits 0 (off) at confirm_hits too.
   auto hitsToConfirm = [](bool on_map_first, bool on_map_later, int map_hits = 3) {
     TrackerConfig cfg;
     cfg.map_confirm_hits = map_hits;
@@ -106,7 +106,8 @@ TEST(TrackerScenario, CarOnTheDrivableAreaIsConfirmedSooner)
   EXPECT_EQ(hitsToConfirm(false, false), 6);
   EXPECT_EQ(hitsToConfirm(false, true), 6);
   EXPECT_EQ(hitsToConfirm(true, false), 6);
-  EXPECT_EQ(hitsToConfirm(true, true, TrackerConfig().map_confirm_hits), 6);
+  EXPECT_EQ(hitsToConfirm(true, true, 0), 6);
+  EXPECT_EQ(hitsToConfirm(true, true, TrackerConfig().map_confirm_hits), 3);  // the default
 }
 
 TEST(TrackerScenario, PublishTentativeAndTentativeDiesAtFirstMiss)
@@ -676,6 +677,40 @@ TEST(TrackerScenario, MovingVehicleTakesAViewInsideItsBoxOutsideTheGate)
   EXPECT_EQ(run(true, true), 0u);
 }
 
+// The same car, then seen whole with its box centre 1.5 m ahead of the track's (it came into
+// full view): outside the gate, inside the box. The track takes it (moving_boxes_ungated) and
+// keeps its id; off, the detection starts a second track. A box that a second track's box
+// covers too is not taken this way.
+TEST(TrackerScenario, MovingVehicleTakesAWholeBoxCentredInsideItsBox)
+{
+  auto run = [](bool ungated, bool second_car) {
+    TrackerConfig cfg;
+    cfg.moving_boxes_ungated = ungated;
+    const Eigen::Vector3d sensor(0, 0, 1.7);
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    const auto x = [&] { return 10 + 8.0 * k * kDt; };
+    for (; k < 40; ++k)
+    {
+      std::vector<Detection> dets{ car(x(), 3, 0) };
+      if (second_car)  // driving just ahead, overlapping the first one's box
+        dets.push_back(car(x() + 2.5, 3.6, 0));
+      trk.update(k * kDt, dets, sensor);
+    }
+    std::vector<Detection> dets{ car(x() + 1.5, 3, 0) };
+    if (second_car)
+      dets.push_back(car(x() + 2.5, 3.6, 0));
+    trk.update(k * kDt, dets, sensor);
+    std::size_t matches = 0;
+    for (const auto& m : trk.lastAssignment().matches)
+      matches += m.second == 0 ? 1 : 0;
+    return matches;
+  };
+  EXPECT_EQ(run(true, false), 1u);
+  EXPECT_EQ(run(false, false), 0u);
+  EXPECT_EQ(run(true, true), 0u);
+}
+
 // A car at 13 m/s that brakes to 6 m/s at 4 m/s^2 (noiseless detections, 10 Hz): the track's
 // speed lags while it brakes. With the manoeuvre adaptation (maneuver_nis) it catches up sooner
 // once the lag shows in the innovations: a smaller speed error summed over the manoeuvre, and
@@ -761,12 +796,14 @@ TEST(TrackerScenario, ManeuverCusumKeepsASteadyNoisyCarSteady)
 // track does not get the wider gate (a parked car's track must not take clutter beside it).
 TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
 {
-  // The CUSUM manoeuvre detection alone follows this braking soon enough to keep the id; it is
-  // off here so that the gate's effect shows (the defaults, both on, keep one id too).
-  auto ids = [](double min_gate, double maneuver_cusum = 0.0) {
+  // The CUSUM manoeuvre detection alone follows this braking soon enough to keep the id, and so
+  // does moving_boxes_ungated (the detection stays inside the lagging track's box); both are off
+  // here so that the gate's effect shows (the defaults, all on, keep one id too).
+  auto ids = [](double min_gate, double maneuver_cusum = 0.0, bool boxes_ungated = false) {
     TrackerConfig cfg;
     cfg.min_gate_distance = min_gate;
     cfg.maneuver_cusum = maneuver_cusum;
+    cfg.moving_boxes_ungated = boxes_ungated;
     MultiObjectTracker trk(cfg);
     const Eigen::Vector3d sensor(0, 0, 1.7);
     double x = 10, v = 13;
@@ -785,7 +822,9 @@ TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
   };
   EXPECT_GT(ids(0.0), 1u);
   EXPECT_EQ(ids(1.0), 1u);
-  EXPECT_EQ(ids(TrackerConfig().min_gate_distance, TrackerConfig().maneuver_cusum), 1u);
+  EXPECT_EQ(ids(0.0, 0.0, true), 1u);
+  const TrackerConfig defaults;
+  EXPECT_EQ(ids(defaults.min_gate_distance, defaults.maneuver_cusum, defaults.moving_boxes_ungated), 1u);
 
   // A still track keeps the chi-square gate: a parked car's track does not take a detection
   // 0.9 m beside it, whatever min_gate_distance.

@@ -34,7 +34,7 @@ struct Detection
   uint8_t label = 0;
   float confidence = 0;
   uint32_t num_points = 0;
-  /// On a drivable-area map's free cells or their margin (the nodelet's off-road check); false
+  /// Centre on a drivable-area map's free cells (within the nodelet's map_confirm_margin); false
   /// without a map.
   bool on_drivable_area = false;
 };
@@ -63,9 +63,9 @@ struct TrackerConfig
   MotionModel model = MotionModel::IMM;
   int confirm_hits = 6;  ///< original design: shown after matched in more than 5 frames
   /// A tentative track whose every detection so far was a car on a drivable-area map
-  /// (Detection::on_drivable_area) is confirmed at this many hits instead (0 = off, the
-  /// default: at 3, street furniture on crowded_pedestrian's plaza became cars).
-  int map_confirm_hits = 0;
+  /// (Detection::on_drivable_area: its centre on the drivable area itself) is confirmed at this
+  /// many hits instead (0 = off): cars on the road are confirmed sooner, clutter beside it is not.
+  int map_confirm_hits = 3;
   int max_misses = 5;    ///< a track is deleted at its max_misses-th consecutive miss
   /// A confirmed track slower than still_speed (m/s) is kept for this many misses instead: a
   /// still object's prediction does not drift, so coasting it through an occlusion or a few
@@ -129,6 +129,10 @@ struct TrackerConfig
   /// A moving vehicle track takes such a view whatever its Mahalanobis distance (at the gate's
   /// cost): a face lies inside the box, up to half a box from the centre.
   bool moving_views_ungated = true;
+  /// A moving vehicle track takes a detection of its own class whose centre lies inside its box
+  /// (partial_view_margin) whatever its Mahalanobis distance, when no other confirmed track's box
+  /// holds it: a car that comes into full view moves its box centre by up to half its length.
+  bool moving_boxes_ungated = true;
   /// With track_unknown false: unknown-class detections reach the association too, but only as
   /// such partial views of a vehicle track (they never start a track).
   bool vehicle_unknown_views = true;

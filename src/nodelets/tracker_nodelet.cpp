@@ -138,9 +138,9 @@ private:
     map_confirm_margin_ = paramFloat(pnh, "map_confirm_margin", map_confirm_margin_);
     if (!(offroad_margin_ >= 0.0f) || !(map_confirm_margin_ >= 0.0f))
     {
-      NODELET_ERROR("offroad_margin (%.2f) and map_confirm_margin (%.2f) must be >= 0; using 3.0 and 0.0",
+      NODELET_ERROR("offroad_margin (%.2f) and map_confirm_margin (%.2f) must be >= 0; using 1.0 and 0.0",
                     offroad_margin_, map_confirm_margin_);
-      offroad_margin_ = 3.0f;
+      offroad_margin_ = 1.0f;
       map_confirm_margin_ = 0.0f;
     }
     if (offroad_unknown_)
@@ -470,7 +470,7 @@ private:
   ros::Subscriber plain_sub_, map_sub_;
   ros::Publisher pub_tracks_, pub_markers_;
   bool offroad_unknown_ = true;
-  float offroad_margin_ = 3.0f;
+  float offroad_margin_ = 1.0f;
   float map_confirm_margin_ = 0.0f;
   std::mutex map_mutex_;
   std::shared_ptr<const DrivableArea> map_, road_;

@@ -4,8 +4,8 @@
 The drivable area is a road |y| <= 4 m in `map` (40 x 40 m, 0.5 m cells), occupied elsewhere;
 map -> odom is a 2 m shift in +y and odom -> lidar the identity. Twelve sweeps 0.1 s apart each
 hold a still car at (10, -1) in the lidar frame (map y 1: on the road) and a truck-sized box at
-(10, 9) (map y 11: 7 m off the road, beyond the 3 m margin), and a car at (15, 3.5) (map y
-5.5: 1.5 m beside the road, within the 3 m margin). The tracker with the check reports the cars
+(10, 9) (map y 11: 7 m off the road, beyond the 1 m margin), and a car at (15, 2.8) (map y
+4.8: 0.8 m beside the road, within the 1 m margin). The tracker with the check reports the cars
 and not the truck; the one without reports all three. The one with map_confirm_hits 3 reports
 the car on the road from its third sweep, and the car beside the road only from its sixth
 (confirm_hits): its centre is off the drivable area itself (map_confirm_margin 0).
@@ -80,7 +80,7 @@ class OffroadVehicles(unittest.TestCase):
             msg = DetectedObjectArray()
             msg.header.stamp, msg.header.frame_id = stamp, "lidar"
             msg.objects = [box(CAR, 10.0, -1.0, 4.5, 1.8, 1.5), box(TRUCK, 10.0, 9.0, 9.0, 2.8, 2.7),
-                           box(CAR, 15.0, 3.5, 4.5, 1.8, 1.5)]
+                           box(CAR, 15.0, 2.8, 4.5, 1.8, 1.5)]
             det_pub.publish(msg)
             time.sleep(0.15)
         with cv:
@@ -95,13 +95,13 @@ class OffroadVehicles(unittest.TestCase):
         self.assertEqual(near(last["/or/tracks"], 9.0), [], "the off-road truck was tracked")
         self.assertEqual(len(near(last["/or/tracks_no_check"], -1.0)), 1)
         self.assertEqual(len(near(last["/or/tracks_no_check"], 9.0)), 1, "without the check the truck is tracked")
-        self.assertEqual(len(near(last["/or/tracks"], 3.5)), 1, "a car beside the road is not off-road")
+        self.assertEqual(len(near(last["/or/tracks"], 2.8)), 1, "a car beside the road is not off-road")
         # map_confirm_hits: the messages in stamp order, the k-th after k + 1 sweeps
         fast = sorted(got["/or/tracks_map_confirm"], key=lambda m: m.header.stamp)
         self.assertEqual(len(near(fast[1].objects, -1.0)), 0, "confirmed before its third hit")
         self.assertEqual(len(near(fast[2].objects, -1.0)), 1, "the car on the road is confirmed at its third hit")
-        self.assertEqual(len(near(fast[4].objects, 3.5)), 0, "the car beside the road was confirmed early")
-        self.assertEqual(len(near(fast[-1].objects, 3.5)), 1, "the car beside the road is confirmed at confirm_hits")
+        self.assertEqual(len(near(fast[4].objects, 2.8)), 0, "the car beside the road was confirmed early")
+        self.assertEqual(len(near(fast[-1].objects, 2.8)), 1, "the car beside the road is confirmed at confirm_hits")
 
 
 if __name__ == "__main__":

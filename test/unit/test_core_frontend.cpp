@@ -869,11 +869,14 @@ TEST(DetectObjects, UnknownSliversOfOneCarSideJoinUpToACarsLength)
 {
   // A parked car's side at 40 m seen through its windows: three thin slivers 1.0 m apart along
   // 3.8 m. No class fits them alone or joined (one side only), but joined they are one unknown
-  // box. A row of five (7.0 m, longer than any car: a fence, a wall) ends as two boxes.
+  // box. A row of five (7.0 m, longer than any car: a fence, a wall) ends as two boxes. (The
+  // joined side lies along the ray: with grazing_side_as_car, on by default, it then becomes a
+  // car, see AGrazingSideIsACarWithinItsRange; off here.)
   Cloud c;
   for (const float x0 : { 40.0f, 41.6f, 43.2f })
     addSlab(c, x0, x0 + 0.6f, 2.0f, 2.05f, 0.3f, 1.3f);
   ClassifierConfig cfg;
+  cfg.grazing_side_as_car = false;
   Clusters clusters = fixedThresholdClusters(c);
   ASSERT_EQ(clusters.size(), 3u);
   std::vector<ClassifiedBox> boxes;
@@ -886,6 +889,14 @@ TEST(DetectObjects, UnknownSliversOfOneCarSideJoinUpToACarsLength)
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_EQ(boxes[0].label, kClassUnknown);
   EXPECT_NEAR(boxes[0].box.dimensions.x(), 3.8f, 0.1f);
+  {
+    ClassifierConfig grazing;
+    Clusters three = fixedThresholdClusters(c);
+    std::vector<ClassifiedBox> joined;
+    detectObjects(c, three, grazing, 1.0f, 0.8f, joined, 0.04f);
+    ASSERT_EQ(joined.size(), 1u);
+    EXPECT_EQ(joined[0].label, kClassCar);
+  }
   addSlab(c, 44.8f, 45.4f, 2.0f, 2.05f, 0.3f, 1.3f);
   addSlab(c, 46.4f, 47.0f, 2.0f, 2.05f, 0.3f, 1.3f);
   clusters = fixedThresholdClusters(c);
@@ -1108,7 +1119,12 @@ TEST(DetectObjects, AGrazingSideIsACarWithinItsRange)
   EXPECT_NEAR(on.box.dimensions.x(), 4.3f, 0.1f);
   EXPECT_NEAR(on.box.dimensions.y(), 1.8f, 1e-3f);
   EXPECT_NEAR(on.box.center.y(), -2.0f - 0.9f, 0.05f);  // from the seen side, away from the ray
-  EXPECT_EQ(detect(car_side(-32.0f), true).label, kClassUnknown);  // 30 m out: beyond 25 m
+  EXPECT_EQ(detect(car_side(-32.0f), true).label, kClassCar);  // 30 m out: within the default range
+  {
+    ClassifierConfig cfg;
+    cfg.grazing_side_max_range = 25.0f;
+    EXPECT_EQ(detectOne(car_side(-32.0f), cfg).label, kClassUnknown);  // beyond 25 m
+  }
 
   Cloud face_on;  // the same slab square to the ray, 15 m to the side
   addSlab(face_on, -2.15f, 2.15f, -15.0f, -15.0f, 0.3f, 1.4f);

@@ -152,10 +152,11 @@ struct ClassifierConfig
   /// 0.8 m with a vehicle base, whose long side lies within 30 deg of the ray from the cloud's
   /// origin, within grazing_side_max_range of it. With grazing_side_as_car such a box becomes a
   /// car grazing_side_width wide: the seen side stays and the box extends away from the ray.
-  /// Farther out a wall or a fence seen along the ray has that shape too (and its visible end
-  /// slides with the ego: a false moving car).
+  /// A wall or a fence seen along the ray 30-50 m out has that shape too (and its visible end
+  /// slides with the ego: a false moving car), which the tracker's off-road check removes where a
+  /// drivable-area map is given (25 m was the limit before that check).
   bool grazing_side_as_car = true;
-  float grazing_side_max_range = 25.0f;
+  float grazing_side_max_range = 80.0f;
   float grazing_side_min_length = 3.0f;
   float grazing_side_width = 1.8f;
   /// Unknown fragments of at most absorb_max_points points and absorb_max_extent metres whose

@@ -53,6 +53,9 @@ bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) con
 {
   if (!cfg.vehicle_partial_views || state_ == kTrackTentative || !isPartialView(det, cfg))
     return false;
+  // No taller than the vehicle: a tree or a pole beside a parked car is not a view of it.
+  if (cfg.partial_view_max_height && det.dimensions.z() > dims_.z() + cfg.partial_view_margin)
+    return false;
   // Unknown fragments only for a still vehicle: a moving track fed a parked car's fragments was
   // dragged along beside it.
   if (det.label == kClassUnknown &&

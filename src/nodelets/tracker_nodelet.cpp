@@ -73,6 +73,7 @@ private:
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
     pnh.param("moving_views_ungated", cfg.moving_views_ungated, cfg.moving_views_ungated);
     pnh.param("moving_boxes_ungated", cfg.moving_boxes_ungated, cfg.moving_boxes_ungated);
+    pnh.param("partial_view_max_height", cfg.partial_view_max_height, cfg.partial_view_max_height);
     pnh.param("vehicle_unknown_views", cfg.vehicle_unknown_views, cfg.vehicle_unknown_views);
     pnh.param("vehicle_min_length", cfg.vehicle_min_length, cfg.vehicle_min_length);
     pnh.param("vehicle_min_width", cfg.vehicle_min_width, cfg.vehicle_min_width);
@@ -167,6 +168,7 @@ private:
     next.partial_view_margin = c.partial_view_margin;
     next.moving_views_ungated = c.moving_views_ungated;
     next.moving_boxes_ungated = c.moving_boxes_ungated;
+    next.partial_view_max_height = c.partial_view_max_height;
     next.vehicle_unknown_views = c.vehicle_unknown_views;
     next.vehicle_min_length = c.vehicle_min_length;
     next.vehicle_min_width = c.vehicle_min_width;

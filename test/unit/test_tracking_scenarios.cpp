@@ -543,6 +543,25 @@ TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
   for (int g = 0; g < cfg.still_max_misses; ++g, ++k)
     strict.update(k * kDt, {piece(21.5, -8.5)});
   EXPECT_EQ(strict.numTracks(), 0u);
+  // A fragment taller than the car (a 2.8 m post beside it) is no view of it
+  // (partial_view_max_height): the car's track goes at still_max_misses; without the test the
+  // post keeps it alive.
+  const auto post = [&](bool height_test) {
+    TrackerConfig c = cfg;
+    c.partial_view_max_height = height_test;
+    MultiObjectTracker t(c);
+    int j = 0;
+    for (; j < 30; ++j)
+      t.update(j * kDt, {car(20, -8, 0)});
+    Detection d = piece(21.5, -8.5);
+    d.dimensions.z() = 2.8;
+    for (int g = 0; g < cfg.still_max_misses + 5; ++g, ++j)
+      t.update(j * kDt, {d});
+    return t.numTracks();
+  };
+  EXPECT_EQ(post(true), 0u);
+  EXPECT_EQ(post(false), 1u);
+  EXPECT_TRUE(cfg.partial_view_max_height);  // the default
 }
 
 namespace

@@ -129,6 +129,9 @@ struct TrackerConfig
   /// A moving vehicle track takes such a view whatever its Mahalanobis distance (at the gate's
   /// cost): a face lies inside the box, up to half a box from the centre.
   bool moving_views_ungated = true;
+  /// A partial view is no taller than the track's box (+ partial_view_margin): a post or a tree
+  /// beside a parked car kept its track alive as a false car.
+  bool partial_view_max_height = true;
   /// A moving vehicle track takes a detection of its own class whose centre lies inside its box
   /// (partial_view_margin) whatever its Mahalanobis distance, when no other confirmed track's box
   /// holds it: a car that comes into full view moves its box centre by up to half its length.

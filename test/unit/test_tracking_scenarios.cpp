@@ -660,6 +660,18 @@ TEST(TrackerScenario, LostMovingTrackDoesNotTakeALiveTracksView)
   EXPECT_TRUE(parked_seen);
 }
 
+namespace
+{
+/// How many tracks the last update matched to detection @p det.
+std::size_t tracksMatchedTo(const MultiObjectTracker& trk, int det)
+{
+  std::size_t n = 0;
+  for (const auto& m : trk.lastAssignment().matches)
+    n += m.second == det ? 1 : 0;
+  return n;
+}
+}  // namespace
+
 // A car driving east at 8 m/s, long tracked (a small covariance), then seen only by a
 // cyclist-sized slice of its far side, 1.5 m behind and 0.8 m beside the track's centre: outside
 // the chi-square gate and min_gate_distance, inside the box. The track takes it as its own
@@ -686,10 +698,7 @@ TEST(TrackerScenario, MovingVehicleTakesAViewInsideItsBoxOutsideTheGate)
     if (second_car)
       dets.push_back(car(10 + 8.0 * k * kDt - 2.0, 4.8, 0));
     trk.update(k * kDt, dets, sensor);
-    std::size_t face_matches = 0;
-    for (const auto& m : trk.lastAssignment().matches)
-      face_matches += m.second == 0 ? 1 : 0;
-    return face_matches;
+    return tracksMatchedTo(trk, 0);
   };
   EXPECT_EQ(run(true, false), 1u);
   EXPECT_EQ(run(false, false), 0u);
@@ -720,10 +729,7 @@ TEST(TrackerScenario, MovingVehicleTakesAWholeBoxCentredInsideItsBox)
     if (second_car)
       dets.push_back(car(x() + 2.5, 3.6, 0));
     trk.update(k * kDt, dets, sensor);
-    std::size_t matches = 0;
-    for (const auto& m : trk.lastAssignment().matches)
-      matches += m.second == 0 ? 1 : 0;
-    return matches;
+    return tracksMatchedTo(trk, 0);
   };
   EXPECT_EQ(run(true, false), 1u);
   EXPECT_EQ(run(false, false), 0u);

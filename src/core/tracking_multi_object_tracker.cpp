@@ -88,7 +88,8 @@ void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detection
       // The same for a whole box of the track's class centred inside its box (a car coming into
       // full view, its centre half the hidden length away).
       const bool own_box = compatible && moving && cfg_.moving_boxes_ungated && covering_[j] == 1 &&
-                           isVehicleClass(label) && t.state() != kTrackTentative && t.covers(detections[j], cfg_.partial_view_margin);
+                           isVehicleClass(label) && t.state() != kTrackTentative &&
+                           t.covers(detections[j], cfg_.partial_view_margin);
       if (m2 <= cfg_.gate_chi2 || (d.squaredNorm() <= min_d2 && moving) || own_view || own_box)
         cost_(i, j) = std::min(m2, cfg_.gate_chi2) + t.yawCost(detections[j], cfg_);
     }

@@ -556,7 +556,9 @@ uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confi
     return kClassPedestrian;
   if (person_height && cfg.cyclist.fits(box.dimensions))
     return kClassCyclist;
-  if (box.base_fraction >= cfg.vehicle_min_base_fraction && box.pointsHeight() >= cfg.vehicle_min_points_height)
+  const bool base = box.base_fraction >= cfg.vehicle_min_base_fraction ||
+                    (cfg.vehicle_base_max_length > 0.0f && box.dimensions.x() >= cfg.vehicle_base_max_length);
+  if (base && box.pointsHeight() >= cfg.vehicle_min_points_height)
   {
     if (cfg.car.fits(box.dimensions))
       return kClassCar;

@@ -190,7 +190,11 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
       // At rest the yaw rate is unobservable (what the filter has is box-heading noise, -0.6
       // rad/s on a parked car at 0.1 m/s): a still track reports none turning.
       if (t.isStill(cfg_))
+      {
         out.back().yaw_rate = 0.0;
+        if (t.maxTravel() < cfg_.stationary_max_travel)
+          out.back().velocity.setZero();
+      }
     }
   return out;  // sorted by id (revived tracks are sorted back in)
 }

@@ -61,6 +61,7 @@ private:
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
+    classifier_.vehicle_base_max_length = paramFloat(pnh, "vehicle_base_max_length", classifier_.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
     classifier_.person_min_points_height = paramFloat(pnh, "person_min_points_height", classifier_.person_min_points_height);
     classifier_.person_group_min_dip = paramFloat(pnh, "person_group_min_dip", classifier_.person_group_min_dip);
@@ -201,6 +202,7 @@ private:
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
+    classifier_.vehicle_base_max_length = static_cast<float>(c.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);
     classifier_.person_min_points_height = static_cast<float>(c.person_min_points_height);
     classifier_.person_group_min_dip = static_cast<float>(c.person_group_min_dip);

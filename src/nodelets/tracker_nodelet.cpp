@@ -52,6 +52,7 @@ private:
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
     pnh.param("still_speed", cfg.still_speed, cfg.still_speed);
+    pnh.param("stationary_max_travel", cfg.stationary_max_travel, cfg.stationary_max_travel);
     pnh.param("gate_chi2", cfg.gate_chi2, cfg.gate_chi2);
     pnh.param("max_gate_distance", cfg.max_gate_distance, cfg.max_gate_distance);
     pnh.param("min_gate_distance", cfg.min_gate_distance, cfg.min_gate_distance);
@@ -164,6 +165,7 @@ private:
     next.tentative_max_misses = c.tentative_max_misses;
     next.still_max_misses = c.still_max_misses;
     next.still_speed = c.still_speed;
+    next.stationary_max_travel = c.stationary_max_travel;
     next.vehicle_partial_views = c.vehicle_partial_views;
     next.partial_view_margin = c.partial_view_margin;
     next.moving_views_ungated = c.moving_views_ungated;

@@ -1049,6 +1049,29 @@ TEST(BoxFitting, ATreeHasACarsSizeButNoBase)
   EXPECT_EQ(classify(cb, ClassifierConfig(), confidence), kClassCar);
 }
 
+TEST(BoxFitting, ABusBehindParkedCarsNeedsNoBase)
+{
+  // An 11.8 m bus 20 m out behind a row of parked cars: its side from 1.5 m up, and below that
+  // only its front 2 m (a gap between the cars). No base along most of its length, but longer
+  // than vehicle_base_max_length (8 m): a truck by size. With the limit off it is unknown.
+  Cloud bus;
+  addSlab(bus, 20.0f, 31.8f, 3.0f, 3.0f, 1.5f, 2.4f);
+  addSlab(bus, 29.8f, 31.8f, 3.0f, 3.0f, 0.2f, 1.5f);
+  addSlab(bus, 31.8f, 31.8f, 3.0f, 5.5f, 0.2f, 2.4f);
+  std::vector<int> all(bus.size());
+  std::iota(all.begin(), all.end(), 0);
+  FittedBox b = fitBox(bus, all);
+  b.min_z = 0.0f;  // standing on the ground
+  b.dimensions.z() = 2.4f;
+  ASSERT_NEAR(b.dimensions.x(), 11.8f, 0.05f);
+  EXPECT_LT(b.base_fraction, 0.3f);
+  ClassifierConfig cfg;
+  float confidence;
+  EXPECT_EQ(classify(b, cfg, confidence), kClassTruck);
+  cfg.vehicle_base_max_length = 0.0f;
+  EXPECT_EQ(classify(b, cfg, confidence), kClassUnknown);
+}
+
 // A car 20 m ahead seen from behind: only its rear face, 1.8 m wide and 0.3 m deep, 1.3 m tall.
 // It fits no class as it is (a cyclist at most); with end_face_as_car it is a car heading along
 // the ray, end_face_length long, its face where it was. The same face seen edge-on (its long side

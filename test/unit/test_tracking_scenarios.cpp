@@ -110,6 +110,35 @@ TEST(TrackerScenario, CarOnTheDrivableAreaIsConfirmedSooner)
   EXPECT_EQ(hitsToConfirm(true, true, TrackerConfig().map_confirm_hits), 3);  // the default
 }
 
+// A parked car whose box centre wanders 0.15 m back and forth along its axis (its views change):
+// the filter reports up to a few tenths of a m/s. With stationary_max_travel 2 m the still track,
+// never 2 m from where it was born, reports zero velocity; a car driving at 5 m/s still
+// reports its speed.
+TEST(TrackerScenario, AStationaryTrackReportsZeroVelocity)
+{
+  auto speeds = [](double max_travel) {
+    TrackerConfig cfg;
+    cfg.stationary_max_travel = max_travel;
+    MultiObjectTracker trk(cfg);
+    double parked = 0, moving = 0;
+    for (int k = 0; k < 60; ++k)
+    {
+      const double wander = 0.15 * std::sin(0.2 * k);
+      for (const auto& o : trk.update(k * kDt, { car(20 + wander, -6, 0), car(5 + 5.0 * k * kDt, 3, 0) }))
+        if (o.center.y() < 0)
+          parked = k > 20 ? std::max(parked, o.velocity.head<2>().norm()) : 0.0;  // the worst, once settled
+        else
+          moving = o.velocity.head<2>().norm();
+    }
+    return std::make_pair(parked, moving);
+  };
+  const auto off = speeds(0.0), on = speeds(2.0);
+  EXPECT_GT(off.first, 0.02);
+  EXPECT_EQ(on.first, 0.0);
+  EXPECT_NEAR(on.second, 5.0, 0.3);
+  EXPECT_NEAR(off.second, on.second, 1e-9);
+}
+
 TEST(TrackerScenario, PublishTentativeAndTentativeDiesAtFirstMiss)
 {
   TrackerConfig cfg;

@@ -118,6 +118,9 @@ struct ClassifierConfig
   /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen
   /// through its trunk and the underside of its canopy has a car's size but no base.
   float vehicle_min_base_fraction = 0.3f;
+  /// Boxes at least this long need no base (m; 0 = every vehicle box needs one): a bus or a
+  /// truck behind a row of parked cars shows only its upper body, and no tree is that long.
+  float vehicle_base_max_length = 8.0f;
   /// A car, truck or bus needs points spanning at least this height (m): a box standing on the
   /// ground (standOnGround) is as tall as a car even when all it shows is a flat patch of roof
   /// seen over an occluder, which says nothing of where the car is.

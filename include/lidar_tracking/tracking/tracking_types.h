@@ -72,6 +72,10 @@ struct TrackerConfig
   /// sweeps of unclassifiable fragments costs nothing and keeps its id. 0 = max_misses.
   int still_max_misses = 15;
   double still_speed = 0.5;
+  /// A still track that was never farther than this from where it was born (m) reports zero
+  /// velocity: a parked car's box centre wanders with the view (0.1-0.5 m/s in the filter).
+  /// 0 = off.
+  double stationary_max_travel = 2.0;
   /// Tentative tracks are deleted at this many consecutive misses (1: at the first miss, which
   /// keeps clutter from ever reaching confirm_hits).
   int tentative_max_misses = 1;

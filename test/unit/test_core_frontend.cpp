@@ -1002,6 +1002,20 @@ TEST(DetectObjects, APersonSizedColumnUpToTheTopBeamIsNoPerson)
   EXPECT_EQ(labels(joinedBoxes(c, cfg)), (std::vector<int>{ kClassPedestrian, kClassPedestrian }));
 }
 
+namespace
+{
+/// The box of every point of @p c, standing on the ground (z = 0) and @p height tall.
+FittedBox standingBox(const Cloud& c, float height)
+{
+  std::vector<int> idx(c.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  FittedBox b = fitBox(c, idx);
+  b.min_z = 0.0f;
+  b.dimensions.z() = height;
+  return b;
+}
+}  // namespace
+
 TEST(BoxFitting, AVanSeenAShadeShortIsATruck)
 {
   // A 5.3 m van, 2.3 m tall, whose L-shape shows 4.7 m of its side: too tall for a car, and
@@ -1009,11 +1023,7 @@ TEST(BoxFitting, AVanSeenAShadeShortIsATruck)
   Cloud van;
   addSlab(van, 20.0f, 24.7f, 0.0f, 0.0f, 0.3f, 2.3f);
   addSlab(van, 20.0f, 20.0f, 0.0f, 2.0f, 0.3f, 2.3f);
-  std::vector<int> idx(van.size());
-  std::iota(idx.begin(), idx.end(), 0);
-  FittedBox b = fitBox(van, idx);
-  b.min_z = 0.0f;  // standing on the ground
-  b.dimensions.z() = 2.3f;
+  const FittedBox b = standingBox(van, 2.3f);
   ASSERT_NEAR(b.dimensions.x(), 4.7f, 0.05f);
   ClassifierConfig cfg;
   float confidence;
@@ -1058,11 +1068,7 @@ TEST(BoxFitting, ABusBehindParkedCarsNeedsNoBase)
   addSlab(bus, 20.0f, 31.8f, 3.0f, 3.0f, 1.5f, 2.4f);
   addSlab(bus, 29.8f, 31.8f, 3.0f, 3.0f, 0.2f, 1.5f);
   addSlab(bus, 31.8f, 31.8f, 3.0f, 5.5f, 0.2f, 2.4f);
-  std::vector<int> all(bus.size());
-  std::iota(all.begin(), all.end(), 0);
-  FittedBox b = fitBox(bus, all);
-  b.min_z = 0.0f;  // standing on the ground
-  b.dimensions.z() = 2.4f;
+  const FittedBox b = standingBox(bus, 2.4f);
   ASSERT_NEAR(b.dimensions.x(), 11.8f, 0.05f);
   EXPECT_LT(b.base_fraction, 0.3f);
   ClassifierConfig cfg;

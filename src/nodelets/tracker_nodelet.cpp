@@ -136,15 +136,16 @@ private:
         });
     waiting_->setTargetFrame(fixed_frame_);
     pnh.param("offroad_vehicles_unknown", offroad_unknown_, offroad_unknown_);
-    offroad_margin_ = paramFloat(pnh, "offroad_margin", offroad_margin_);
-    map_confirm_margin_ = paramFloat(pnh, "map_confirm_margin", map_confirm_margin_);
-    if (!(offroad_margin_ >= 0.0f) || !(map_confirm_margin_ >= 0.0f))
-    {
-      NODELET_ERROR("offroad_margin (%.2f) and map_confirm_margin (%.2f) must be >= 0; using 1.0 and 0.0",
-                    offroad_margin_, map_confirm_margin_);
-      offroad_margin_ = 1.0f;
-      map_confirm_margin_ = 0.0f;
-    }
+    // A margin that is not >= 0 falls back to its default with an error; the other one stays.
+    const auto margin = [&](const char* name, float fallback) {
+      const float m = paramFloat(pnh, name, fallback);
+      if (m >= 0.0f)
+        return m;
+      NODELET_ERROR("%s (%.2f) must be >= 0; using %.1f", name, m, fallback);
+      return fallback;
+    };
+    offroad_margin_ = margin("offroad_margin", offroad_margin_);
+    map_confirm_margin_ = margin("map_confirm_margin", map_confirm_margin_);
     if (offroad_unknown_)
       map_sub_ = nh.subscribe<nav_msgs::OccupancyGrid>("drivable_area", 1, &TrackerNodelet::mapCallback, this);
     plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,

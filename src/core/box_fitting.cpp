@@ -531,16 +531,20 @@ FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, c
 }
 }  // namespace detail
 
-bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius)
+bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius, float fallback_radius)
 {
   if (box.footprint.empty())
     return false;
   Eigen::Vector2f lo = box.footprint.front(), hi = lo;
   for (const auto& v : box.footprint)
     lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
-  const float g = ground.heightNear(lo, hi, radius);
+  float g = ground.heightNear(lo, hi, radius);
+  const bool far = std::isnan(g) && fallback_radius > radius;
+  if (far)
+    g = ground.heightNear(lo, hi, fallback_radius);
   if (!(g < box.min_z))  // NaN (no ground near) or ground above the lowest point
     return false;
+  box.ground_far = far;
   const float top = box.min_z + box.dimensions.z();
   box.min_z = g;
   box.dimensions.z() = top - g;

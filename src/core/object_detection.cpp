@@ -269,9 +269,15 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   const auto classified = [&](FittedBox box) {
     ClassifiedBox b;
     b.box = std::move(box);
+    const FittedBox own = b.box;  // heights of its points alone
     if (ground)
-      standOnGround(b.box, *ground, cfg.ground_search_radius);
+      standOnGround(b.box, *ground, cfg.ground_search_radius, cfg.ground_fallback_radius);
     b.label = classify(b.box, cfg, b.confidence);
+    // Ground from the wide fallback search may lie off the object's own (a slope, a kerb): the
+    // box keeps a class only when its points alone give the same one.
+    float own_confidence;
+    if (b.box.ground_far && b.label != kClassUnknown && classify(own, cfg, own_confidence) != b.label)
+      b.label = kClassUnknown, b.confidence = 0.0f;
     return b;
   };
   std::size_t n = clusters.size();

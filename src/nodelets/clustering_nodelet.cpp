@@ -87,6 +87,7 @@ private:
     merge_gap_range_factor_ = paramFloat(pnh, "merge_gap_range_factor", merge_gap_range_factor_);
     pnh.param("use_ground_grid", use_ground_grid_, use_ground_grid_);
     classifier_.ground_search_radius = paramFloat(pnh, "ground_search_radius", classifier_.ground_search_radius);
+    classifier_.ground_fallback_radius = paramFloat(pnh, "ground_fallback_radius", classifier_.ground_fallback_radius);
     // Distances and angles that must be >= 0: an invalid one is reported and takes its default.
     const ClassifierConfig defaults;
     const auto nonNegative = [&](const char* name, float& value, float fallback, const char* zero) {
@@ -96,6 +97,7 @@ private:
       value = fallback;
     };
     nonNegative("ground_search_radius", classifier_.ground_search_radius, defaults.ground_search_radius, "");
+    nonNegative("ground_fallback_radius", classifier_.ground_fallback_radius, defaults.ground_fallback_radius, " (0 = none)");
     nonNegative("merge_gap_shadow", classifier_.merge_gap_shadow, defaults.merge_gap_shadow, " (0 = off)");
     nonNegative("person_fov_margin_deg", classifier_.person_fov_margin_deg, defaults.person_fov_margin_deg, " (0 = off)");
     nonNegative("person_group_min_dip", classifier_.person_group_min_dip, defaults.person_group_min_dip, " (0 = off)");
@@ -222,6 +224,7 @@ private:
     merge_gap_ = static_cast<float>(c.merge_gap);
     merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);
     classifier_.ground_search_radius = static_cast<float>(c.ground_search_radius);
+    classifier_.ground_fallback_radius = static_cast<float>(c.ground_fallback_radius);
   }
 
   void callback(const CloudConstPtr& cloud)

@@ -1349,6 +1349,51 @@ TEST(DetectObjects, BoxesStandOnTheLocalGround)
   EXPECT_NEAR(detect(far_car, &grid).box.dimensions.z(), 0.5f, 0.02f);
 }
 
+// A tree's crown seen over parked cars from 45 m: its underside and one side, 1.9-3.2 m above a
+// road whose ground is hidden for 3 m around it. By its points it is a 2.7 x 1.4 x 1.3 m car;
+// the fallback search finds the ground 4 m away and makes it 3.2 m tall, and a box whose ground
+// came from that search keeps only the class its points alone give: unknown. A car behind the
+// same hole, its body 0.3-1.5 m up, is a car either way and stays one, standing on the ground.
+TEST(DetectObjects, AFloatingCrownWithItsGroundHiddenIsNoCar)
+{
+  const float gx = -1.7f + 0.05f * 30.0f;  // ground height at x = 30
+  Cloud ground;
+  std::vector<uint8_t> mask;
+  addSlopedGround(ground, mask, 0.0f, 50.0f, 26.0f, 35.0f, -4.0f, 4.0f);
+  GroundHeightGrid grid;
+  buildGroundGrid(ground, mask, 1.0f, 120.0f, grid);
+  const auto detect = [&](const Cloud& c, float fallback) {
+    Clusters clusters = fixedThresholdClusters(c);
+    EXPECT_EQ(clusters.size(), 1u);
+    ClassifierConfig cfg;
+    cfg.ground_fallback_radius = fallback;
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f, &grid);
+    EXPECT_EQ(boxes.size(), 1u);
+    return boxes.empty() ? ClassifiedBox() : boxes[0];
+  };
+  Cloud crown;
+  addSlab(crown, 29.0f, 31.7f, -0.7f, 0.7f, gx + 1.9f, gx + 1.9f);  // underside
+  addSlab(crown, 29.0f, 31.7f, -0.7f, -0.7f, gx + 1.95f, gx + 3.2f);  // near side
+  const ClassifiedBox own = detect(crown, 0.0f), far = detect(crown, 6.0f);
+  EXPECT_NEAR(own.box.dimensions.z(), 1.3f, 0.02f);
+  EXPECT_FALSE(own.box.ground_far);
+  EXPECT_EQ(own.label, kClassCar);  // what the fallback search mends
+  EXPECT_TRUE(far.box.ground_far);
+  EXPECT_NEAR(far.box.min_z, gx, 0.2f);
+  EXPECT_NEAR(far.box.dimensions.z(), 3.2f, 0.2f);
+  EXPECT_EQ(far.label, kClassUnknown);
+
+  Cloud car;
+  addSlab(car, 29.0f, 33.2f, -0.85f, -0.85f, gx + 0.3f, gx + 1.5f);  // side
+  addSlab(car, 29.0f, 29.0f, -0.85f, 0.85f, gx + 0.3f, gx + 1.5f);   // rear
+  const ClassifiedBox car_own = detect(car, 0.0f), car_far = detect(car, 6.0f);
+  EXPECT_EQ(car_own.label, kClassCar);
+  EXPECT_EQ(car_far.label, kClassCar);
+  EXPECT_TRUE(car_far.box.ground_far);
+  EXPECT_NEAR(car_far.box.dimensions.z(), 1.5f, 0.2f);
+}
+
 // A car ahead seen end-on through sparse rings: its rear face (bumper and body, 0.6 m of points)
 // and the line of its roof 0.5 m beyond, 1.7 m wide. Neither alone is an end face (too little
 // height of points); joined they have a cyclist's size seen side-on, and as an end face the

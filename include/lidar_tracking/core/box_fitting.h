@@ -26,6 +26,7 @@ struct FittedBox
   std::vector<Eigen::Vector2f> footprint;                ///< convex hull in x-y, counter-clockwise
   float min_z = 0.0f;                                    ///< box bottom: the lowest point, or the local ground (standOnGround)
   float lowest_z = 0.0f;                                 ///< the lowest point
+  bool ground_far = false;  ///< min_z is ground found only by standOnGround's wider fallback search
   /// Height of the points themselves (highest minus lowest), whatever the box's bottom.
   float pointsHeight() const { return min_z + dimensions.z() - lowest_z; }
   uint32_t num_points = 0;
@@ -171,15 +172,19 @@ struct ClassifierConfig
   /// With a ground grid (detectObjects), a box's bottom is the local ground: the median ground
   /// height of the grid cells within this distance of its footprint (m).
   float ground_search_radius = 2.0f;
+  /// When no grid cell lies within ground_search_radius (the ground behind a parked car or under
+  /// a far tree is hidden), the wider search that finds the box's ground instead (m; 0 = none).
+  float ground_fallback_radius = 6.0f;
 };
 
 /**
  * @brief Extends @p box down to the local ground when @p ground knows it within @p radius of the
  * box's footprint and it lies below the box's lowest point: the height is then measured from the
  * ground the object stands on (min_z, centre and height change; the footprint does not). A box
- * without ground near it keeps its points' z extent. True when the box changed.
+ * without ground near it keeps its points' z extent. When no cell lies within @p radius at all, the
+ * search is repeated within @p fallback_radius (when larger). True when the box changed.
  */
-bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius);
+bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius, float fallback_radius = 0.0f);
 
 /// The class whose bounds the box fits (most specific first), or kClassUnknown; and a confidence.
 uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confidence);

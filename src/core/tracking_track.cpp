@@ -57,9 +57,12 @@ bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) con
   if (cfg.partial_view_max_height && det.dimensions.z() > dims_.z() + cfg.partial_view_margin)
     return false;
   // Unknown fragments only for a still vehicle: a moving track fed a parked car's fragments was
-  // dragged along beside it.
+  // dragged along beside it. A moving one takes an unknown box of nearly its own length (its
+  // side seen at an angle: a truck 1.3 m wide by its points).
   if (det.label == kClassUnknown &&
-      !(cfg.vehicle_unknown_views && isStill(cfg)))
+      !(cfg.vehicle_unknown_views &&
+        (isStill(cfg) || (cfg.moving_unknown_min_length > 0 &&
+                          std::max(det.dimensions.x(), det.dimensions.y()) >= cfg.moving_unknown_min_length * dims_.x()))))
     return false;
   return covers(det, cfg.partial_view_margin);
 }

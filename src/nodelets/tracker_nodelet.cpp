@@ -76,6 +76,7 @@ private:
     pnh.param("moving_boxes_ungated", cfg.moving_boxes_ungated, cfg.moving_boxes_ungated);
     pnh.param("partial_view_max_height", cfg.partial_view_max_height, cfg.partial_view_max_height);
     pnh.param("vehicle_unknown_views", cfg.vehicle_unknown_views, cfg.vehicle_unknown_views);
+    pnh.param("moving_unknown_min_length", cfg.moving_unknown_min_length, cfg.moving_unknown_min_length);
     pnh.param("vehicle_min_length", cfg.vehicle_min_length, cfg.vehicle_min_length);
     pnh.param("vehicle_min_width", cfg.vehicle_min_width, cfg.vehicle_min_width);
     // Noise model (start-up only): measurement and process standard deviations.
@@ -173,6 +174,7 @@ private:
     next.moving_boxes_ungated = c.moving_boxes_ungated;
     next.partial_view_max_height = c.partial_view_max_height;
     next.vehicle_unknown_views = c.vehicle_unknown_views;
+    next.moving_unknown_min_length = c.moving_unknown_min_length;
     next.vehicle_min_length = c.vehicle_min_length;
     next.vehicle_min_width = c.vehicle_min_width;
     next.gate_chi2 = c.gate_chi2;

@@ -593,6 +593,40 @@ TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
   EXPECT_TRUE(cfg.partial_view_max_height);  // the default
 }
 
+TEST(TrackerScenario, AMovingTruckTakesAnUnknownViewOfNearlyItsLength)
+{
+  // A 9 m truck driving at 8 m/s, then seen obliquely: one side only, a 9 x 1.3 m box too thin
+  // for a truck, so unknown. The moving track takes it (moving_unknown_min_length) and stays a
+  // moving truck; a 3 m unknown piece of it is no view of a moving track (the track goes at
+  // max_misses), and with the parameter at 0 neither is taken.
+  const auto truck = [](double x, double l, double w, int label) {
+    Detection d = car(x, 4.0, 0, l, w);
+    d.dimensions.z() = 3.0;
+    d.center.z() = 1.5;
+    d.label = label;
+    return d;
+  };
+  const auto run = [&](double min_length, double side_length) {
+    TrackerConfig cfg;
+    cfg.moving_unknown_min_length = min_length;
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 20; ++k)
+      trk.update(k * kDt, {truck(8.0 * k * kDt, 9.0, 2.5, kClassTruck)});
+    for (; k < 20 + cfg.max_misses + 5; ++k)
+      trk.update(k * kDt, {truck(8.0 * k * kDt, side_length, 1.3, kClassUnknown)});
+    std::vector<TrackOutput> out = trk.update(k * kDt, {});
+    return out;
+  };
+  const std::vector<TrackOutput> side = run(0.8, 9.0);
+  ASSERT_EQ(side.size(), 1u);
+  EXPECT_EQ(side[0].label, kClassTruck);
+  EXPECT_NEAR(side[0].velocity.x(), 8.0, 0.5);
+  EXPECT_NEAR(side[0].dimensions.x(), 9.0, 0.5);
+  EXPECT_TRUE(run(0.8, 3.0).empty());
+  EXPECT_TRUE(run(0.0, 9.0).empty());
+}
+
 namespace
 {
 /// A car seen for @p seen sweeps at @p speed along x, then hidden for @p gap sweeps (the output
@@ -615,7 +649,9 @@ uint32_t idAfterGap(const TrackerConfig& cfg, int seen, double speed, double y, 
   {
     const auto out = trk.update(k * kDt, {}, sensor);
     if (k >= out_of_sight_from)
+    {
       EXPECT_TRUE(out.empty()) << "sweep " << k;  // lost: out of sight
+    }
   }
   const auto out = trk.update(k * kDt, { car(x_again, y + 0.3, 0) }, sensor);
   EXPECT_EQ(first_id, 1u);
@@ -1069,12 +1105,18 @@ TEST(TrackClass, CyclistIsReportedOnceItHasMoved)
         const bool still = o.center.x() < 15.0;
         const bool moved_enough = !still && o.center.x() - 20.0 >= 3.0 + 0.5;
         if (min_travel == 0.0 || moved_enough)
+        {
           EXPECT_EQ(o.label, kClassCyclist) << "sweep " << k << " still " << still;
+        }
         else if (still || o.center.x() - 20.0 < 3.0 - 0.5)
+        {
           EXPECT_EQ(o.label, kClassUnknown) << "sweep " << k << " still " << still;
+        }
       }
       if (k == 29)
+      {
         EXPECT_EQ(out.size(), 2u);
+      }
     }
   }
 }

@@ -143,6 +143,10 @@ struct TrackerConfig
   /// With track_unknown false: unknown-class detections reach the association too, but only as
   /// such partial views of a vehicle track (they never start a track).
   bool vehicle_unknown_views = true;
+  /// A moving vehicle track takes an unknown view too when it is at least this share of the
+  /// track's length (0 = never): a truck seen obliquely, one side and a sliver of its front, is a
+  /// 9 x 1.3 m box, too thin for a truck, and its track was lost while it drove past.
+  double moving_unknown_min_length = 0.8;
   /// A vehicle track's box is never shorter or narrower than this (m; 0 = no floor): a car seen
   /// end-on or through one face is a 1-2.5 m box whose centre lies on that face, half a car
   /// length from the car's. With the floor the box extends away from the sensor from the

@@ -57,13 +57,17 @@ bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) con
   if (cfg.partial_view_max_height && det.dimensions.z() > dims_.z() + cfg.partial_view_margin)
     return false;
   // Unknown fragments only for a still vehicle: a moving track fed a parked car's fragments was
-  // dragged along beside it. A moving one takes an unknown box of nearly its own length (its
-  // side seen at an angle: a truck 1.3 m wide by its points).
-  if (det.label == kClassUnknown &&
-      !(cfg.vehicle_unknown_views &&
-        (isStill(cfg) || (cfg.moving_unknown_min_length > 0 &&
-                          std::max(det.dimensions.x(), det.dimensions.y()) >= cfg.moving_unknown_min_length * dims_.x()))))
-    return false;
+  // dragged along beside it. A long moving one (a truck or bus) takes an unknown box of nearly
+  // its own length (its side seen at an angle: a truck 1.3 m wide by its points).
+  if (det.label == kClassUnknown)
+  {
+    const bool long_side = cfg.moving_unknown_min_length > 0 &&
+                           dims_.x() >= cfg.moving_unknown_min_track_length &&
+                           std::max(det.dimensions.x(), det.dimensions.y()) >=
+                               cfg.moving_unknown_min_length * dims_.x();
+    if (!cfg.vehicle_unknown_views || !(isStill(cfg) || long_side))
+      return false;
+  }
   return covers(det, cfg.partial_view_margin);
 }
 

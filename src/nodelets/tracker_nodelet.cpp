@@ -77,6 +77,8 @@ private:
     pnh.param("partial_view_max_height", cfg.partial_view_max_height, cfg.partial_view_max_height);
     pnh.param("vehicle_unknown_views", cfg.vehicle_unknown_views, cfg.vehicle_unknown_views);
     pnh.param("moving_unknown_min_length", cfg.moving_unknown_min_length, cfg.moving_unknown_min_length);
+    pnh.param("moving_unknown_min_track_length", cfg.moving_unknown_min_track_length,
+              cfg.moving_unknown_min_track_length);
     pnh.param("vehicle_min_length", cfg.vehicle_min_length, cfg.vehicle_min_length);
     pnh.param("vehicle_min_width", cfg.vehicle_min_width, cfg.vehicle_min_width);
     // Noise model (start-up only): measurement and process standard deviations.
@@ -175,6 +177,7 @@ private:
     next.partial_view_max_height = c.partial_view_max_height;
     next.vehicle_unknown_views = c.vehicle_unknown_views;
     next.moving_unknown_min_length = c.moving_unknown_min_length;
+    next.moving_unknown_min_track_length = c.moving_unknown_min_track_length;
     next.vehicle_min_length = c.vehicle_min_length;
     next.vehicle_min_width = c.vehicle_min_width;
     next.gate_chi2 = c.gate_chi2;

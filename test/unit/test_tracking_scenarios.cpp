@@ -598,7 +598,8 @@ TEST(TrackerScenario, AMovingTruckTakesAnUnknownViewOfNearlyItsLength)
   // A 9 m truck driving at 8 m/s, then seen obliquely: one side only, a 9 x 1.3 m box too thin
   // for a truck, so unknown. The moving track takes it (moving_unknown_min_length) and stays a
   // moving truck; a 3 m unknown piece of it is no view of a moving track (the track goes at
-  // max_misses), and with the parameter at 0 neither is taken.
+  // max_misses), and with the parameter at 0 neither is taken. A moving car's track (shorter
+  // than moving_unknown_min_track_length) takes no unknown view of its length either.
   const auto truck = [](double x, double l, double w, int label) {
     Detection d = car(x, 4.0, 0, l, w);
     d.dimensions.z() = 3.0;
@@ -606,13 +607,13 @@ TEST(TrackerScenario, AMovingTruckTakesAnUnknownViewOfNearlyItsLength)
     d.label = label;
     return d;
   };
-  const auto run = [&](double min_length, double side_length) {
+  const auto run = [&](double min_length, double side_length, double length = 9.0) {
     TrackerConfig cfg;
     cfg.moving_unknown_min_length = min_length;
     MultiObjectTracker trk(cfg);
     int k = 0;
     for (; k < 20; ++k)
-      trk.update(k * kDt, {truck(8.0 * k * kDt, 9.0, 2.5, kClassTruck)});
+      trk.update(k * kDt, {truck(8.0 * k * kDt, length, 2.5, length > 6.0 ? kClassTruck : kClassCar)});
     for (; k < 20 + cfg.max_misses + 5; ++k)
       trk.update(k * kDt, {truck(8.0 * k * kDt, side_length, 1.3, kClassUnknown)});
     std::vector<TrackOutput> out = trk.update(k * kDt, {});
@@ -625,6 +626,7 @@ TEST(TrackerScenario, AMovingTruckTakesAnUnknownViewOfNearlyItsLength)
   EXPECT_NEAR(side[0].dimensions.x(), 9.0, 0.5);
   EXPECT_TRUE(run(0.8, 3.0).empty());
   EXPECT_TRUE(run(0.0, 9.0).empty());
+  EXPECT_TRUE(run(0.8, 4.5, 4.5).empty());
 }
 
 namespace

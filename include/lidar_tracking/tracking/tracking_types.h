@@ -147,6 +147,9 @@ struct TrackerConfig
   /// track's length (0 = never): a truck seen obliquely, one side and a sliver of its front, is a
   /// 9 x 1.3 m box, too thin for a truck, and its track was lost while it drove past.
   double moving_unknown_min_length = 0.8;
+  /// ... when the track's box is at least this long (m): a car's track taking any 3-4 m unknown
+  /// box in it cost KITTI's vehicle speed RMSE 0.05 m/s and gained nothing on the simulator.
+  double moving_unknown_min_track_length = 6.0;
   /// A vehicle track's box is never shorter or narrower than this (m; 0 = no floor): a car seen
   /// end-on or through one face is a 1-2.5 m box whose centre lies on that face, half a car
   /// length from the car's. With the floor the box extends away from the sensor from the

@@ -581,17 +581,37 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
  * sweep's returns above the sensor (the cloud's origin), taken only when at least kMinSupport
  * of them lie within the margin of it, spread over at least kMinSectors of the 72 sectors of
  * 5 deg around the sensor: a top ring that sees structure around, not the head of one tall
- * person in the open.
+ * person in the open. An unknown box that would be a car were it the car's min_height tall and
+ * whose points reach that beam is a car whose top is cut off (cfg.top_cut_as_car).
  */
-void unknownWhenCutByTheView(const Cloud& cloud, const Clusters& clusters, const ClassifierConfig& cfg,
-                             std::vector<ClassifiedBox>& out)
+void classifyCutByTheView(const Cloud& cloud, const Clusters& clusters, const ClassifierConfig& cfg,
+                          std::vector<ClassifiedBox>& out)
 {
   constexpr int kMinSupport = 100, kMinSectors = 4, kSectors = 72;
   if (!(cfg.person_fov_margin_deg > 0.0f))
     return;
+  // Unknown boxes that are cars but for their height (ClassifierConfig::top_cut_as_car).
+  const auto carButForHeight = [&](ClassifiedBox& b) {
+    if (!cfg.top_cut_as_car || b.label != kClassUnknown || !(b.box.dimensions.z() < cfg.car.min_height) ||
+        b.box.num_points < static_cast<uint32_t>(std::max(0, cfg.top_cut_min_points)))
+      return false;
+    // Classified at the car's min height, its points' own height unchanged; then put back.
+    const float z = b.box.dimensions.z(), lowest = b.box.lowest_z, raise = cfg.car.min_height - z;
+    b.box.dimensions.z() = cfg.car.min_height;
+    b.box.lowest_z += raise;
+    float confidence;
+    const bool car = classify(b.box, cfg, confidence) == kClassCar;
+    b.box.dimensions.z() = z;
+    b.box.lowest_z = lowest;
+    return car;
+  };
+  std::vector<uint8_t> candidate(out.size(), 0);
   bool any = false;
-  for (const ClassifiedBox& b : out)
-    any = any || b.label == kClassPedestrian;
+  for (std::size_t i = 0; i < out.size(); ++i)
+  {
+    candidate[i] = out[i].label == kClassPedestrian || carButForHeight(out[i]);
+    any = any || candidate[i];
+  }
   if (!any)
     return;
   // Squared slopes (z / horizontal range) of the returns above the sensor, and their maximum.
@@ -629,11 +649,12 @@ void unknownWhenCutByTheView(const Cloud& cloud, const Clusters& clusters, const
   if (support < kMinSupport || sectors < kMinSectors)
     return;
   for (std::size_t i = 0; i < out.size(); ++i)
-    if (out[i].label == kClassPedestrian &&
+    if (candidate[i] &&
         std::any_of(clusters[i].begin(), clusters[i].end(), [&](int k) { return onTopBeam(cloud.points[k]); }))
     {
-      out[i].label = kClassUnknown;
-      out[i].confidence = 0.0f;
+      const bool person = out[i].label == kClassPedestrian;
+      out[i].label = person ? kClassUnknown : kClassCar;
+      out[i].confidence = person ? 0.0f : 0.5f;
     }
 }
 }  // namespace
@@ -646,7 +667,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   for (ClassifiedBox& b : out)
     endFaceToCar(b, cfg) || grazingSideToCar(b, cfg);
   absorbSlivers(clusters, cfg, out);
-  unknownWhenCutByTheView(cloud, clusters, cfg, out);
+  classifyCutByTheView(cloud, clusters, cfg, out);
 }
 
 }  // namespace lidar_tracking

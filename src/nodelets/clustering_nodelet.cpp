@@ -66,6 +66,8 @@ private:
     classifier_.person_min_points_height = paramFloat(pnh, "person_min_points_height", classifier_.person_min_points_height);
     classifier_.person_group_min_dip = paramFloat(pnh, "person_group_min_dip", classifier_.person_group_min_dip);
     classifier_.person_fov_margin_deg = paramFloat(pnh, "person_fov_margin_deg", classifier_.person_fov_margin_deg);
+    pnh.param("top_cut_as_car", classifier_.top_cut_as_car, classifier_.top_cut_as_car);
+    pnh.param("top_cut_min_points", classifier_.top_cut_min_points, classifier_.top_cut_min_points);
     pnh.param("end_face_as_car", classifier_.end_face_as_car, classifier_.end_face_as_car);
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
     classifier_.end_face_max_height = paramFloat(pnh, "end_face_max_height", classifier_.end_face_max_height);
@@ -209,6 +211,8 @@ private:
     classifier_.person_min_points_height = static_cast<float>(c.person_min_points_height);
     classifier_.person_group_min_dip = static_cast<float>(c.person_group_min_dip);
     classifier_.person_fov_margin_deg = static_cast<float>(c.person_fov_margin_deg);
+    classifier_.top_cut_as_car = c.top_cut_as_car;
+    classifier_.top_cut_min_points = c.top_cut_min_points;
     classifier_.end_face_as_car = c.end_face_as_car;
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);
     classifier_.end_face_max_height = static_cast<float>(c.end_face_max_height);

@@ -1002,6 +1002,50 @@ TEST(DetectObjects, APersonSizedColumnUpToTheTopBeamIsNoPerson)
   EXPECT_EQ(labels(joinedBoxes(c, cfg)), (std::vector<int>{ kClassPedestrian, kClassPedestrian }));
 }
 
+TEST(DetectObjects, ACarUpToTheTopBeamIsACarThoughLow)
+{
+  // Sensor frame, the top beam at +2 deg. A car 8 m ahead and uphill shows its rear and its
+  // side, an L of 4.4 x 1.8 m, from 0.27 m below the sensor up to the top beam (0.28 m above it
+  // at the rear): 0.55 m of it, under a car's 0.9 m. Beside it, the same L lower down (a low
+  // wall, a hedge's top over a kerb), below the top beam: unknown either way.
+  Cloud c;
+  const auto addL = [&](float y0, float z0, float z1) {
+    addSlab(c, 8.0f, 8.0f, y0, y0 + 1.8f, z0, z1);
+    addSlab(c, 8.05f, 12.4f, y0, y0, z0, z1);
+  };
+  addL(-0.9f, -0.27f, 0.28f);
+  addL(5.0f, -1.73f, -1.18f);
+  const std::size_t n_box = c.size() / 2;
+  const float top = std::tan(2.0f * static_cast<float>(M_PI) / 180.0f);
+  for (int a = 0; a < 360; ++a)  // the top beam on walls all around, 30 m out
+  {
+    const float az = a * static_cast<float>(M_PI) / 180.0f;
+    c.points.push_back(pt(30.0f * std::cos(az), 30.0f * std::sin(az), 30.0f * top));
+    c.points.back().ring = kRingUnknown;
+  }
+  const auto labelNear = [](const std::vector<ClassifiedBox>& boxes, float y) {
+    for (const auto& b : boxes)
+      if (std::abs(b.box.center.y() - y) < 1.0f && b.box.dimensions.x() > 4.0f)
+        return static_cast<int>(b.label);
+    return -1;
+  };
+  ClassifierConfig cfg;
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
+  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg);
+  EXPECT_EQ(labelNear(boxes, 0.0f), kClassCar);
+  EXPECT_EQ(labelNear(boxes, 5.9f), kClassUnknown);
+  const auto near_car = std::find_if(boxes.begin(), boxes.end(), [](const ClassifiedBox& b) { return b.label == kClassCar; });
+  ASSERT_NE(near_car, boxes.end());
+  EXPECT_LT(near_car->box.dimensions.z(), cfg.car.min_height);  // the box keeps its height
+  // Off, or with fewer points than top_cut_min_points, the cut car stays unknown.
+  ClassifierConfig off = cfg;
+  off.top_cut_as_car = false;
+  EXPECT_EQ(labelNear(joinedBoxes(c, off), 0.0f), kClassUnknown);
+  ClassifierConfig few = cfg;
+  few.top_cut_min_points = static_cast<int>(n_box) + 1;
+  EXPECT_EQ(labelNear(joinedBoxes(c, few), 0.0f), kClassUnknown);
+}
+
 namespace
 {
 /// The box of every point of @p c, standing on the ground (z = 0) and @p height tall.

@@ -139,6 +139,13 @@ struct ClassifierConfig
   /// a person's size. Only when at least 100 returns in 4 or more 5-deg sectors around the
   /// sensor lie on that beam (structure, not one tall person's head in the open). 0 = off.
   float person_fov_margin_deg = 0.2f;
+  /// A car close to the sensor and higher up (uphill of it) rises above the top beam: its
+  /// points stop at that beam and its box is lower than a car's min_height, 0.5-0.9 m for a
+  /// 4 x 1.8 m car. With top_cut_as_car an unknown box whose points reach the top beam (the
+  /// same test, margin and support as person_fov_margin_deg) and that would be a car were it
+  /// min_height tall becomes a car (its box keeps the height it has: the real one is unknown).
+  bool top_cut_as_car = true;
+  int top_cut_min_points = 200;  ///< top_cut_as_car: the box has at least this many points
   /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the
   /// car's max width) but at most end_face_max_depth deep, no taller than end_face_max_height,
   /// whose points span at least a car's min_height (a face, not a roof line over the ground),

@@ -101,8 +101,12 @@ def main(argv=None):
     if a.score_only:
         out_bag = a.score_only
     else:
-        from lidar_tracking_eval.runner import run_pipeline
-        out_bag, report = run_pipeline(os.path.abspath(bag), out, a.launch_arg, a.timeout)
+        from lidar_tracking_eval.runner import PipelineError, run_pipeline
+        try:
+            out_bag, report = run_pipeline(os.path.abspath(bag), out, a.launch_arg, a.timeout)
+        except PipelineError as e:
+            print("evaluate: error: %s" % e, file=sys.stderr)
+            return 2
         print("evaluate: player: %d sweeps in, %d tracks out, %d detections out, %.1f s"
               % (report["frames_in"], report["frames_out"], report["detections_out"], report["wall_s"]), file=sys.stderr)
 

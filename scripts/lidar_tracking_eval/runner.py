@@ -6,6 +6,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 
 SCRIPTS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -32,8 +33,33 @@ def _stop(proc, sig=signal.SIGINT, wait=10.0):
             pass
 
 
+class PipelineError(RuntimeError):
+    """The pipeline could not be run: a bad launch argument, or a process that died."""
+
+
+def check_launch_args(launch_args):
+    """Raises PipelineError for an argument that is not name:=value or names a file that does
+    not exist (params_file), before any process is started."""
+    for arg in launch_args:
+        name, sep, value = arg.partition(":=")
+        if not sep or not name:
+            raise PipelineError("launch argument %r is not name:=value" % arg)
+        if name == "params_file" and value and not os.path.isfile(value):
+            raise PipelineError("params_file %s does not exist (give an absolute path)" % value)
+
+
+def _tail(path, n=15):
+    try:
+        with open(path, errors="replace") as f:
+            return "".join(f.readlines()[-n:])
+    except OSError:
+        return ""
+
+
 def run_pipeline(bag, out_dir, launch_args=(), timeout=10.0, log=sys.stderr):
-    """-> (pipeline_output.bag path, player report dict)."""
+    """-> (pipeline_output.bag path, player report dict). Raises PipelineError when the
+    pipeline cannot start or dies while the bag plays (the player is stopped at once)."""
+    check_launch_args(launch_args)
     port = free_port()
     env = dict(os.environ)
     env["PATH"] = "/usr/bin:" + env.get("PATH", "")
@@ -53,7 +79,7 @@ def run_pipeline(bag, out_dir, launch_args=(), timeout=10.0, log=sys.stderr):
         while subprocess.call(["rosparam", "set", "/use_sim_time", "true"], env=env, stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL) != 0:
             if time.monotonic() > deadline or core.poll() is not None:
-                raise RuntimeError("ROS master on port %d did not start (see roscore.log)" % port)
+                raise PipelineError("ROS master on port %d did not start (see roscore.log)" % port)
             time.sleep(0.3)
         pl_log = open(os.path.join(out_dir, "pipeline.log"), "w")
         logs.append(pl_log)
@@ -62,11 +88,24 @@ def run_pipeline(bag, out_dir, launch_args=(), timeout=10.0, log=sys.stderr):
         log.write("evaluate: pipeline started (master port %d), playing %s in lockstep\n" % (port, bag))
         cmd = [ROS_PYTHON, os.path.join(SCRIPTS, "lockstep_player.py"), bag, "--out", out_bag,
                "--timeout", str(timeout)]
-        player = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=sys.stderr, text=True)
+        pl_path = os.path.join(out_dir, "pipeline.log")
+        player = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=sys.stderr, text=True,
+                                  start_new_session=True)
+        reader = []  # the player's stdout, read while it runs (it may be long)
+        t = threading.Thread(target=lambda: reader.append(player.stdout.read()), daemon=True)
+        t.start()
+        while player.poll() is None:
+            if launch.poll() is not None:  # roslaunch exited: nothing will answer the player
+                _stop(player, signal.SIGTERM, wait=5)
+                raise PipelineError("the pipeline (roslaunch) exited with code %s while the bag played; "
+                                    "last lines of %s:\n%s" % (launch.returncode, pl_path, _tail(pl_path)))
+            time.sleep(0.2)
+        t.join(timeout=10)
+        stdout = reader[0] if reader else ""
         if player.returncode != 0 or not os.path.exists(out_bag):
-            raise RuntimeError("lockstep player failed (exit %d); pipeline log: %s"
-                               % (player.returncode, os.path.join(out_dir, "pipeline.log")))
-        report = json.loads(player.stdout.strip().splitlines()[-1])
+            raise PipelineError("lockstep player failed (exit %d); last lines of %s:\n%s"
+                                % (player.returncode, pl_path, _tail(pl_path)))
+        report = json.loads(stdout.strip().splitlines()[-1])
         return out_bag, report
     finally:
         _stop(launch)

@@ -194,6 +194,8 @@ def main():
         "cluster_fixed_threshold_ms": cpp["cluster_fixed_threshold_ms"]["median"] if cpp.get("cluster_fixed_threshold_ms") else None,
         "tracker_100_objects_ms": med(cpp["tracker_micro"]["update_ms"]),
         "tracker_100_objects_p95_ms": p95(cpp["tracker_micro"]["update_ms"]),
+        # Same value from two builds: the same ground masks, clusters and boxes on every sweep.
+        "output_checksum": cpp.get("output_checksum"),
         "sweeps": cpp["sweeps"],
         "repeat": cpp["repeat"],
         "load_avg_1min": round(load, 2),

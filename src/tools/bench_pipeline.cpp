@@ -366,6 +366,30 @@ std::string num(double v)
   return os.str();
 }
 
+/// FNV-1a over the front end's outputs of one sweep, chained into @p h: every ground mask value,
+/// every cluster's point indices and every box's label, centre, size and heading, bit for bit.
+/// Two builds that print the same checksum gave the same outputs on every sweep.
+uint64_t hashFrontEnd(uint64_t h, const FrontEndOutput& fe)
+{
+  const auto mix = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < bytes; ++k)
+      h = (h ^ p[k]) * 1099511628211ULL;
+  };
+  mix(fe.ground_mask.data(), fe.ground_mask.size());
+  for (const auto& c : fe.clusters)
+    mix(c.data(), c.size() * sizeof(c[0]));
+  for (const auto& b : fe.boxes)
+  {
+    const float v[8] = { b.center.x(), b.center.y(), b.center.z(), b.dimensions.x(), b.dimensions.y(),
+                         b.dimensions.z(), b.yaw, b.confidence };
+    mix(v, sizeof(v));
+    mix(&b.label, sizeof(b.label));
+    mix(&b.num_points, sizeof(b.num_points));
+  }
+  return h;
+}
+
 std::string summaryJson(const std::vector<double>& samples)
 {
   const bn::Summary s = bn::summarize(samples);
@@ -547,6 +571,7 @@ int main(int argc, char** argv)
   std::ostringstream exports;
   int exported = 0;
   std::vector<std::vector<bn::BoxForTracking>> boxes_per_sweep(n);
+  uint64_t output_hash = 14695981039346656037ULL;
   for (std::size_t i = 0; i < n; ++i)
   {
     FrontEndOutput fe;
@@ -561,6 +586,7 @@ int main(int argc, char** argv)
     t_boxes.push_back(st.boxes);
     t_front.push_back(st.frontEnd());
     boxes_per_sweep[i] = fe.boxes;
+    output_hash = hashFrontEnd(output_hash, fe);
     t_ransac.push_back(timeGround(fe.filtered, cfg, cfg.ground_ransac, false, opt.repeat));
     t_ground_both.push_back(timeGround(fe.filtered, cfg, cfg.ground, true, opt.repeat));
     t_grid.push_back(timeGroundGrid(fe.filtered, fe.ground_mask, cfg, opt.repeat));
@@ -709,6 +735,8 @@ int main(int argc, char** argv)
   std::printf("\nper-sweep stage times, ms (median, p95) over %zu sweeps of median %.0f points "
               "(%.0f after prefilter, %.0f non-ground, %.0f boxes)\n",
               n, median(raw_pts), median(filtered_pts), median(nonground_pts), median(n_boxes));
+  std::printf("  output checksum over every sweep's ground mask, clusters and boxes: %016llx\n",
+              static_cast<unsigned long long>(output_hash));
   std::printf("  %-28s %10s %10s\n", "stage", "median", "p95");
   printRow("ours prefilter", t_pre);
   printRow("ours ground (default)", t_ground);
@@ -748,6 +776,7 @@ int main(int argc, char** argv)
      << "},\n  \"pcl_baseline\": {\"ground_ms\": " << summaryJson(p_ground) << ",\n    \"cluster_ms\": "
      << summaryJson(p_cluster) << ",\n    \"total_ms\": " << summaryJson(p_total)
      << ",\n    \"nonground_points\": " << summaryJson(pcl_nonground) << "},\n  \"ari_vs_pcl\": " << listJson(ari) << ",\n  \"ari_fixed_threshold_vs_pcl\": " << listJson(ari_exact)
+     << ",\n  \"output_checksum\": \"" << std::hex << output_hash << std::dec << "\""
      << ",\n  \"cluster_fixed_threshold_ms\": " << summaryJson(t_exact)
      << ",\n  \"ari_no_scan_line_vs_pcl\": " << listJson(ari_no_scan)
      << ",\n  \"cluster_no_scan_line_ms\": " << summaryJson(t_no_scan)

@@ -144,6 +144,7 @@ struct ClassifierConfig
   /// 4 x 1.8 m car. With top_cut_as_car an unknown box whose points reach the top beam (the
   /// same test, margin and support as person_fov_margin_deg) and that would be a car were it
   /// min_height tall becomes a car (its box keeps the height it has: the real one is unknown).
+  /// Off too when person_fov_margin_deg is 0 (no top-beam test).
   bool top_cut_as_car = true;
   int top_cut_min_points = 200;  ///< top_cut_as_car: the box has at least this many points
   /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the

@@ -119,6 +119,7 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
   filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
   votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
   on_map_car_ = det.label == kClassCar && det.on_drivable_area;
+  on_map_truck_ = (det.label == kClassTruck || det.label == kClassBus) && det.on_drivable_area;
 }
 
 void Track::predict(double dt, const TrackerConfig& cfg)
@@ -287,8 +288,13 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   ++hits_;
   misses_ = 0;
   on_map_car_ = on_map_car_ && det.label == kClassCar && det.on_drivable_area;
+  on_map_truck_ = on_map_truck_ && (det.label == kClassTruck || det.label == kClassBus) && det.on_drivable_area;
+  // A truck or bus on the map only once it has moved: two parked cars seen as one 6-10 m box
+  // are a truck by size, on the drivable area, and still.
+  const bool early = on_map_car_ || (on_map_truck_ && cfg.map_confirm_moving_travel > 0 &&
+                                     max_travel_ >= cfg.map_confirm_moving_travel);
   const uint32_t needed = static_cast<uint32_t>(
-      on_map_car_ && cfg.map_confirm_hits > 0 ? std::min(cfg.map_confirm_hits, cfg.confirm_hits) : cfg.confirm_hits);
+      early && cfg.map_confirm_hits > 0 ? std::min(cfg.map_confirm_hits, cfg.confirm_hits) : cfg.confirm_hits);
   if (state_ == kTrackCoasting || (state_ == kTrackTentative && hits_ >= needed))
     state_ = kTrackConfirmed;
 }

@@ -48,6 +48,7 @@ private:
       NODELET_ERROR("motion_model '%s' is unknown (static, cv, ca, ctrv, imm); using imm", model.c_str());
     pnh.param("confirm_hits", cfg.confirm_hits, cfg.confirm_hits);
     pnh.param("map_confirm_hits", cfg.map_confirm_hits, cfg.map_confirm_hits);
+    pnh.param("map_confirm_moving_travel", cfg.map_confirm_moving_travel, cfg.map_confirm_moving_travel);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
@@ -165,6 +166,7 @@ private:
     }
     next.confirm_hits = c.confirm_hits;
     next.map_confirm_hits = c.map_confirm_hits;
+    next.map_confirm_moving_travel = c.map_confirm_moving_travel;
     next.max_misses = c.max_misses;
     next.tentative_max_misses = c.tentative_max_misses;
     next.still_max_misses = c.still_max_misses;

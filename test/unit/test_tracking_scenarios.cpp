@@ -110,6 +110,35 @@ TEST(TrackerScenario, CarOnTheDrivableAreaIsConfirmedSooner)
   EXPECT_EQ(hitsToConfirm(true, true, TrackerConfig().map_confirm_hits), 3);  // the default
 }
 
+TEST(TrackerScenario, MovingTruckOnTheDrivableAreaIsConfirmedSooner)
+{
+  // A truck on the drivable area is confirmed at map_confirm_hits only once it has moved
+  // map_confirm_moving_travel from where it was born: at 10 m/s, 1 m by its 3rd hit. A still
+  // one (two parked cars seen as one 9 m box look the same) waits for confirm_hits, and so does
+  // a track whose detections were a car and then a truck.
+  auto hitsToConfirm = [](double speed, double travel, bool first_a_car = false) {
+    TrackerConfig cfg;
+    cfg.map_confirm_moving_travel = travel;
+    MultiObjectTracker trk(cfg);
+    for (int k = 0; k < 10; ++k)
+    {
+      Detection d = car(10 + speed * k * kDt, 0, 0, 9.0, 2.5);
+      d.dimensions.z() = 3.0;
+      d.label = first_a_car && k == 0 ? kClassCar : kClassTruck;
+      d.on_drivable_area = true;
+      const auto out = trk.update(k * kDt, { d });
+      if (!out.empty())
+        return static_cast<int>(out[0].hits);
+    }
+    return -1;
+  };
+  EXPECT_EQ(hitsToConfirm(10.0, 1.0), 3);
+  EXPECT_EQ(hitsToConfirm(0.0, 1.0), 6);
+  EXPECT_EQ(hitsToConfirm(10.0, 0.0), 6);  // off
+  EXPECT_EQ(hitsToConfirm(10.0, 1.0, true), 6);
+  EXPECT_EQ(hitsToConfirm(10.0, TrackerConfig().map_confirm_moving_travel), 3);  // the default
+}
+
 // A parked car whose box centre wanders 0.15 m back and forth along its axis (its views change):
 // the filter reports up to a few tenths of a m/s. With stationary_max_travel 2 m the still track,
 // never 2 m from where it was born, reports zero velocity; a car driving at 5 m/s still

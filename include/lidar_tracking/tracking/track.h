@@ -121,6 +121,7 @@ private:
   double cyclist_min_travel_ = 0.0;  ///< TrackerConfig::cyclist_min_travel, likewise
   Eigen::Vector2d birth_position_ = Eigen::Vector2d::Zero();
   bool on_map_car_ = false;  ///< every detection so far a car on the drivable area
+  bool on_map_truck_ = false;  ///< every detection so far a truck or bus on the drivable area
   double max_travel_ = 0.0;  ///< farthest distance from birth_position_ after an update (m)
   double nis_ema_ = 2.0;     ///< smoothed normalised innovation squared of full views
   double cusum_ahead_ = 0.0, cusum_behind_ = 0.0;  ///< CUSUM of the along-heading innovation

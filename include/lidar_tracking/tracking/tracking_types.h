@@ -66,6 +66,10 @@ struct TrackerConfig
   /// (Detection::on_drivable_area: its centre on the drivable area itself) is confirmed at this
   /// many hits instead (0 = off): cars on the road are confirmed sooner, clutter beside it is not.
   int map_confirm_hits = 3;
+  /// A track whose every detection was a truck or bus on the drivable area is confirmed at
+  /// map_confirm_hits too once it has been this far (m) from where it was born (0 = off): a
+  /// truck driving past needed confirm_hits, and a still one may be two parked cars seen as one.
+  double map_confirm_moving_travel = 1.0;
   int max_misses = 5;    ///< a track is deleted at its max_misses-th consecutive miss
   /// A confirmed track slower than still_speed (m/s) is kept for this many misses instead: a
   /// still object's prediction does not drift, so coasting it through an occlusion or a few

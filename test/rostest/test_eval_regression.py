@@ -93,10 +93,14 @@ VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
 # sweeps (was 10): scenario MOTA / HOTA / IDS 0.759 / 0.769 / 5 -> 0.771 / 0.785 / 4; KITTI
 # 0.903 / 0.689 / 1 -> 0.918 / 0.704 / 0 (40 m 0.931 -> 0.947). Vehicle MOTA / HOTA raised on
 # both, the 40 m one too.
+# Then (tenth to thirteenth sessions) the off-road check, early confirmation on the map, the
+# 80 m grazing sides, the ground fallback and the truck rules: scenario vehicle MOTA / HOTA
+# 0.771 / 0.785 -> 0.907 / 0.853, pedestrian MOTA / HOTA 0.461 / 0.476 -> 0.556 / 0.496.
+# Those four thresholds raised, with room for a few tracks' worth of change.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.75, "tracking.vehicle.HOTA": 0.77, "tracking.cyclist.HOTA": 0.40,
-                "tracking.pedestrian.HOTA": 0.44, "tracking.pedestrian.MOTA": 0.40,  # 0.476 / 0.461 since person_fov_margin_deg
+                "tracking.vehicle.MOTA": 0.88, "tracking.vehicle.HOTA": 0.83, "tracking.cyclist.HOTA": 0.40,
+                "tracking.pedestrian.HOTA": 0.47, "tracking.pedestrian.MOTA": 0.50,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,

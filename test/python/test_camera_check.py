@@ -21,14 +21,6 @@ def run_check(args):
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
-def make_scenario():
-    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
-        exe = os.path.join(prefix, "lib", "lidar_tracking", "make_scenario")
-        if prefix and os.access(exe, os.X_OK):
-            return exe
-    pytest.skip("make_scenario is not built in a sourced workspace (run through make test)")
-
-
 def test_kitti_boxes_land_on_their_2d_labels():
     if not os.path.isdir(os.path.join(KITTI, "label_02")):
         pytest.skip("KITTI split not found at %s (set LT_KITTI_DIR)" % KITTI)
@@ -39,9 +31,9 @@ def test_kitti_boxes_land_on_their_2d_labels():
     assert r["corner_error_px_unoccluded_untruncated"]["mean"] < 2.5, r
 
 
-def test_simulator_boxes_cover_masks_and_mask_filter_keeps_objects(tmp_path):
+def test_simulator_boxes_cover_masks_and_mask_filter_keeps_objects(tmp_path, make_scenario_exe):
     bag = tmp_path / "urban.bag"
-    p = subprocess.run([make_scenario(), "--preset", "urban_intersection", "--seed", "1", "--duration", "2",
+    p = subprocess.run([make_scenario_exe, "--preset", "urban_intersection", "--seed", "1", "--duration", "2",
                         "--out", str(bag)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     r = run_check(["--bag", str(bag)])["simulator"]

@@ -38,19 +38,11 @@ def test_good_launch_arguments_pass(tmp_path):
     check_launch_args(["params_file:=%s" % params, "fixed_frame:=odom", "params_file:="])
 
 
-def make_scenario():
-    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
-        exe = os.path.join(prefix, "lib", "lidar_tracking", "make_scenario")
-        if prefix and os.access(exe, os.X_OK):
-            return exe
-    pytest.skip("make_scenario is not built in a sourced workspace (run through make test)")
-
-
-def test_a_pipeline_that_cannot_start_fails_fast(tmp_path):
+def test_a_pipeline_that_cannot_start_fails_fast(tmp_path, make_scenario_exe):
     # A params file that exists but is no YAML: roslaunch exits at once. The player used to wait
     # 60 s for a subscriber and end in a traceback.
     bag = tmp_path / "s.bag"
-    subprocess.check_call([make_scenario(), "--preset", "urban_intersection", "--duration", "0.3", "--no-camera",
+    subprocess.check_call([make_scenario_exe, "--preset", "urban_intersection", "--duration", "0.3", "--no-camera",
                            "--out", str(bag)], stdout=subprocess.DEVNULL)
     params = tmp_path / "broken.yaml"
     params.write_text("tracker/confirm_hits: [unclosed\n")

@@ -22,6 +22,9 @@ int labelGroup(uint8_t l)
   return 0;
 }
 
+/// Truck or bus: the vehicle classes a still pair of merged parked cars can take by size.
+bool isTruckOrBus(uint8_t l) { return isVehicleClass(l) && l != kClassCar; }
+
 double signOr(double v, double fallback) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : fallback); }
 
 /// Smoothed size: detections only ever see part of an object, so growth is trusted faster.
@@ -119,7 +122,7 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
   filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
   votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
   on_map_car_ = det.label == kClassCar && det.on_drivable_area;
-  on_map_truck_ = (det.label == kClassTruck || det.label == kClassBus) && det.on_drivable_area;
+  on_map_truck_ = isTruckOrBus(det.label) && det.on_drivable_area;
 }
 
 void Track::predict(double dt, const TrackerConfig& cfg)
@@ -288,7 +291,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   ++hits_;
   misses_ = 0;
   on_map_car_ = on_map_car_ && det.label == kClassCar && det.on_drivable_area;
-  on_map_truck_ = on_map_truck_ && (det.label == kClassTruck || det.label == kClassBus) && det.on_drivable_area;
+  on_map_truck_ = on_map_truck_ && isTruckOrBus(det.label) && det.on_drivable_area;
   // A truck or bus on the map only once it has moved: two parked cars seen as one 6-10 m box
   // are a truck by size, on the drivable area, and still.
   const bool early = on_map_car_ || (on_map_truck_ && cfg.map_confirm_moving_travel > 0 &&

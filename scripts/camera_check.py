@@ -22,7 +22,8 @@ it nearer than the box, and both the projection and the mask are at least --min-
 pixels tall. Mask filter: the sweep's points go into the camera (base_link -> lidar,
 base_link -> camera_front), and a point in the image survives when its pixel is set in the mask
 dilated by --dilation pixels (a square, as keepMaskFromInstances does); survival is reported for
-the points in the camera's view, by ground-truth label (>= 1000 object, 2 static, 1 ground).
+the points in the camera's view, by ground-truth label (>= 1000 object, 2 or 500-999 static (hedges
+carry their own labels), 1 ground).
 """
 import argparse
 import json
@@ -41,6 +42,11 @@ from lidar_tracking_eval.sequence import CLASS_NAMES  # noqa: E402
 POINT_DTYPE = np.dtype({"names": ["x", "y", "z", "intensity", "ring", "label"],
                         "formats": ["<f4", "<f4", "<f4", "<f4", "<u2", "<u4"],
                         "offsets": [0, 4, 8, 12, 16, 20], "itemsize": 24})
+
+
+def is_static(label):
+    """Static structure: label 2, or 500 + k for a simulated hedge k (point_types.h)."""
+    return (label == 2) | ((label >= 500) & (label < 1000))
 
 
 def box_corners(cx, cy, cz, yaw, length, width, height):
@@ -209,7 +215,7 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
         static_px = None  # static-structure lidar points in the image: (u, v, depth)
         if stamp in clouds:
             pts = clouds[stamp]
-            st = pts[pts["label"] == 2]
+            st = pts[is_static(pts["label"])]
             cam_st = transform(T_cam_lidar, np.stack([st["x"], st["y"], st["z"]], axis=1).astype(float))
             cam_st = cam_st[cam_st[:, 2] > min_depth]
             static_px = np.column_stack([project(K, D, cam_st), cam_st[:, 2]]) if len(cam_st) else np.zeros((0, 3))
@@ -272,7 +278,7 @@ def check_bag(path, dilation, min_px, min_depth=0.5):
             kept = np.zeros(len(pts), bool)
             kept[seen] = keep[v[seen], u[seen]]
             label = pts["label"]
-            for name, sel in (("object", label >= 1000), ("static", label == 2), ("ground", label == 1)):
+            for name, sel in (("object", label >= 1000), ("static", is_static(label)), ("ground", label == 1)):
                 counted[name][0] += int((seen & sel).sum())
                 counted[name][1] += int((kept & sel).sum())
     survival = {k: (v[1] / v[0] if v[0] else None) for k, v in counted.items()}

@@ -41,7 +41,7 @@ def score(input_bag, output_bag, a):
     det, det_samples = metrics.detection_metrics(run.frames_gt, run.frames_det, 1.0)
     details["detection"] = det
     result["detection"] = {k: det[k] for k in ("recall", "precision", "heading_err_deg_median")}
-    details["detection_targets"] = metrics.detection_targets(run.frames_gt, run.frames_det)
+    details["detection_targets"] = metrics.detection_targets(run.frames_gt, run.frames_det, frames_static=run.frames_static)
     result["detection_targets"] = details["detection_targets"]
     st, st_samples = metrics.state_metrics(run.frames_gt, run.frames_trk, matcher)
     details["state"] = st

@@ -22,6 +22,7 @@ enum PointLabel : uint32_t
   kLabelUnlabelled = 0,   ///< noise or no ground truth
   kLabelGround = 1,       ///< road, sidewalk, curb, terrain
   kLabelStatic = 2,       ///< buildings, walls, poles, vegetation
+  kLabelHedgeBase = 500,  ///< 500 + k (up to 999): static object k with ground truth (simulated hedges)
   kLabelObjectBase = 1000 ///< 1000 + object id for every road user
 };
 

@@ -74,11 +74,12 @@ class Run:
         self.tf = TfChain()
         self.info = {}
         self.camera = None
-        gt, dont_care = {}, {}
+        gt, dont_care, static = {}, {}, {}
         stamps = []
         with rosbag.Bag(input_bag) as b:
             for topic, m, t in b.read_messages(topics=["/tf", "/tf_static", "/ground_truth/info", "/camera_front/camera_info",
-                                                        "/ground_truth/objects", "/ground_truth/dont_care"]):
+                                                        "/ground_truth/objects", "/ground_truth/dont_care",
+                                                        "/ground_truth/static_objects"]):
                 if topic in ("/tf", "/tf_static"):
                     self.tf.add(m, topic == "/tf_static")
                 elif topic == "/ground_truth/info":
@@ -89,6 +90,8 @@ class Run:
                     gt[_key(m.header.stamp)] = m
                 elif topic == "/ground_truth/dont_care":
                     dont_care[_key(m.header.stamp)] = m
+                elif topic == "/ground_truth/static_objects":
+                    static[_key(m.header.stamp)] = m
             for _, raw, _ in b.read_messages(topics=["/points"], raw=True):
                 import struct
                 _, s, ns = struct.unpack_from("<III", raw[1], 0)
@@ -113,6 +116,7 @@ class Run:
         self.range_max, self.min_points = range_max, min_points
         self.stamps = [s + ns * 1e-9 for s, ns in stamps]
         self.frames_gt, self.frames_trk, self.frames_det, self.label_counts = [], [], [], []
+        self.frames_static = []  # per sweep: static objects with ground truth (simulated hedges), or []
         self.object_bottoms = []  # per entry of label_counts: {object label: box bottom z, lidar frame}
         self.ego = []
         T_bl = self.tf.static.get("lidar", np.eye(4))
@@ -127,6 +131,10 @@ class Run:
                 self._flag(o, T_ob, T_ol, boxes)
                 o["care"] = o["in_region"] and o["hits"] >= min_points and o["label"] != DONT_CARE
             self.frames_gt.append(g)
+            st = [_obj(m, "gt") for m in static[key].objects] if key in static else []
+            for o in st:
+                self._flag(o, T_ob, T_ol, boxes)
+            self.frames_static.append(st)
             if key in trk:
                 tr = [_obj(m, "trk") for m in trk[key].objects]
                 for o in tr:

@@ -167,7 +167,29 @@ def _in_footprint(gt, x, y, margin):
     return abs(u) <= 0.5 * gt["l"] + margin and abs(v) <= 0.5 * gt["w"] + margin
 
 
-def detection_targets(frames_gt, frames_det, radius=2.0):
+def split_rates(frames_obj, frames_det, select, min_points=30, min_sweeps=10, margin=0.3):
+    """Of the (object, sweep) pairs with select(object) and >= min_points lidar points, the
+    fraction where two or more detections (any class) have their centre on the object's footprint
+    (+ margin m); the worst single object's fraction (objects seen in >= min_sweeps sweeps); and
+    the number of such objects."""
+    split = total = 0
+    per_object = {}
+    for objs, dets in zip(frames_obj, frames_det):
+        dets = dets or []
+        for o in objs:
+            if o["in_region"] and o["hits"] >= min_points and select(o):
+                k = sum(1 for d in dets if _in_footprint(o, d["x"], d["y"], margin))
+                total += 1
+                split += k >= 2
+                s = per_object.setdefault(o["id"], [0, 0])
+                s[0] += k >= 2
+                s[1] += 1
+    seen = [s[0] / s[1] for s in per_object.values() if s[1] >= min_sweeps]
+    return (split / total if total else None), (max(seen) if seen else None), len(seen), \
+        sum(1 for f in seen if f > 0.05)
+
+
+def detection_targets(frames_gt, frames_det, radius=2.0, frames_static=None):
     """The clustering issue's figures, each with its own GT selection (independent of --range and
     --min-points; the field-of-view flag of the run still applies):
     - vehicle recall within 40 m (GT vehicles with >= 1 lidar point; a detection of any class
@@ -176,7 +198,9 @@ def detection_targets(frames_gt, frames_det, radius=2.0):
     - median heading error (mod 180 deg) of matched vehicles with >= 100 points;
     - split rate: of (parked vehicle, sweep) pairs with >= 30 points, the fraction where two or
       more detections have their centre on the vehicle's footprint (+0.3 m); and the worst
-      single parked vehicle's fraction of sweeps split (vehicles seen in >= 10 sweeps)."""
+      single parked vehicle's fraction of sweeps split (vehicles seen in >= 10 sweeps);
+    - the same for the static objects with ground truth (frames_static: simulated hedges), when
+      there are any."""
     m = Matcher("distance", radius)
     veh = set(GROUPS["vehicle"])
     out = {}
@@ -194,26 +218,18 @@ def detection_targets(frames_gt, frames_det, radius=2.0):
                                                      lambda d: d["label"] in veh)
     out["road_user_recall_30pts"], out["road_user_gt_30pts"] = recall(lambda o: o["label"] in (1, 2, 3, 4, 5) and o["range"] <= 50 and o["hits"] >= 30)
     heading = []
-    split = total = 0
-    per_object = {}
     for gts, dets in zip(frames_gt, frames_det):
         dets = dets or []
         g = [o for o in gts if o["in_region"] and o["label"] in veh and o["hits"] >= 100]
         for i, j in assign(m.cost(g, dets)):
             heading.append(heading_error_mod_pi(g[i]["yaw"], dets[j]["yaw"]))
-        for o in gts:
-            if o["label"] in veh and o["in_region"] and o["hits"] >= 30 and math.hypot(o.get("vx", 0), o.get("vy", 0)) < 0.1:
-                k = sum(1 for d in dets if _in_footprint(o, d["x"], d["y"], 0.3))
-                total += 1
-                split += k >= 2
-                s = per_object.setdefault(o["id"], [0, 0])
-                s[0] += k >= 2
-                s[1] += 1
     out["vehicle_heading_err_deg_median_100pts"] = math.degrees(float(np.median(heading))) if heading else None
-    out["parked_split_rate"] = split / total if total else None
-    seen = [s[0] / s[1] for s in per_object.values() if s[1] >= 10]
-    out["parked_split_worst_object"] = max(seen) if seen else None
-    out["parked_objects"] = len(seen)
+    (out["parked_split_rate"], out["parked_split_worst_object"], out["parked_objects"],
+     out["parked_objects_over_5pct"]) = split_rates(
+        frames_gt, frames_det, lambda o: o["label"] in veh and math.hypot(o.get("vx", 0), o.get("vy", 0)) < 0.1)
+    if frames_static and any(frames_static):
+        (out["hedge_split_rate"], out["hedge_split_worst_object"], out["hedge_objects"],
+         out["hedge_objects_over_5pct"]) = split_rates(frames_static, frames_det, lambda o: True)
     return out
 
 

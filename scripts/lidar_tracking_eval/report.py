@@ -45,11 +45,15 @@ def table(result, details, run, matcher):
     dt = details.get("detection_targets")
     if dt:
         lines.append("detection targets (within 2 m): vehicle recall <= 40 m %s (as vehicle %s, %d GT)  road users >= 30 pts %s (%d GT)  "
-                     "vehicle heading >= 100 pts %s deg  parked split rate %s (worst object %s, %d objects)"
+                     "vehicle heading >= 100 pts %s deg  parked split rate %s (worst object %s, %d objects, %d over 5%%)"
                      % (_fmt(dt["vehicle_recall_40m"]), _fmt(dt["vehicle_recall_40m_as_vehicle"]), dt["vehicle_gt_40m"],
                         _fmt(dt["road_user_recall_30pts"]), dt["road_user_gt_30pts"],
                         _fmt(dt["vehicle_heading_err_deg_median_100pts"], 1), _fmt(dt["parked_split_rate"]),
-                        _fmt(dt["parked_split_worst_object"]), dt["parked_objects"]))
+                        _fmt(dt["parked_split_worst_object"]), dt["parked_objects"], dt["parked_objects_over_5pct"]))
+        if "hedge_split_rate" in dt:
+            lines.append("  hedges (simulated, >= 30 pts): split rate %s (worst hedge %s, %d hedges, %d over 5%%)"
+                         % (_fmt(dt["hedge_split_rate"]), _fmt(dt["hedge_split_worst_object"]), dt["hedge_objects"],
+                            dt["hedge_objects_over_5pct"]))
     st = details["state"]
     lines.append("state of confirmed tracks vs %s truth (%d samples): speed RMSE %s m/s  velocity RMSE %s m/s  "
                  "yaw error median %s deg  yaw-rate RMSE %s rad/s"

@@ -171,6 +171,34 @@ TrackedObjectArray groundTruth(const std::vector<ObjectState>& objects, const Ob
   }
   return arr;
 }
+/// The static objects with ground truth (hedges) as a TrackedObjectArray: class unknown, id k
+/// for points labelled kHedgeLabelBase + k, hits from @p hits (keyed by point label).
+TrackedObjectArray staticGroundTruth(const sim::World& w, const std::map<uint32_t, uint32_t>& hits,
+                                     const std_msgs::Header& header)
+{
+  TrackedObjectArray arr;
+  arr.header = header;
+  for (const sim::StaticObject& o : w.staticObjects())
+  {
+    TrackedObject m;
+    m.id = o.id;
+    m.label = TrackedObject::CLASS_UNKNOWN;
+    m.label_confidence = 1.0f;
+    m.pose.position.x = o.x;
+    m.pose.position.y = o.y;
+    m.pose.position.z = o.z;
+    m.pose.orientation = yawQuat(o.yaw);
+    m.dimensions.x = o.length;
+    m.dimensions.y = o.width;
+    m.dimensions.z = o.height;
+    m.yaw = o.yaw;
+    auto it = hits.find(sim::kHedgeLabelBase + o.id);
+    m.hits = it == hits.end() ? 0u : it->second;
+    m.state = TrackedObject::STATE_CONFIRMED;
+    arr.objects.push_back(m);
+  }
+  return arr;
+}
 }  // namespace
 
 ScenarioStats writeScenarioBag(const ScenarioConfig& cfg, const std::string& path)
@@ -247,10 +275,12 @@ ScenarioStats writeScenarioBag(const ScenarioConfig& cfg, const std::string& pat
     world.shapesAt(t, &shapes);
     sim::SensorPose lp{ ego.planar.x, ego.planar.y, ego.z + lidar.mount_height, ego.planar.yaw };
     sim::simulateSweep(lidar, world, shapes, lp, rng, &points);
-    std::map<uint32_t, uint32_t> hits;
+    std::map<uint32_t, uint32_t> hits, static_hits;
     for (const sim::LidarPoint& p : points)
       if (p.label >= sim::kObjectLabelBase)
         ++hits[p.label - sim::kObjectLabelBase];
+      else if (p.label >= sim::kHedgeLabelBase)
+        ++static_hits[p.label];
     std_msgs::Header h;
     h.seq = k;
     h.stamp = st;
@@ -259,6 +289,8 @@ ScenarioStats writeScenarioBag(const ScenarioConfig& cfg, const std::string& pat
     total_points += points.size();
     h.frame_id = "odom";
     bag.write("/ground_truth/objects", st, groundTruth(world.objectsAt(t), ego, t, world, hits, h));
+    if (!world.staticObjects().empty())
+      bag.write("/ground_truth/static_objects", st, staticGroundTruth(world, static_hits, h));
     if (cfg.camera)
     {
       const double c = std::cos(ego.planar.yaw), s = std::sin(ego.planar.yaw);

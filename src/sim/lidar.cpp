@@ -22,6 +22,20 @@ std::vector<double> linspace(double a, double b, int n)
     v[i] = a + (b - a) * i / (n - 1);
   return v;
 }
+
+/// Uniform in [0, 1) from a ray's column, ring and hit distance (mm): the spread of foliage
+/// returns without a draw from the sweep's generator, whose stream every other return keeps.
+double rayHash01(int column, int ring, double t)
+{
+  uint64_t k = (static_cast<uint64_t>(column) << 40) ^ (static_cast<uint64_t>(ring) << 32) ^
+               static_cast<uint64_t>(std::llround(t * 1000.0));
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdULL;
+  k ^= k >> 33;
+  k *= 0xc4ceb9fe1a85ec53ULL;
+  k ^= k >> 33;
+  return static_cast<double>(k >> 11) * (1.0 / 9007199254740992.0);
+}
 }  // namespace
 
 LidarParams lidarPreset(const std::string& name)
@@ -126,7 +140,9 @@ void simulateSweep(const LidarParams& params, const World& world, const std::vec
         const double cos_inc = std::abs(h.nx * dx * cos_el[k] + h.ny * dy * cos_el[k] + h.nz * sin_el[k]);
         double inten = sf.reflectivity * (0.35 + 0.65 * cos_inc) + rng.gaussian(0.0, params.intensity_noise);
         inten = std::min(0.99, std::max(0.0, inten));
-        const double r = h.t / cos_el[k] + rng.gaussian(0.0, params.range_noise);
+        double r = h.t / cos_el[k] + rng.gaussian(0.0, params.range_noise);
+        if (sf.penetration > 0.0f)
+          r += sf.penetration * rayHash01(c, ring, h.t);
         points->push_back({ static_cast<float>(r * cos_el[k] * ca), static_cast<float>(r * cos_el[k] * sa),
                             static_cast<float>(head.z_offset + r * sin_el[k]), static_cast<float>(inten), ring,
                             sf.label });

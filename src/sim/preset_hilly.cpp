@@ -55,9 +55,12 @@ void buildHillyStreet(uint64_t seed, World* w)
   const std::vector<std::pair<double, double>> clear = { { 188, 198 } };  // around the crosswalk (u = x + 120)
   StreetSide up;
   up.side = 1;
-  up.building_setback = 3.0;  // front gardens with bushes
+  up.building_setback = 3.0;  // front gardens with bushes and hedges
+  up.hedge_probability = 0.7;
+  up.hedge_seed = seed * 7717 + 31;
   StreetSide down = up;
   down.side = -1;
+  down.hedge_seed = seed * 7717 + 32;
   furnishStreetSide(w, rng, 0, up, clear, &id);
   furnishStreetSide(w, rng, 0, down, clear, &id);
 }

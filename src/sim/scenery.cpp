@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace lidar_tracking
 {
@@ -86,6 +87,35 @@ void addBush(World* w, Rng& rng, double x, double y)
                              rng.uniform(0, M_PI), leaves));
 }
 
+void addHedge(World* w, Rng& rng, double x0, double y0, double x1, double y1, double depth, double height)
+{
+  const uint32_t id = static_cast<uint32_t>(w->staticObjects().size());
+  if (id >= kObjectLabelBase - kHedgeLabelBase)
+    throw std::runtime_error("addHedge: more than 500 hedges in one world");
+  Surface leaves{ kHedgeLabelBase + id, 0.17f, 45, static_cast<uint8_t>(rng.uniform(85, 115)), 40 };
+  leaves.penetration = 0.35f;
+  const uint32_t s = w->addSurface(leaves);
+  const double len = std::hypot(x1 - x0, y1 - y0), yaw = std::atan2(y1 - y0, x1 - x0);
+  const int segments = std::max(1, static_cast<int>(std::ceil(len / 3.0)));
+  const double seg = len / segments;
+  for (int k = 0; k < segments; ++k)
+  {
+    const double f = (k + 0.5) / segments;
+    const double cx = x0 + f * (x1 - x0), cy = y0 + f * (y1 - y0);
+    const double zg = w->terrain.height(cx, cy);
+    // Overlapping by 2 cm: no seam shows between the segments.
+    w->addStatic(makeBox(cx, cy, yaw, seg + 0.02, depth, groundUnder(*w, cx, cy, 0.5 * seg) - 0.2,
+                         zg + height * rng.uniform(0.97, 1.03), s));
+  }
+  StaticObject gt;
+  gt.id = id;
+  gt.kind = "hedge";
+  gt.x = 0.5 * (x0 + x1), gt.y = 0.5 * (y0 + y1), gt.yaw = yaw;
+  gt.length = len, gt.width = depth, gt.height = height;
+  gt.z = w->terrain.height(gt.x, gt.y) + 0.5 * height;
+  w->addStaticObject(gt);
+}
+
 void furnishStreetSide(World* w, Rng& rng, int road_index, const StreetSide& side,
                        const std::vector<std::pair<double, double>>& keep_clear, uint32_t* next_id)
 {
@@ -100,6 +130,7 @@ void furnishStreetSide(World* w, Rng& rng, int road_index, const StreetSide& sid
   };
   double x, y;
   const double curb = r.half_width;
+  Rng hedge_rng(side.hedge_seed);
   if (side.buildings)
   {
     for (double u = rng.uniform(0, 6); u < len;)
@@ -114,6 +145,18 @@ void furnishStreetSide(World* w, Rng& rng, int road_index, const StreetSide& sid
         {
           at(u + rng.uniform(1, blen - 1), curb + r.sidewalk_width + 0.5 * side.building_setback, &x, &y);
           addBush(w, rng, x, y);
+        }
+        // A hedge along the garden's front, a gateway left open at one end.
+        if (side.hedge_probability > 0.0 && hedge_rng.bernoulli(side.hedge_probability) && blen > 6.0)
+        {
+          const double depth = hedge_rng.uniform(0.6, 1.0), height = hedge_rng.uniform(1.0, 1.7);
+          const double gate = hedge_rng.uniform(1.2, 2.5), v = curb + r.sidewalk_width + 0.1 + 0.5 * depth;
+          const bool gate_first = hedge_rng.bernoulli(0.5);
+          const double u0 = u + 0.3 + (gate_first ? gate : 0.0), u1 = u + blen - 0.3 - (gate_first ? 0.0 : gate);
+          double x1, y1;
+          at(u0, v, &x, &y);
+          at(u1, v, &x1, &y1);
+          addHedge(w, hedge_rng, x, y, x1, y1, depth, height);
         }
       }
       u += blen + gap;

@@ -108,3 +108,24 @@ def test_vehicle_state_and_detection_targets():
     assert dt["parked_split_rate"] == pytest.approx(1.0)
     gt[0][2]["hits"] = 10  # below the 30 points of the split statistic
     assert metrics.detection_targets(gt, det)["parked_split_rate"] is None
+    assert "hedge_split_rate" not in dt  # no static ground truth, no hedge figures
+
+
+def test_hedge_split_rates():
+    # A 12 m hedge along x, seen in 20 sweeps: whole in 15, in two pieces in 4, in three in one.
+    # A second hedge seen in 5 sweeps only counts for the rate, not as an object; one sweep with
+    # 20 points does not count at all.
+    hedge = lambda i, x, hits=200: obj(i, x, 8.0, label=0, l=12.0, w=0.8, vx=0.0, hits=hits)
+    static = [[hedge(0, 0.0)] for _ in range(20)] + [[hedge(1, 40.0)] for _ in range(5)] + [[hedge(0, 0.0, hits=20)]]
+    whole = [obj(30, 0.2, 8.1, label=0)]
+    two = [obj(30, -3.0, 8.0, label=0), obj(31, 3.5, 8.2, label=1)]
+    three = two + [obj(32, 5.9, 8.0, label=0)]
+    det = [whole] * 15 + [two] * 4 + [three] + [[obj(33, 38.0, 8.0), obj(34, 43.0, 8.0)]] * 5 + [two]
+    dt = metrics.detection_targets([[] for _ in static], det, frames_static=static)
+    assert dt["hedge_split_rate"] == pytest.approx(10 / 25)
+    assert dt["hedge_split_worst_object"] == pytest.approx(5 / 20)
+    assert dt["hedge_objects"] == 1 and dt["hedge_objects_over_5pct"] == 1
+    # A detection beside the hedge (more than 0.3 m off its footprint) is not on it.
+    det[15] = [obj(30, -3.0, 8.0, label=0), obj(31, 3.5, 9.8, label=1)]
+    assert metrics.detection_targets([[] for _ in static], det, frames_static=static)["hedge_split_rate"] == \
+        pytest.approx(9 / 25)

@@ -20,6 +20,7 @@
 #include "lidar_tracking/ros/scenario_bag_writer.h"
 #include "lidar_tracking/sim/actors.h"
 #include "lidar_tracking/sim/lidar.h"
+#include "lidar_tracking/sim/scenery.h"
 
 using namespace lidar_tracking;
 
@@ -256,4 +257,91 @@ TEST(SimOcclusion, WallHidesPedestrianCompletely)
   Bench open;
   sim::addParked(&open.world, open.rng, sim::ActorKind::Pedestrian, 7, 12, 0.5, 0);
   EXPECT_GT(open.sweep(&pts)[1007], 50);
+}
+
+TEST(SimHedge, FoliageReturnsSpreadInDepthAndCarryTheHedgesLabel)
+{
+  Bench b;
+  sim::addHedge(&b.world, b.rng, 8, -6, 8, 6, 0.8, 1.4);  // across the x axis, 7.6 to 8.4 m away
+  const uint32_t wall = b.world.addSurface({ 2, 0.3f, 150, 150, 150 });
+  b.world.addStatic(sim::makeBox(-8, 0, 0, 0.8, 12, -0.1, 1.4, wall));  // the same box, hard
+  ASSERT_EQ(b.world.staticObjects().size(), 1u);
+  const sim::StaticObject& gt = b.world.staticObjects()[0];
+  EXPECT_EQ(gt.id, 0u);
+  EXPECT_NEAR(gt.x, 8.0, 1e-9);
+  EXPECT_NEAR(gt.length, 12.0, 1e-9);
+  EXPECT_NEAR(gt.width, 0.8, 1e-9);
+  std::vector<sim::LidarPoint> pts;
+  auto n = b.sweep(&pts);
+  EXPECT_GT(n[sim::kHedgeLabelBase], 1000);
+  // Depth of the returns into each box's sensor-facing side (|x| from 7.6 m), below its top.
+  double sum[2] = { 0, 0 }, sq[2] = { 0, 0 }, count[2] = { 0, 0 };
+  for (const auto& p : pts)
+  {
+    const int k = p.label == sim::kHedgeLabelBase ? 0 : (p.label == 2 ? 1 : -1);
+    if (k < 0 || p.z + b.lidar.mount_height > 1.2 || std::abs(p.y) > 5.5)
+      continue;
+    const double depth = std::abs(p.x) - 7.6;
+    EXPECT_GT(depth, -1e-3);
+    EXPECT_LT(depth, 0.8 + 1e-3) << "a return beyond the hedge";
+    sum[k] += depth, sq[k] += depth * depth, ++count[k];
+  }
+  ASSERT_GT(count[0], 300);
+  ASSERT_GT(count[1], 300);
+  const double sd_hedge = std::sqrt(sq[0] / count[0] - std::pow(sum[0] / count[0], 2));
+  const double sd_wall = std::sqrt(sq[1] / count[1] - std::pow(sum[1] / count[1], 2));
+  EXPECT_GT(sd_hedge, 0.07);  // uniform over 0.35 m: 0.10
+  EXPECT_LT(sd_wall, 0.01);
+}
+
+TEST(SimHedge, HillyStreetBagHasHedgeGroundTruthWithTheirPointCounts)
+{
+  ScenarioConfig cfg;
+  cfg.preset = "hilly_street";
+  cfg.duration = 0.3;
+  cfg.camera = false;
+  const std::string path = tmpPath("hedges");
+  writeScenarioBag(cfg, path);
+  rosbag::Bag bag(path, rosbag::bagmode::Read);
+  std::map<uint64_t, uint32_t> labelled, counted;
+  size_t hedges = 0;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag))
+  {
+    if (auto pc = m.instantiate<sensor_msgs::PointCloud2>())
+    {
+      uint32_t off = 0;
+      for (const auto& f : pc->fields)
+        if (f.name == "label")
+          off = f.offset;
+      ASSERT_GT(off, 0u);
+      for (size_t i = 0; i < pc->width; ++i)
+      {
+        uint32_t label;
+        std::memcpy(&label, &pc->data[i * pc->point_step + off], 4);
+        labelled[pc->header.stamp.toNSec()] += label >= sim::kHedgeLabelBase && label < sim::kObjectLabelBase;
+      }
+    }
+    if (m.getTopic() == "/ground_truth/static_objects")
+    {
+      auto arr = m.instantiate<TrackedObjectArray>();
+      ASSERT_TRUE(arr);
+      hedges = arr->objects.size();
+      for (const TrackedObject& o : arr->objects)
+      {
+        EXPECT_EQ(o.label, TrackedObject::CLASS_UNKNOWN);
+        EXPECT_GT(o.dimensions.x, 3.0);
+        EXPECT_LT(o.dimensions.y, 1.01);
+        counted[arr->header.stamp.toNSec()] += o.hits;
+      }
+    }
+  }
+  bag.close();
+  std::remove(path.c_str());
+  EXPECT_GT(hedges, 10u);
+  ASSERT_EQ(labelled.size(), 3u);
+  for (const auto& kv : labelled)
+  {
+    EXPECT_GT(kv.second, 100u);
+    EXPECT_EQ(counted[kv.first], kv.second);
+  }
 }

@@ -27,6 +27,14 @@ void addTree(World* w, Rng& rng, double x, double y);
 /// @brief Bush: a low ellipsoid.
 void addBush(World* w, Rng& rng, double x, double y);
 
+/**
+ * @brief Trimmed hedge along (x0, y0) -> (x1, y1): foliage (returns up to 0.35 m deep into it)
+ * in segments of at most 3 m that follow the ground, with its own label and ground truth
+ * (World::staticObjects()) so that the evaluation can tell whether it is split into several
+ * boxes. At most 500 hedges per world (labels 500-999).
+ */
+void addHedge(World* w, Rng& rng, double x0, double y0, double x1, double y1, double depth, double height);
+
 /// @brief How to line one side of a road.
 struct StreetSide
 {
@@ -37,6 +45,11 @@ struct StreetSide
   bool parked = true;              ///< parked cars along the curb
   double parking_offset = 4.5;     ///< centre line to parked car centre, m
   double building_setback = 1.0;   ///< behind the sidewalk, m
+  /// Share of building lots with a hedge along the front of the garden (behind the sidewalk).
+  /// Hedges draw from their own generator, seeded with hedge_seed, so that adding them leaves
+  /// the rest of the street as it was.
+  double hedge_probability = 0.0;
+  uint64_t hedge_seed = 0;
 };
 
 /**

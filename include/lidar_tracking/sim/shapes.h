@@ -23,9 +23,12 @@ namespace sim
 /// @brief What a ray can hit: label for the lidar point plus appearance.
 struct Surface
 {
-  uint32_t label = 0;         ///< PointLabel value (1 ground, 2 static, 1000 + id road user)
+  uint32_t label = 0;         ///< PointLabel value (1 ground, 2 static, 500 + k hedge, 1000 + id road user)
   float reflectivity = 0.2f;  ///< lidar intensity at normal incidence, in [0, 1]
   uint8_t r = 128, g = 128, b = 128;  ///< colour for the camera
+  /// Foliage: a return comes from up to this far (m) beyond the outer surface along the beam,
+  /// spread evenly over the rays (0 = a hard surface).
+  float penetration = 0.0f;
 };
 
 /// @brief Kinds of primitive.

@@ -26,6 +26,7 @@ namespace sim
 /// library needs no PCL headers).
 constexpr uint32_t kGroundLabel = 1;
 constexpr uint32_t kStaticLabel = 2;
+constexpr uint32_t kHedgeLabelBase = 500;  ///< 500 + k: static object k (hedges), up to 999
 constexpr uint32_t kObjectLabelBase = 1000;
 
 /// @brief Object classes, same values as TrackedObject::CLASS_*.
@@ -36,6 +37,16 @@ enum ObjectClass : uint8_t
   kBus = 3,
   kCyclist = 4,
   kPedestrian = 5
+};
+
+/// @brief Ground truth of a static object whose points carry their own label (a hedge): its
+/// box in the world frame. Static structure otherwise has no ground truth.
+struct StaticObject
+{
+  uint32_t id = 0;  ///< its points' label is kHedgeLabelBase + id
+  std::string kind;
+  double x = 0, y = 0, z = 0, yaw = 0;  ///< box centre, heading of its length
+  double length = 0, width = 0, height = 0;
 };
 
 /// @brief A road user: shapes in its own frame plus a trajectory and a lifetime.
@@ -74,6 +85,8 @@ public:
   uint32_t addSurface(const Surface& s);
   /// @brief Add static structure (label 2 surfaces).
   void addStatic(const Shape& s) { static_shapes_.push_back(s); }
+  /// @brief Record the ground truth of a static object (its shapes are added with addStatic).
+  void addStaticObject(const StaticObject& o) { static_objects_.push_back(o); }
   /// @brief Add a road user; computes its box. Its part surfaces must carry label 1000 + id.
   void addRoadUser(RoadUser user);
   /// @brief Set the ego trajectory (the ego is not rendered: it carries the sensors).
@@ -90,11 +103,13 @@ public:
   const std::vector<Surface>& surfaces() const { return surfaces_; }
   const std::vector<RoadUser>& roadUsers() const { return users_; }
   const std::vector<Shape>& staticShapes() const { return static_shapes_; }
+  const std::vector<StaticObject>& staticObjects() const { return static_objects_; }
 
 private:
   ObjectState stateOf(const Trajectory& traj, double t) const;
   std::vector<Surface> surfaces_;
   std::vector<Shape> static_shapes_;
+  std::vector<StaticObject> static_objects_;
   std::vector<RoadUser> users_;
   Trajectory ego_{ Path(0, 0, 0), SpeedProfile(0) };
 };

@@ -260,26 +260,68 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
   return parts;
 }
 
+/// Every fitted box, single or joined, stands on the ground (when known) before it is classified.
+ClassifiedBox classifiedBox(FittedBox box, const ClassifierConfig& cfg, const GroundHeightGrid* ground)
+{
+  ClassifiedBox b;
+  b.box = std::move(box);
+  const FittedBox own = b.box;  // heights of its points alone
+  if (ground)
+    standOnGround(b.box, *ground, cfg.ground_search_radius, cfg.ground_fallback_radius);
+  b.label = classify(b.box, cfg, b.confidence);
+  // Ground from the wide fallback search may lie off the object's own (a slope, a kerb): the
+  // box keeps a class only when its points alone give the same one.
+  float own_confidence;
+  if (b.box.ground_far && b.label != kClassUnknown && classify(own, cfg, own_confidence) != b.label)
+    b.label = kClassUnknown, b.confidence = 0.0f;
+  return b;
+}
+
+/// A footprint as seen from the sensor (the cloud's origin): the bearing of its bounding box's
+/// centre, its vertices' bearings relative to that (lo <= 0 <= hi) and their ranges (near, far).
+struct Sight
+{
+  float centre = 0.0f, lo = 0.0f, hi = 0.0f, near = 0.0f, far = 0.0f;
+};
+
+Sight sightOf(const FittedBox& box, const Extent& ext)
+{
+  Sight v;
+  const Eigen::Vector2f c = 0.5f * (ext.lo + ext.hi);
+  v.centre = std::atan2(c.y(), c.x());
+  v.near = std::numeric_limits<float>::max();
+  for (const auto& p : box.footprint)
+  {
+    const float d = std::remainder(std::atan2(p.y(), p.x()) - v.centre, 2.0f * static_cast<float>(M_PI));
+    v.lo = std::min(v.lo, d), v.hi = std::max(v.hi, d);
+    v.near = std::min(v.near, p.norm()), v.far = std::max(v.far, p.norm());
+  }
+  return v;
+}
+
+/// Keeps the groups that are roots of @p sets (points in @p members, boxes in @p out), in order
+/// of their smallest point index (clusters come ordered by it and a root is its set's smallest
+/// cluster index): their points into @p clusters, their boxes in @p out.
+void keepRoots(DisjointSet& sets, Clusters& members, std::vector<ClassifiedBox>& out, Clusters& clusters)
+{
+  Clusters kept_clusters;
+  std::vector<ClassifiedBox> kept_out;
+  for (std::size_t i = 0; i < members.size(); ++i)
+    if (sets.find(static_cast<int>(i)) == static_cast<int>(i))
+    {
+      kept_clusters.push_back(std::move(members[i]));
+      kept_out.push_back(std::move(out[i]));
+    }
+  clusters = std::move(kept_clusters);
+  out = std::move(kept_out);
+}
+
 /// Boxes for every cluster, then the joining of fragments (see detectObjects).
 void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
                    float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor,
                    const GroundHeightGrid* ground)
 {
-  // Every fitted box, single or joined, stands on the ground (when known) before it is classified.
-  const auto classified = [&](FittedBox box) {
-    ClassifiedBox b;
-    b.box = std::move(box);
-    const FittedBox own = b.box;  // heights of its points alone
-    if (ground)
-      standOnGround(b.box, *ground, cfg.ground_search_radius, cfg.ground_fallback_radius);
-    b.label = classify(b.box, cfg, b.confidence);
-    // Ground from the wide fallback search may lie off the object's own (a slope, a kerb): the
-    // box keeps a class only when its points alone give the same one.
-    float own_confidence;
-    if (b.box.ground_far && b.label != kClassUnknown && classify(own, cfg, own_confidence) != b.label)
-      b.label = kClassUnknown, b.confidence = 0.0f;
-    return b;
-  };
+  const auto classified = [&](FittedBox box) { return classifiedBox(std::move(box), cfg, ground); };
   std::size_t n = clusters.size();
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -346,35 +388,18 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   }
   const bool shadow_joins = cfg.join_unknown_fragments && cfg.merge_gap_shadow > 0.0f;
   const auto isUnknown = [&](std::size_t i) { return out[i].label == kClassUnknown; };
-  // A footprint as seen from the sensor: the bearing of its centre, its vertices' bearings
-  // relative to that (lo, hi) and their ranges (near, far). Computed on demand, once per box.
-  struct Sight
-  {
-    bool known = false;
-    float centre = 0.0f, lo = 0.0f, hi = 0.0f, near = 0.0f, far = 0.0f;
-  };
+  // Sights computed on demand, once per box.
   std::vector<Sight> sights(n);
-  const auto sightOf = [&](std::size_t i) -> const Sight& {
-    Sight& v = sights[i];
-    if (!v.known)
-    {
-      const Eigen::Vector2f c = 0.5f * (ext[i].lo + ext[i].hi);
-      v.centre = std::atan2(c.y(), c.x());
-      v.near = std::numeric_limits<float>::max();
-      for (const auto& p : out[i].box.footprint)
-      {
-        const float d = std::remainder(std::atan2(p.y(), p.x()) - v.centre, 2.0f * static_cast<float>(M_PI));
-        v.lo = std::min(v.lo, d), v.hi = std::max(v.hi, d);
-        v.near = std::min(v.near, p.norm()), v.far = std::max(v.far, p.norm());
-      }
-      v.known = true;
-    }
-    return v;
+  std::vector<char> sight_known(n, 0);
+  const auto sightAt = [&](std::size_t i) -> const Sight& {
+    if (!sight_known[i])
+      sights[i] = sightOf(out[i].box, ext[i]), sight_known[i] = 1;
+    return sights[i];
   };
   // One of a and b lies wholly beyond the other (its nearest footprint vertex no nearer than the
   // other's farthest) and at least half inside the other's bearing interval.
   const auto inShadow = [&](std::size_t a, std::size_t b) {
-    const Sight &sa = sightOf(a), &sb = sightOf(b);
+    const Sight &sa = sightAt(a), &sb = sightAt(b);
     const bool a_nearer = sa.far <= sb.near;
     if (!a_nearer && sb.far > sa.near)  // neither lies beyond the other
       return false;
@@ -496,23 +521,207 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     members[root] = std::move(joined);
     out[root] = std::move(merged);
   }
-  // Surviving groups in order of their smallest point index (the roots: clusters come ordered
-  // by smallest point index and a root is its set's smallest cluster index).
-  Clusters merged_clusters;
-  std::vector<ClassifiedBox> merged_out;
-  for (std::size_t i = 0; i < n; ++i)
-    if (sets.find(static_cast<int>(i)) == static_cast<int>(i))
-    {
-      merged_clusters.push_back(std::move(members[i]));
-      merged_out.push_back(std::move(out[i]));
-    }
-  clusters = std::move(merged_clusters);
-  out = std::move(merged_out);
+  keepRoots(sets, members, out, clusters);
 }
 }  // namespace
 
 namespace
 {
+/// Line joins (ClassifierConfig::line_join_max_gap): pieces this far off each other's axis, with
+/// tops this close, along axes this parallel (when both are long enough to have one) are one line.
+constexpr float kLineMaxOffset = 0.5f;
+constexpr float kLineMaxTopStep = 0.4f;
+constexpr float kLineMaxSlope = 0.15f;  ///< and the tops' step may grow by this per metre between centres (a hill)
+constexpr float kLineMaxAngle = 8.0f * static_cast<float>(M_PI) / 180.0f;
+constexpr float kLineAxisMinLength = 1.5f;
+/// A line piece is at least this long (m): a car's sliver (a pillar, a mirror) is shorter.
+constexpr float kLinePieceMinLength = 1.0f;
+/// A gap up to this long needs no occluder; an occluder lies this far off the line at least.
+constexpr float kLineTouch = 0.3f;
+constexpr float kLineOccluderOffset = 1.0f;
+/// An occluder's outline is taken this much wider than its returns on either side (rad; 0.2
+/// deg, about a spinning lidar's azimuth step): its edge lies between its last return and the
+/// next ray's.
+constexpr float kLineBearingMargin = 0.2f * static_cast<float>(M_PI) / 180.0f;
+
+/// A line joined to a person-sized piece is at least this long (m), as is one that absorbs
+/// small fragments (absorbSlivers).
+constexpr float kLineMinLengthForPerson = 3.0f;
+/// absorbSlivers: a line takes fragments whose centre is at most this far off its box (m).
+constexpr float kLineAbsorbMargin = 0.3f;
+
+/// A thin, elongated box: a piece of a hedge, a fence or a wall. A person-sized box (a short
+/// stretch of hedge seen between two parked cars has a cyclist's size) needs only to be half as
+/// long again as it is wide, and joins only a line of another class kLineMinLengthForPerson long.
+bool isLinePiece(const ClassifiedBox& b, const ClassifierConfig& cfg)
+{
+  const Eigen::Vector3f& d = b.box.dimensions;
+  return d.y() <= cfg.line_join_max_width && d.x() >= std::max((isPersonClass(b.label) ? 1.5f : 2.0f) * d.y(), kLinePieceMinLength);
+}
+
+/// Line pieces @p a and @p b may join (a person-sized one only to a long line of another class).
+bool mayJoinLine(const ClassifiedBox& a, const ClassifiedBox& b)
+{
+  const bool pa = isPersonClass(a.label), pb = isPersonClass(b.label);
+  return !(pa && pb) && (!pa || b.box.dimensions.x() >= kLineMinLengthForPerson) &&
+         (!pb || a.box.dimensions.x() >= kLineMinLengthForPerson);
+}
+
+/**
+ * Two line pieces on one line: a's axis (a the longer) carries b within kLineMaxOffset, their
+ * tops within kLineMaxTopStep. Returns the gap between their footprints along that axis
+ * (negative: overlapping) with its ends in @p g0, @p g1, or NaN when they are not on one line.
+ */
+float lineGap(const FittedBox& a, const FittedBox& b, Eigen::Vector2f& g0, Eigen::Vector2f& g1)
+{
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (a.dimensions.x() >= kLineAxisMinLength && b.dimensions.x() >= kLineAxisMinLength &&
+      std::fabs(std::remainder(a.yaw - b.yaw, static_cast<float>(M_PI))) > kLineMaxAngle)
+    return nan;
+  const Eigen::Vector2f c = a.center.head<2>(), u(std::cos(a.yaw), std::sin(a.yaw)), nrm(-u.y(), u.x());
+  const Eigen::Vector2f d = b.center.head<2>() - c;
+  if (std::fabs(nrm.dot(d)) > kLineMaxOffset ||
+      std::fabs((a.min_z + a.dimensions.z()) - (b.min_z + b.dimensions.z())) > kLineMaxTopStep + kLineMaxSlope * d.norm())
+    return nan;
+  const auto span = [&](const FittedBox& f, float& lo, float& hi) {
+    lo = std::numeric_limits<float>::max(), hi = -lo;
+    for (const auto& v : f.footprint)
+      lo = std::min(lo, u.dot(v - c)), hi = std::max(hi, u.dot(v - c));
+  };
+  float a0, a1, b0, b1;
+  span(a, a0, a1);
+  span(b, b0, b1);
+  if (b0 - a1 >= a0 - b1)
+  {
+    g0 = c + a1 * u, g1 = c + b0 * u;
+    return b0 - a1;
+  }
+  g0 = c + b1 * u, g1 = c + a0 * u;
+  return a0 - b1;
+}
+
+/**
+ * The gap between line pieces @p ra and @p rb (roots of @p sets) from @p g0 to @p g1 on
+ * @p line's axis is hidden from the sensor: the bearings of the gap on the line's near face
+ * (half its width towards the sensor, where a return would come from) are covered, but for a
+ * tenth of them at either end, by the union of the bearing intervals (widened by
+ * kLineBearingMargin) of other boxes that lie nearer than the gap less 0.5 m and at least
+ * kLineOccluderOffset off the line's axis. Boxes on
+ * the line do not count: seen along a row of parked cars, the gap between two lies in the
+ * nearer ones' own shadow, which says nothing.
+ */
+bool gapHidden(const std::vector<ClassifiedBox>& out, const std::vector<Sight>& sights, DisjointSet& sets, int ra,
+               int rb, const FittedBox& line, const Eigen::Vector2f& g0, const Eigen::Vector2f& g1)
+{
+  const Eigen::Vector2f c = line.center.head<2>(), u(std::cos(line.yaw), std::sin(line.yaw)), nrm(-u.y(), u.x());
+  const Eigen::Vector2f toward = (nrm.dot(c) > 0.0f ? -nrm : nrm) * (0.5f * line.dimensions.y());
+  const Eigen::Vector2f p0 = g0 + toward, p1 = g1 + toward;
+  const float two_pi = 2.0f * static_cast<float>(M_PI);
+  const float ref = std::atan2(p0.y(), p0.x());  // bearings relative to the gap's first end
+  float lo = 0.0f, hi = std::remainder(std::atan2(p1.y(), p1.x()) - ref, two_pi);
+  if (hi < lo)
+    std::swap(lo, hi);
+  const float range = std::min(p0.norm(), p1.norm());
+  const float margin = 0.1f * (hi - lo);
+  lo += margin, hi -= margin;
+  std::vector<std::pair<float, float>> cover;
+  for (std::size_t o = 0; o < out.size(); ++o)
+  {
+    const int ro = sets.find(static_cast<int>(o));
+    if (ro == ra || ro == rb || !(sights[o].near < range - 0.5f) ||
+        std::fabs(nrm.dot(out[o].box.center.head<2>() - c)) < kLineOccluderOffset)
+      continue;
+    // An occluder's outline reaches up to an azimuth step beyond its outermost returns.
+    const float shift = std::remainder(sights[o].centre - ref, two_pi);
+    const float o_lo = shift + sights[o].lo - kLineBearingMargin, o_hi = shift + sights[o].hi + kLineBearingMargin;
+    if (o_hi >= lo && o_lo <= hi)
+      cover.emplace_back(o_lo, o_hi);
+  }
+  std::sort(cover.begin(), cover.end());
+  float reached = lo;
+  for (const auto& iv : cover)
+  {
+    if (iv.first > reached)
+      return false;
+    reached = std::max(reached, iv.second);
+    if (reached >= hi)
+      return true;
+  }
+  return reached >= hi;
+}
+
+/**
+ * A hedge, a fence or a wall seen behind parked cars, trees and poles is cut into pieces along
+ * its line, each a box of its own (and some of car size). Two line pieces (isLinePiece,
+ * mayJoinLine) on one line (lineGap) join when the gap between them is at most
+ * cfg.line_join_max_gap and hidden from the sensor (gapHidden); gaps up to kLineTouch need no
+ * occluder. The joined box is fitted and classified again and must still be a line piece, not
+ * a person. Pairs are tried closest first; see detectObjects.
+ */
+void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
+                       std::vector<ClassifiedBox>& out, const GroundHeightGrid* ground)
+{
+  const std::size_t n = out.size();
+  if (!(cfg.line_join_max_gap > 0.0f) || n < 2)
+    return;
+  std::vector<int> pieces;
+  for (std::size_t i = 0; i < n; ++i)
+    if (isLinePiece(out[i], cfg))
+      pieces.push_back(static_cast<int>(i));
+  if (pieces.size() < 2)
+    return;
+  std::vector<Sight> sights(n);
+  for (std::size_t i = 0; i < n; ++i)
+    sights[i] = sightOf(out[i].box, extentOf(out[i].box));
+  struct Pair
+  {
+    float gap;
+    int a, b;
+  };
+  std::vector<Pair> pairs;
+  Eigen::Vector2f g0, g1;
+  for (std::size_t x = 0; x < pieces.size(); ++x)
+    for (std::size_t y = x + 1; y < pieces.size(); ++y)
+    {
+      const int a = pieces[x], b = pieces[y];
+      if (!mayJoinLine(out[a], out[b]))
+        continue;
+      const bool a_longer = out[a].box.dimensions.x() >= out[b].box.dimensions.x();
+      const float gap = lineGap(out[a_longer ? a : b].box, out[a_longer ? b : a].box, g0, g1);
+      if (gap <= cfg.line_join_max_gap)  // false for NaN
+        pairs.push_back({ gap, a, b });
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& p, const Pair& q) {
+    return p.gap < q.gap || (p.gap == q.gap && (p.a < q.a || (p.a == q.a && p.b < q.b)));
+  });
+  DisjointSet sets(n);
+  Clusters members(std::move(clusters));
+  for (const Pair& p : pairs)
+  {
+    const int ra = sets.find(p.a), rb = sets.find(p.b);
+    if (ra == rb || !mayJoinLine(out[ra], out[rb]))
+      continue;
+    const bool a_longer = out[ra].box.dimensions.x() >= out[rb].box.dimensions.x();
+    const FittedBox& line = out[a_longer ? ra : rb].box;
+    const float gap = lineGap(line, out[a_longer ? rb : ra].box, g0, g1);
+    if (!(gap <= cfg.line_join_max_gap))
+      continue;
+    if (gap > kLineTouch && !gapHidden(out, sights, sets, ra, rb, line, g0, g1))
+      continue;
+    std::vector<int> joined(members[ra].size() + members[rb].size());
+    std::merge(members[ra].begin(), members[ra].end(), members[rb].begin(), members[rb].end(), joined.begin());
+    ClassifiedBox merged = classifiedBox(
+        detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg), cfg, ground);
+    if (!isLinePiece(merged, cfg) || isPersonClass(merged.label))
+      continue;
+    sets.unite(ra, rb);
+    const int root = sets.find(ra);
+    members[root] = std::move(joined);
+    out[root] = std::move(merged);
+  }
+  keepRoots(sets, members, out, clusters);
+}
+
 /**
  * Small unknown fragments (at most absorb_max_points points, no side longer than
  * absorb_max_extent) whose centre lies within absorb_margin of a vehicle box, at heights that
@@ -524,11 +733,16 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
 {
   if (!(cfg.absorb_margin > 0.0f))
     return;
-  std::vector<int> vehicles;
+  // Vehicles take fragments within absorb_margin; long unknown lines (a hedge) those within
+  // kLineAbsorbMargin, on the line rather than beside it.
+  std::vector<std::pair<int, float>> targets;
   for (std::size_t i = 0; i < out.size(); ++i)
     if (isVehicleClass(out[i].label))
-      vehicles.push_back(static_cast<int>(i));
-  if (vehicles.empty())
+      targets.emplace_back(static_cast<int>(i), cfg.absorb_margin);
+    else if (cfg.line_join_max_gap > 0.0f && out[i].label == kClassUnknown && isLinePiece(out[i], cfg) &&
+             out[i].box.dimensions.x() >= kLineMinLengthForPerson)
+      targets.emplace_back(static_cast<int>(i), std::min(cfg.absorb_margin, kLineAbsorbMargin));
+  if (targets.empty())
     return;
   std::vector<char> gone(out.size(), 0);
   for (std::size_t i = 0; i < out.size(); ++i)
@@ -539,8 +753,10 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
       continue;
     int best = -1;
     float best_d = std::numeric_limits<float>::max();
-    for (int v : vehicles)
+    for (const auto& [v, margin] : targets)
     {
+      if (v == static_cast<int>(i))
+        continue;
       const FittedBox& b = out[v].box;
       const float c = std::cos(b.yaw), s = std::sin(b.yaw);
       const Eigen::Vector2f d = f.center.head<2>() - b.center.head<2>();
@@ -549,7 +765,7 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
       const float outside = std::hypot(std::max(u, 0.0f), std::max(w, 0.0f));
       const float z_lo = b.center.z() - 0.5f * b.dimensions.z(), z_hi = b.center.z() + 0.5f * b.dimensions.z();
       const float fz_lo = f.center.z() - 0.5f * f.dimensions.z(), fz_hi = f.center.z() + 0.5f * f.dimensions.z();
-      if (outside <= cfg.absorb_margin && fz_lo <= z_hi && fz_hi >= z_lo && outside < best_d)
+      if (outside <= margin && fz_lo <= z_hi && fz_hi >= z_lo && outside < best_d)
         best = v, best_d = outside;
     }
     if (best < 0)
@@ -664,6 +880,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
                    const GroundHeightGrid* ground)
 {
   joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor, ground);
+  joinOccludedLines(cloud, clusters, cfg, angle_step_deg, out, ground);
   for (ClassifiedBox& b : out)
     endFaceToCar(b, cfg) || grazingSideToCar(b, cfg);
   absorbSlivers(clusters, cfg, out);

@@ -60,6 +60,8 @@ private:
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
+    classifier_.line_join_max_gap = paramFloat(pnh, "line_join_max_gap", classifier_.line_join_max_gap);
+    classifier_.line_join_max_width = paramFloat(pnh, "line_join_max_width", classifier_.line_join_max_width);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = paramFloat(pnh, "vehicle_base_max_length", classifier_.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
@@ -101,6 +103,8 @@ private:
     nonNegative("ground_search_radius", classifier_.ground_search_radius, defaults.ground_search_radius, "");
     nonNegative("ground_fallback_radius", classifier_.ground_fallback_radius, defaults.ground_fallback_radius, " (0 = none)");
     nonNegative("merge_gap_shadow", classifier_.merge_gap_shadow, defaults.merge_gap_shadow, " (0 = off)");
+    nonNegative("line_join_max_gap", classifier_.line_join_max_gap, defaults.line_join_max_gap, " (0 = off)");
+    nonNegative("line_join_max_width", classifier_.line_join_max_width, defaults.line_join_max_width, "");
     nonNegative("person_fov_margin_deg", classifier_.person_fov_margin_deg, defaults.person_fov_margin_deg, " (0 = off)");
     nonNegative("person_group_min_dip", classifier_.person_group_min_dip, defaults.person_group_min_dip, " (0 = off)");
     int queue = 10;
@@ -205,6 +209,8 @@ private:
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
+    classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);
+    classifier_.line_join_max_width = static_cast<float>(c.line_join_max_width);
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = static_cast<float>(c.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);

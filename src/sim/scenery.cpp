@@ -79,12 +79,18 @@ void addTree(World* w, Rng& rng, double x, double y)
   w->addStatic(makeEllipsoid(x, y, z + trunk + 0.8 * rz, rx, rx * rng.uniform(0.85, 1.0), rz, rng.uniform(0, M_PI), leaves));
 }
 
-void addBush(World* w, Rng& rng, double x, double y)
+void addBush(World* w, Rng& rng, double x, double y, bool place)
 {
-  const uint32_t leaves = w->addSurface({ kStaticLabel, 0.16f, 50, static_cast<uint8_t>(rng.uniform(90, 120)), 45 });
+  const uint8_t green = static_cast<uint8_t>(rng.uniform(90, 120));
   const double a = rng.uniform(0.6, 1.3), c = rng.uniform(0.45, 0.8);
-  w->addStatic(makeEllipsoid(x, y, w->terrain.height(x, y) + 0.6 * c, a, a * rng.uniform(0.6, 1.0), c,
-                             rng.uniform(0, M_PI), leaves));
+  // In this order: the draws of the bags made before hedges, whose call evaluated the
+  // ellipsoid's arguments last to first.
+  const double yaw = rng.uniform(0, M_PI);
+  const double b = a * rng.uniform(0.6, 1.0);
+  if (!place)
+    return;
+  const uint32_t leaves = w->addSurface({ kStaticLabel, 0.16f, 50, green, 45 });
+  w->addStatic(makeEllipsoid(x, y, w->terrain.height(x, y) + 0.6 * c, a, b, c, yaw, leaves));
 }
 
 void addHedge(World* w, Rng& rng, double x0, double y0, double x1, double y1, double depth, double height)
@@ -140,14 +146,14 @@ void furnishStreetSide(World* w, Rng& rng, int road_index, const StreetSide& sid
       {
         at(u + 0.5 * blen, curb + r.sidewalk_width + side.building_setback + 0.5 * depth, &x, &y);
         addBuilding(w, rng, x, y, yaw, blen, depth, rng.uniform(5, 20));
-        // Bushes in the front gardens.
+        // A hedge along the garden's front, a gateway left open at one end; or a bush in it.
+        const bool hedge = side.hedge_probability > 0.0 && hedge_rng.bernoulli(side.hedge_probability) && blen > 6.0;
         if (side.building_setback > 1.5 && rng.bernoulli(0.6))
         {
           at(u + rng.uniform(1, blen - 1), curb + r.sidewalk_width + 0.5 * side.building_setback, &x, &y);
-          addBush(w, rng, x, y);
+          addBush(w, rng, x, y, !hedge);  // the same draws either way: the rest of the street stays
         }
-        // A hedge along the garden's front, a gateway left open at one end.
-        if (side.hedge_probability > 0.0 && hedge_rng.bernoulli(side.hedge_probability) && blen > 6.0)
+        if (hedge)
         {
           const double depth = hedge_rng.uniform(0.6, 1.0), height = hedge_rng.uniform(1.0, 1.7);
           const double gate = hedge_rng.uniform(1.2, 2.5), v = curb + r.sidewalk_width + 0.1 + 0.5 * depth;

@@ -106,6 +106,11 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
                 "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.06}
+# hilly_street with its hedges (fourteenth session): hedge split rate 0.381 without the line
+# joins, 0.128 with them; vehicle MOTA / HOTA 0.824 / 0.784, speed RMSE 0.299.
+HILLY_MIN = {"tracking.vehicle.MOTA": 0.80, "tracking.vehicle.HOTA": 0.76}
+HILLY_MAX = {"detection_targets.hedge_split_rate": 0.16, "state.vehicle_speed_rmse": 0.32,
+             "state.parked_vehicle_speed_p95": 0.1}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.89,
              "tracking.vehicle.HOTA": 0.68, "tracking.cyclist.HOTA": 0.70,
              "detection_targets.vehicle_recall_40m": 0.97,
@@ -164,6 +169,16 @@ class EvalRegression(unittest.TestCase):
         r2 = evaluate(["--bag", bag, "--score-only", os.path.join(tmp, "eval", "pipeline_output.bag")],
                       os.path.join(tmp, "rescore"))
         self.assertEqual(r, r2)
+
+    def test_hilly_street_hedges(self):
+        tmp = tempfile.mkdtemp(prefix="eval_hilly_")
+        self.addCleanup(shutil.rmtree, tmp, True)
+        bag = os.path.join(tmp, "hilly_street-1.bag")
+        subprocess.check_call([make_scenario_exe(), "--preset", "hilly_street",
+                               "--seed", "1", "--duration", "20", "--no-camera", "--out", bag])
+        r = evaluate(["--bag", bag], os.path.join(tmp, "eval"))
+        self.check(r, HILLY_MIN, HILLY_MAX)
+        self.assertGreaterEqual(r["detection_targets"]["hedge_objects"], 10)
 
     def test_kitti_split(self):
         if not os.path.isdir(SHARED_KITTI):

@@ -1611,3 +1611,69 @@ TEST(MapFile, LoadsYamlAndPgmAsMapServerDoes)
   EXPECT_NE(error.find("resolution"), std::string::npos);
   fs::remove_all(dir);
 }
+
+TEST(DetectObjects, AHedgeCutByAPostsShadowIsOneLine)
+{
+  // A hedge's face 7.6 m to the side, 10 to 40 m along, 1.4 m tall, behind a post 0.3 m across:
+  // the hedge's points on the post's bearings are hidden.
+  const auto scene = [](float post_x, float post_y, std::size_t* hidden) {
+    Cloud c;
+    addSlab(c, post_x - 0.15f, post_x + 0.15f, post_y - 0.15f, post_y - 0.15f, 0.0f, 2.5f);
+    addSlab(c, post_x - 0.15f, post_x - 0.15f, post_y - 0.15f, post_y + 0.15f, 0.0f, 2.5f);
+    float lo = 10.0f, hi = -10.0f;
+    for (const auto& p : c.points)
+      lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
+    Cloud hedge;
+    addSlab(hedge, 10.0f, 40.0f, 7.6f, 7.6f, 0.0f, 1.4f);
+    *hidden = 0;
+    for (const auto& p : hedge.points)
+    {
+      const float b = std::atan2(p.y, p.x);
+      if (b >= lo && b <= hi)
+        ++*hidden;
+      else
+        c.points.push_back(p);
+    }
+    return c;
+  };
+  const auto unknownLengths = [](const std::vector<ClassifiedBox>& boxes) {
+    std::vector<float> l;
+    for (const auto& b : boxes)
+      if (b.label == kClassUnknown && b.box.dimensions.x() > 3.0f)
+        l.push_back(b.box.dimensions.x());
+    std::sort(l.begin(), l.end());
+    return l;
+  };
+  // The post 4 m to the side, 15 m along: its shadow is 27.2 to 29.9 m along the hedge, a gap
+  // wider than the merge gap.
+  std::size_t hidden = 0;
+  const Cloud c = scene(15.0f, 4.0f, &hidden);
+  ASSERT_GT(hidden, 1000u);
+  ClassifierConfig cfg, off;
+  off.line_join_max_gap = 0.0f;
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 3u);
+  auto boxes = joinedBoxes(c, cfg);
+  ASSERT_EQ(boxes.size(), 2u);  // the post and one hedge
+  ASSERT_EQ(unknownLengths(boxes).size(), 1u);
+  EXPECT_NEAR(unknownLengths(boxes)[0], 30.0f, 0.1f);
+  EXPECT_EQ(joinedBoxes(c, off).size(), 3u);
+  // A tuft of the hedge seen inside the shadow, 25 points alone 0.8 m from the nearer piece,
+  // joins the hedge too (absorbSlivers: it lies on the line's box), but not without the line.
+  Cloud tufted = c;
+  addSlab(tufted, 28.0f, 28.2f, 7.6f, 7.6f, 1.0f, 1.2f);
+  ASSERT_EQ(fixedThresholdClusters(tufted).size(), 4u);
+  EXPECT_EQ(joinedBoxes(tufted, cfg).size(), 2u);
+  EXPECT_EQ(joinedBoxes(tufted, off).size(), 4u);
+  // The same two pieces with nothing in front of the gap: it is seen to be empty, they stay two.
+  Cloud bare;
+  for (const auto& p : c.points)
+    if (p.y > 5.0f)
+      bare.points.push_back(p);
+  EXPECT_EQ(unknownLengths(joinedBoxes(bare, cfg)).size(), 2u);
+  // A post 0.8 m in front of the hedge (less than kLineOccluderOffset off its line, as the
+  // cars of a parked row are off theirs) casts a shadow that says nothing: two pieces.
+  const Cloud close = scene(25.4f, 6.8f, &hidden);
+  ASSERT_GT(hidden, 200u);
+  ASSERT_EQ(fixedThresholdClusters(close).size(), 3u);
+  EXPECT_EQ(unknownLengths(joinedBoxes(close, cfg)).size(), 2u);
+}

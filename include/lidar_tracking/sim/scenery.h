@@ -24,8 +24,9 @@ void addWall(World* w, double x0, double y0, double x1, double y1, double height
 void addPole(World* w, double x, double y, double height, double arm_yaw, bool sign);
 /// @brief Tree: trunk and canopy.
 void addTree(World* w, Rng& rng, double x, double y);
-/// @brief Bush: a low ellipsoid.
-void addBush(World* w, Rng& rng, double x, double y);
+/// @brief Bush: a low ellipsoid. With @p place false its shape is drawn from @p rng but nothing
+/// is added (the generator's stream stays that of a street with the bush).
+void addBush(World* w, Rng& rng, double x, double y, bool place = true);
 
 /**
  * @brief Trimmed hedge along (x0, y0) -> (x1, y1): foliage (returns up to 0.35 m deep into it)

@@ -184,6 +184,9 @@ def main():
         "speedup_cluster_vs_sklearn": ratio(sk["cluster_ms"], med(ours["cluster_ms"])) if sk else None,
         "ari_vs_pcl": min(cpp["ari_vs_pcl"]) if cpp["ari_vs_pcl"] else None,
         "ari_vs_pcl_mean": float(np.mean(cpp["ari_vs_pcl"])) if cpp["ari_vs_pcl"] else None,
+        # The clusters after the detection stage's joins (fragments of one car, pieces of one
+        # hedge behind an occluder), which PCL's clustering does not do.
+        "ari_after_joins_vs_pcl": min(cpp["ari_after_joins_vs_pcl"]) if cpp.get("ari_after_joins_vs_pcl") else None,
         # scan_line_max_step 0: the default without the scan-line join (its cost and effect).
         "ari_no_scan_line_vs_pcl": min(cpp["ari_no_scan_line_vs_pcl"]) if cpp.get("ari_no_scan_line_vs_pcl") else None,
         "cluster_no_scan_line_ms": cpp["cluster_no_scan_line_ms"]["median"] if cpp.get("cluster_no_scan_line_ms") else None,
@@ -236,7 +239,8 @@ def main():
           f" cluster vs sklearn {fmt(result['speedup_cluster_vs_sklearn'], 0)}x")
     print(f"  ARI ours vs PCL: min {fmt(result['ari_vs_pcl'], 6)} mean {fmt(result['ari_vs_pcl_mean'], 6)};"
           f" without the scan-line join min {fmt(result['ari_no_scan_line_vs_pcl'], 6)}, exact mode (fixed threshold)"
-          f" min {fmt(result['ari_fixed_threshold_vs_pcl'], 6)}")
+          f" min {fmt(result['ari_fixed_threshold_vs_pcl'], 6)}; after the detection stage's joins min"
+          f" {fmt(result['ari_after_joins_vs_pcl'], 6)}")
     print(f"  ours cluster on the PCL sweeps {fmt(result['cluster_on_pcl_sweeps_ms'])} ms, without the scan-line join"
           f" {fmt(result['cluster_no_scan_line_ms'])} ms, exact mode {fmt(result['cluster_fixed_threshold_ms'])} ms")
     print("targets (shared, noisy machine: ratios matter more than absolute times)")

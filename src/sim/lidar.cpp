@@ -142,7 +142,18 @@ void simulateSweep(const LidarParams& params, const World& world, const std::vec
         inten = std::min(0.99, std::max(0.0, inten));
         double r = h.t / cos_el[k] + rng.gaussian(0.0, params.range_noise);
         if (sf.penetration > 0.0f)
-          r += sf.penetration * rayHash01(c, ring, h.t);
+        {
+          // Into the foliage, but not below the ground under it (a hedge's foot).
+          double extra = sf.penetration * rayHash01(c, ring, h.t);
+          if (sin_el[k] < 0.0)
+          {
+            const double t_far = h.t + extra * cos_el[k];
+            const double above = oz + t_far * slopes[k] - world.terrain.height(pose.x + t_far * dx, pose.y + t_far * dy);
+            if (above < 0.0)
+              extra = std::max(0.0, extra + above / -sin_el[k]);
+          }
+          r += extra;
+        }
         points->push_back({ static_cast<float>(r * cos_el[k] * ca), static_cast<float>(r * cos_el[k] * sa),
                             static_cast<float>(head.z_offset + r * sin_el[k]), static_cast<float>(inten), ring,
                             sf.label });

@@ -117,7 +117,8 @@ struct FrontEndOutput
 {
   lt::Cloud filtered, nonground;
   std::vector<uint8_t> ground_mask;
-  lt::Clusters clusters;
+  lt::Clusters clusters;      // after the detection stage's fragment and line joins
+  lt::Clusters raw_clusters;  // the clustering stage's own
   std::vector<bn::BoxForTracking> boxes;
 };
 
@@ -143,6 +144,8 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   lt::Clusters clusters;
   lt::cluster(nonground, cfg.cluster, clusters);
   const auto t3 = Clock::now();
+  result.raw_clusters = clusters;  // kept for the ARI, outside the timed stages
+  const auto t3b = Clock::now();
   std::vector<bn::BoxForTracking> boxes;
   std::vector<lt::ClassifiedBox> classified;
   lt::detectObjects(nonground, clusters, cfg.classifier, 1.0f, cfg.merge_gap, classified, cfg.merge_gap_range_factor,
@@ -165,7 +168,7 @@ StageTimes runFrontEnd(const lt::Cloud& raw, const Configs& cfg, FrontEndOutput&
   t.prefilter = msSince(t0, t1);
   t.ground = msSince(t1, t2);
   t.cluster = msSince(t2, t3);
-  t.boxes = msSince(t3, t4);
+  t.boxes = msSince(t3b, t4);
   std::swap(result.filtered, filtered);
   std::swap(result.nonground, nonground);
   std::swap(result.ground_mask, mask);
@@ -565,7 +568,7 @@ int main(int argc, char** argv)
   std::vector<double> raw_pts, filtered_pts, nonground_pts, n_boxes;
   std::vector<double> t_pre, t_ground, t_cluster, t_boxes, t_total, t_front, t_ransac, t_ground_both, t_grid;
   std::vector<double> s_total, s_cluster, s_ground;  // ours on the PCL subset
-  std::vector<double> p_ground, p_cluster, p_total, ari, ari_exact, t_exact, ari_no_scan, t_no_scan;
+  std::vector<double> p_ground, p_cluster, p_total, ari, ari_joined, ari_exact, t_exact, ari_no_scan, t_no_scan;
   std::vector<double> clusters_ours, clusters_pcl, pcl_nonground;
   std::vector<std::size_t> pcl_sweeps;
   std::ostringstream exports;
@@ -606,9 +609,12 @@ int main(int argc, char** argv)
     s_cluster.push_back(st.cluster);
     s_ground.push_back(st.ground);
     const std::size_t m = fe.nonground.points.size();
-    const auto ours_labels = bn::labelsFromClusters(m, fe.clusters);
+    // The clustering stage's clusters (the stage timed against PCL's), and those after the
+    // detection stage's joins (fragments of one car, pieces of one hedge) for information.
+    const auto ours_labels = bn::labelsFromClusters(m, fe.raw_clusters);
     const auto pcl_labels = bn::labelsFromClusters(m, pcl_clusters);
     ari.push_back(bn::adjustedRandIndex(ours_labels, pcl_labels));
+    ari_joined.push_back(bn::adjustedRandIndex(bn::labelsFromClusters(m, fe.clusters), pcl_labels));
     // Our clustering in two more configurations, timed like the default: without the scan-line
     // join (its cost, side by side), and the fixed-threshold mode without it (range_factor 0,
     // scan_line_max_step 0), which is exact Euclidean clustering: ARI 1.
@@ -775,7 +781,8 @@ int main(int argc, char** argv)
      << ", \"cluster_ms\": " << summaryJson(s_cluster) << ", \"total_ms\": " << summaryJson(s_total)
      << "},\n  \"pcl_baseline\": {\"ground_ms\": " << summaryJson(p_ground) << ",\n    \"cluster_ms\": "
      << summaryJson(p_cluster) << ",\n    \"total_ms\": " << summaryJson(p_total)
-     << ",\n    \"nonground_points\": " << summaryJson(pcl_nonground) << "},\n  \"ari_vs_pcl\": " << listJson(ari) << ",\n  \"ari_fixed_threshold_vs_pcl\": " << listJson(ari_exact)
+     << ",\n    \"nonground_points\": " << summaryJson(pcl_nonground) << "},\n  \"ari_vs_pcl\": " << listJson(ari)
+     << ",\n  \"ari_after_joins_vs_pcl\": " << listJson(ari_joined) << ",\n  \"ari_fixed_threshold_vs_pcl\": " << listJson(ari_exact)
      << ",\n  \"output_checksum\": \"" << std::hex << output_hash << std::dec << "\""
      << ",\n  \"cluster_fixed_threshold_ms\": " << summaryJson(t_exact)
      << ",\n  \"ari_no_scan_line_vs_pcl\": " << listJson(ari_no_scan)

@@ -278,6 +278,10 @@ TEST(SimHedge, FoliageReturnsSpreadInDepthAndCarryTheHedgesLabel)
   double sum[2] = { 0, 0 }, sq[2] = { 0, 0 }, count[2] = { 0, 0 };
   for (const auto& p : pts)
   {
+    if (p.label == sim::kHedgeLabelBase)
+    {
+      EXPECT_GT(p.z + b.lidar.mount_height, -1e-3) << "a foliage return below the ground";
+    }
     const int k = p.label == sim::kHedgeLabelBase ? 0 : (p.label == 2 ? 1 : -1);
     if (k < 0 || p.z + b.lidar.mount_height > 1.2 || std::abs(p.y) > 5.5)
       continue;

@@ -178,7 +178,7 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
   reviveLost(detections, unmatched, sensor);
   for (int j : unmatched)
     if (detections[j].label != kClassUnknown || cfg_.track_unknown)
-      tracks_.emplace_back(next_id_++, stamp, detections[j], cfg_);
+      tracks_.emplace_back(next_id_++, stamp, detections[j], cfg_, sensor);
   std::sort(tracks_.begin(), tracks_.end(), [](const Track& a, const Track& b) { return a.id() < b.id(); });
 
   std::vector<TrackOutput> out;

@@ -111,13 +111,26 @@ bool Track::yawObservable(const Detection& det)
   return det.label != kClassPedestrian && std::max(l, w) > 1.2 * std::min(l, w);
 }
 
-Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfig& cfg)
+namespace
+{
+/// The corner of @p det's box nearest the sensor, in the plane.
+Eigen::Vector2d nearCorner(const Detection& det, const Eigen::Vector3d& sensor)
+{
+  const Eigen::Vector2d c = det.center.head<2>(), u(std::cos(det.yaw), std::sin(det.yaw)), n(-u.y(), u.x());
+  const Eigen::Vector2d r = sensor.head<2>() - c;
+  return c + (r.dot(u) >= 0 ? 0.5 : -0.5) * det.dimensions.x() * u + (r.dot(n) >= 0 ? 0.5 : -0.5) * det.dimensions.y() * n;
+}
+}  // namespace
+
+Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfig& cfg, const Eigen::Vector3d* sensor)
   : id_(id), birth_stamp_(stamp), dims_(det.dimensions), z_(det.center.z()),
     z_var_(cfg.meas_pos_std * cfg.meas_pos_std)
 {
   min_class_share_ = cfg.min_class_share;
   cyclist_min_travel_ = cfg.cyclist_min_travel;
   birth_position_ = det.center.head<2>();
+  if (sensor)
+    birth_near_ = nearCorner(det, *sensor), have_birth_near_ = true;
   const double yaw_var = yawObservable(det) ? cfg.meas_yaw_std * cfg.meas_yaw_std : M_PI * M_PI;
   filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
   votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
@@ -288,6 +301,8 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   }
 
   max_travel_ = std::max(max_travel_, (filter_.position() - birth_position_).norm());
+  if (sensor && have_birth_near_)
+    near_travel_ = std::max(near_travel_, (nearCorner(det, *sensor) - birth_near_).norm());
   ++hits_;
   misses_ = 0;
   on_map_car_ = on_map_car_ && det.label == kClassCar && det.on_drivable_area;
@@ -295,7 +310,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // A truck or bus on the map only once it has moved: two parked cars seen as one 6-10 m box
   // are a truck by size, on the drivable area, and still.
   const bool early = on_map_car_ || (on_map_truck_ && cfg.map_confirm_moving_travel > 0 &&
-                                     max_travel_ >= cfg.map_confirm_moving_travel);
+                                     std::max(max_travel_, near_travel_) >= cfg.map_confirm_moving_travel);
   const uint32_t needed = static_cast<uint32_t>(
       early && cfg.map_confirm_hits > 0 ? std::min(cfg.map_confirm_hits, cfg.confirm_hits) : cfg.confirm_hits);
   if (state_ == kTrackCoasting || (state_ == kTrackTentative && hits_ >= needed))

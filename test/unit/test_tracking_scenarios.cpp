@@ -139,6 +139,32 @@ TEST(TrackerScenario, MovingTruckOnTheDrivableAreaIsConfirmedSooner)
   EXPECT_EQ(hitsToConfirm(10.0, TrackerConfig().map_confirm_moving_travel), 3);  // the default
 }
 
+TEST(TrackerScenario, AnApproachingBusWhoseBoxGrowsIsConfirmedSooner)
+{
+  // A bus drives towards the sensor at 6 m/s, coming into view front first: its box's near end
+  // moves 0.6 m a sweep while the box grows 1.2 m a sweep behind it, so the box's centre stands
+  // still. Its sensor-nearest corner has moved 1.2 m by the 3rd hit: confirmed then. Without the
+  // sensor position (no near corner) only the centre counts, and it waits for confirm_hits.
+  auto hitsToConfirm = [](bool with_sensor) {
+    MultiObjectTracker trk{ TrackerConfig() };
+    const Eigen::Vector3d sensor(0, 0, 1.73);
+    for (int k = 0; k < 10; ++k)
+    {
+      const double near = 50.0 - 0.6 * k, length = std::min(4.0 + 1.2 * k, 11.0);
+      Detection d = car(near + 0.5 * length, 1.75, 0, length, 2.5);
+      d.dimensions.z() = 3.0;
+      d.label = kClassTruck;
+      d.on_drivable_area = true;
+      const auto out = with_sensor ? trk.update(k * kDt, { d }, sensor) : trk.update(k * kDt, { d });
+      if (!out.empty())
+        return static_cast<int>(out[0].hits);
+    }
+    return -1;
+  };
+  EXPECT_EQ(hitsToConfirm(true), 3);
+  EXPECT_EQ(hitsToConfirm(false), 6);
+}
+
 // A parked car whose box centre wanders 0.15 m back and forth along its axis (its views change):
 // the filter reports up to a few tenths of a m/s. With stationary_max_travel 2 m the still track,
 // never 2 m from where it was born, reports zero velocity; a car driving at 5 m/s still

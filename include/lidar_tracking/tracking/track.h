@@ -34,7 +34,9 @@ class Track
 {
 public:
   /// @brief Births a tentative track from an unmatched detection.
-  Track(uint32_t id, double stamp, const Detection& det, const TrackerConfig& cfg);
+  /// @p sensor (when given) marks the birth box's sensor-nearest corner (see nearTravel()).
+  Track(uint32_t id, double stamp, const Detection& det, const TrackerConfig& cfg,
+        const Eigen::Vector3d* sensor = nullptr);
 
   /// @brief Prediction only (dt <= 0 does nothing).
   void predict(double dt, const TrackerConfig& cfg);
@@ -123,6 +125,12 @@ private:
   bool on_map_car_ = false;  ///< every detection so far a car on the drivable area
   bool on_map_truck_ = false;  ///< every detection so far a truck or bus on the drivable area
   double max_travel_ = 0.0;  ///< farthest distance from birth_position_ after an update (m)
+  /// The sensor-nearest corner of the birth box, and the farthest any later box's moved from it
+  /// (m): a box that grows as more of a still object comes into view keeps its near corner,
+  /// one approaching the sensor moves it whatever its centre does.
+  Eigen::Vector2d birth_near_ = Eigen::Vector2d::Zero();
+  bool have_birth_near_ = false;
+  double near_travel_ = 0.0;
   double nis_ema_ = 2.0;     ///< smoothed normalised innovation squared of full views
   double cusum_ahead_ = 0.0, cusum_behind_ = 0.0;  ///< CUSUM of the along-heading innovation
   uint8_t state_ = kTrackTentative;

@@ -299,6 +299,25 @@ Sight sightOf(const FittedBox& box, const Extent& ext)
   return v;
 }
 
+/// The union of two groups' point indices, each sorted: a linear merge keeps it sorted.
+std::vector<int> unionOf(const std::vector<int>& a, const std::vector<int>& b)
+{
+  std::vector<int> joined(a.size() + b.size());
+  std::merge(a.begin(), a.end(), b.begin(), b.end(), joined.begin());
+  return joined;
+}
+
+/// Groups @p ra and @p rb (roots of @p sets) become one, with the points @p joined and the box
+/// @p merged at its root.
+void commitJoin(DisjointSet& sets, Clusters& members, std::vector<ClassifiedBox>& out, int ra, int rb,
+                std::vector<int> joined, ClassifiedBox merged)
+{
+  sets.unite(ra, rb);
+  const int root = sets.find(ra);
+  members[root] = std::move(joined);
+  out[root] = std::move(merged);
+}
+
 /// Keeps the groups that are roots of @p sets (points in @p members, boxes in @p out), in order
 /// of their smallest point index (clusters come ordered by it and a root is its set's smallest
 /// cluster index): their points into @p clusters, their boxes in @p out.
@@ -503,9 +522,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       if ((!isVehicleClass(classify(trial, cfg, confidence)) || shadow) && !unknown_pair)
         continue;
     }
-    // Both groups' indices are sorted: a linear merge keeps the union sorted.
-    std::vector<int> joined(members[ra].size() + members[rb].size());
-    std::merge(members[ra].begin(), members[ra].end(), members[rb].begin(), members[rb].end(), joined.begin());
+    std::vector<int> joined = unionOf(members[ra], members[rb]);
     ClassifiedBox merged =
         classified(detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg));
     // A car's rear face and its roof line, joined, have a cyclist's size seen side-on.
@@ -516,10 +533,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       continue;
     if (shadow && !withinCar(merged.box.dimensions, cfg))
       continue;
-    sets.unite(ra, rb);
-    const int root = sets.find(ra);
-    members[root] = std::move(joined);
-    out[root] = std::move(merged);
+    commitJoin(sets, members, out, ra, rb, std::move(joined), std::move(merged));
   }
   keepRoots(sets, members, out, clusters);
 }
@@ -708,16 +722,12 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
       continue;
     if (gap > kLineTouch && !gapHidden(out, sights, sets, ra, rb, line, g0, g1))
       continue;
-    std::vector<int> joined(members[ra].size() + members[rb].size());
-    std::merge(members[ra].begin(), members[ra].end(), members[rb].begin(), members[rb].end(), joined.begin());
+    std::vector<int> joined = unionOf(members[ra], members[rb]);
     ClassifiedBox merged = classifiedBox(
         detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg), cfg, ground);
     if (!isLinePiece(merged, cfg) || isPersonClass(merged.label))
       continue;
-    sets.unite(ra, rb);
-    const int root = sets.find(ra);
-    members[root] = std::move(joined);
-    out[root] = std::move(merged);
+    commitJoin(sets, members, out, ra, rb, std::move(joined), std::move(merged));
   }
   keepRoots(sets, members, out, clusters);
 }

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <random>
@@ -783,7 +784,7 @@ int main(int argc, char** argv)
      << summaryJson(p_cluster) << ",\n    \"total_ms\": " << summaryJson(p_total)
      << ",\n    \"nonground_points\": " << summaryJson(pcl_nonground) << "},\n  \"ari_vs_pcl\": " << listJson(ari)
      << ",\n  \"ari_after_joins_vs_pcl\": " << listJson(ari_joined) << ",\n  \"ari_fixed_threshold_vs_pcl\": " << listJson(ari_exact)
-     << ",\n  \"output_checksum\": \"" << std::hex << output_hash << std::dec << "\""
+     << ",\n  \"output_checksum\": \"" << std::hex << std::setw(16) << std::setfill('0') << output_hash << std::dec << std::setfill(' ') << "\""
      << ",\n  \"cluster_fixed_threshold_ms\": " << summaryJson(t_exact)
      << ",\n  \"ari_no_scan_line_vs_pcl\": " << listJson(ari_no_scan)
      << ",\n  \"cluster_no_scan_line_ms\": " << summaryJson(t_no_scan)

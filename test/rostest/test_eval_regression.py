@@ -157,13 +157,18 @@ class EvalRegression(unittest.TestCase):
             self.assertLessEqual(get(r, k), v, k)
         self.assertEqual(r["frames_out"], r["frames_in"], "every sweep in must give one tracks message out")
 
-    def test_default_scenario(self):
-        tmp = tempfile.mkdtemp(prefix="eval_scenario_")
+    def evaluate_preset(self, preset):
+        """The preset's 20 s bag (seed 1, no camera) in a temporary folder, evaluated: the result,
+        the folder and the bag."""
+        tmp = tempfile.mkdtemp(prefix="eval_%s_" % preset)
         self.addCleanup(shutil.rmtree, tmp, True)
-        bag = os.path.join(tmp, "urban_intersection-1.bag")
-        subprocess.check_call([make_scenario_exe(), "--preset", "urban_intersection",
+        bag = os.path.join(tmp, "%s-1.bag" % preset)
+        subprocess.check_call([make_scenario_exe(), "--preset", preset,
                                "--seed", "1", "--duration", "20", "--no-camera", "--out", bag])
-        r = evaluate(["--bag", bag], os.path.join(tmp, "eval"))
+        return evaluate(["--bag", bag], os.path.join(tmp, "eval")), tmp, bag
+
+    def test_default_scenario(self):
+        r, tmp, bag = self.evaluate_preset("urban_intersection")
         self.check(r, SCENARIO_MIN, SCENARIO_MAX)
         # same bag -> same numbers (re-scoring the recorded run)
         r2 = evaluate(["--bag", bag, "--score-only", os.path.join(tmp, "eval", "pipeline_output.bag")],
@@ -171,12 +176,7 @@ class EvalRegression(unittest.TestCase):
         self.assertEqual(r, r2)
 
     def test_hilly_street_hedges(self):
-        tmp = tempfile.mkdtemp(prefix="eval_hilly_")
-        self.addCleanup(shutil.rmtree, tmp, True)
-        bag = os.path.join(tmp, "hilly_street-1.bag")
-        subprocess.check_call([make_scenario_exe(), "--preset", "hilly_street",
-                               "--seed", "1", "--duration", "20", "--no-camera", "--out", bag])
-        r = evaluate(["--bag", bag], os.path.join(tmp, "eval"))
+        r, _, _ = self.evaluate_preset("hilly_street")
         self.check(r, HILLY_MIN, HILLY_MAX)
         self.assertGreaterEqual(r["detection_targets"]["hedge_objects"], 10)
 

@@ -737,7 +737,9 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
  * absorb_max_extent) whose centre lies within absorb_margin of a vehicle box, at heights that
  * overlap it, become part of that vehicle: their points join its cluster, the box stays. The
  * slivers of a far vehicle's pillars and edges, a few points each, otherwise sit beside its
- * box as extra detections.
+ * box as extra detections. With line joins on, an unknown line (isLinePiece) at least
+ * kLineMinLengthForPerson long takes them too within kLineAbsorbMargin: a stretch of hedge seen
+ * between two occluders.
  */
 void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<ClassifiedBox>& out)
 {

@@ -229,7 +229,9 @@ struct ClassifiedBox
  * grows with range as the clustering threshold does: max(merge_gap, factor * range of the nearer
  * box's nearest corner), since a far car's slabs lie farther apart. Two unknown fragments, one
  * wholly beyond the other and within its bearings (in its shadow), may also join across
- * cfg.merge_gap_shadow when both are still unknown and the result is no larger than a car. With @p ground (the ground
+ * cfg.merge_gap_shadow when both are still unknown and the result is no larger than a car. Then
+ * thin pieces of one line (a hedge, fence or wall cut by what stands in front of it) join across
+ * a gap hidden from the sensor (cfg.line_join_max_gap). With @p ground (the ground
  * stage's grid of the same sweep, same frame) every box stands on the local ground before it is
  * classified (standOnGround, within cfg.ground_search_radius); without it, heights are the
  * points' z extent.

@@ -16,19 +16,17 @@ import shutil
 import subprocess
 import sys
 
+from lidar_tracking_eval.runner import built_tool
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 PRESETS = ("urban_intersection", "multi_lane", "hilly_street", "crowded_pedestrian")
 METHODS = ("zone_pca", "plane_ransac")
 
 
 def make_scenario_exe():
-    exe = shutil.which("make_scenario")
+    exe = shutil.which("make_scenario") or built_tool("make_scenario")
     if exe:
         return exe
-    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
-        cand = os.path.join(prefix, "lib", "lidar_tracking", "make_scenario")
-        if prefix and os.access(cand, os.X_OK):
-            return cand
     sys.exit("ground_eval: make_scenario not found: source the workspace (devel/setup.bash)")
 
 

@@ -33,6 +33,17 @@ def _stop(proc, sig=signal.SIGINT, wait=10.0):
             pass
 
 
+def built_tool(name):
+    """The path of this package's executable @p name in a sourced workspace (under
+    CMAKE_PREFIX_PATH), or None. rosrun is ambiguous when other workspaces sit inside the package
+    folder."""
+    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
+        exe = os.path.join(prefix, "lib", "lidar_tracking", name)
+        if prefix and os.access(exe, os.X_OK):
+            return exe
+    return None
+
+
 class PipelineError(RuntimeError):
     """The pipeline could not be run: a bad launch argument, or a process that died."""
 

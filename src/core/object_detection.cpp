@@ -684,27 +684,36 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
       pieces.push_back(static_cast<int>(i));
   if (pieces.size() < 2)
     return;
-  std::vector<Sight> sights(n);
-  for (std::size_t i = 0; i < n; ++i)
-    sights[i] = sightOf(out[i].box, extentOf(out[i].box));
+  // The gap between two pieces along the longer one's axis (that piece is the line).
+  Eigen::Vector2f g0, g1;
+  const FittedBox* line = nullptr;
+  const auto gapOf = [&](int a, int b) {
+    const bool a_longer = out[a].box.dimensions.x() >= out[b].box.dimensions.x();
+    line = &out[a_longer ? a : b].box;
+    return lineGap(*line, out[a_longer ? b : a].box, g0, g1);
+  };
   struct Pair
   {
     float gap;
     int a, b;
   };
   std::vector<Pair> pairs;
-  Eigen::Vector2f g0, g1;
   for (std::size_t x = 0; x < pieces.size(); ++x)
     for (std::size_t y = x + 1; y < pieces.size(); ++y)
     {
       const int a = pieces[x], b = pieces[y];
       if (!mayJoinLine(out[a], out[b]))
         continue;
-      const bool a_longer = out[a].box.dimensions.x() >= out[b].box.dimensions.x();
-      const float gap = lineGap(out[a_longer ? a : b].box, out[a_longer ? b : a].box, g0, g1);
+      const float gap = gapOf(a, b);
       if (gap <= cfg.line_join_max_gap)  // false for NaN
         pairs.push_back({ gap, a, b });
     }
+  if (pairs.empty())
+    return;
+  // Every box's sight, for the occluder test (the boxes as they were before any join).
+  std::vector<Sight> sights(n);
+  for (std::size_t i = 0; i < n; ++i)
+    sights[i] = sightOf(out[i].box, extentOf(out[i].box));
   std::sort(pairs.begin(), pairs.end(), [](const Pair& p, const Pair& q) {
     return p.gap < q.gap || (p.gap == q.gap && (p.a < q.a || (p.a == q.a && p.b < q.b)));
   });
@@ -715,12 +724,10 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     const int ra = sets.find(p.a), rb = sets.find(p.b);
     if (ra == rb || !mayJoinLine(out[ra], out[rb]))
       continue;
-    const bool a_longer = out[ra].box.dimensions.x() >= out[rb].box.dimensions.x();
-    const FittedBox& line = out[a_longer ? ra : rb].box;
-    const float gap = lineGap(line, out[a_longer ? rb : ra].box, g0, g1);
+    const float gap = gapOf(ra, rb);
     if (!(gap <= cfg.line_join_max_gap))
       continue;
-    if (gap > kLineTouch && !gapHidden(out, sights, sets, ra, rb, line, g0, g1))
+    if (gap > kLineTouch && !gapHidden(out, sights, sets, ra, rb, *line, g0, g1))
       continue;
     std::vector<int> joined = unionOf(members[ra], members[rb]);
     ClassifiedBox merged = classifiedBox(

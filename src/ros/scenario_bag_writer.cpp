@@ -121,6 +121,30 @@ nav_msgs::OccupancyGrid drivableGrid(const sim::World& w, double res, const ros:
   return g;
 }
 
+/// A ground-truth box: id, class, centre, heading and size; confirmed, confidence 1, and the
+/// object's lidar points in this sweep from @p hits (by id; 0 when absent).
+TrackedObject truthBox(uint32_t id, uint8_t label, double x, double y, double z, double yaw, double length,
+                       double width, double height, const std::map<uint32_t, uint32_t>& hits)
+{
+  TrackedObject m;
+  m.id = id;
+  m.label = label;
+  m.label_confidence = 1.0f;
+  m.pose.position.x = x;
+  m.pose.position.y = y;
+  m.pose.position.z = z;
+  m.pose.orientation = yawQuat(yaw);
+  m.dimensions.x = length;
+  m.dimensions.y = width;
+  m.dimensions.z = height;
+  m.yaw = yaw;
+  const auto it = hits.find(id);
+  m.hits = it == hits.end() ? 0u : it->second;
+  m.consecutive_misses = 0;
+  m.state = TrackedObject::STATE_CONFIRMED;
+  return m;
+}
+
 TrackedObjectArray groundTruth(const std::vector<ObjectState>& objects, const ObjectState& ego, double t,
                                const sim::World& w, const std::map<uint32_t, uint32_t>& hits,
                                const std_msgs::Header& header)
@@ -129,18 +153,8 @@ TrackedObjectArray groundTruth(const std::vector<ObjectState>& objects, const Ob
   arr.header = header;
   for (const ObjectState& o : objects)
   {
-    TrackedObject m;
-    m.id = o.id;
-    m.label = o.cls;
-    m.label_confidence = 1.0f;
-    m.pose.position.x = o.box_x;
-    m.pose.position.y = o.box_y;
-    m.pose.position.z = o.box_z;
-    m.pose.orientation = yawQuat(o.planar.yaw);
-    m.dimensions.x = o.length;
-    m.dimensions.y = o.width;
-    m.dimensions.z = o.height;
-    m.yaw = o.planar.yaw;
+    TrackedObject m =
+        truthBox(o.id, o.cls, o.box_x, o.box_y, o.box_z, o.planar.yaw, o.length, o.width, o.height, hits);
     // The box centre may sit off the trajectory point; a rotating offset r moves with
     // v + w x r and accelerates with a + alpha x r - w^2 r.
     const double rx = o.box_x - o.planar.x, ry = o.box_y - o.planar.y;
@@ -163,40 +177,20 @@ TrackedObjectArray groundTruth(const std::vector<ObjectState>& objects, const Ob
       if (u.id == o.id)
         user = &u;
     m.age = t - std::max(0.0, user ? user->t_begin : 0.0);
-    auto it = hits.find(o.id);
-    m.hits = it == hits.end() ? 0u : it->second;  // lidar points on the object in this sweep
-    m.consecutive_misses = 0;
-    m.state = TrackedObject::STATE_CONFIRMED;
     arr.objects.push_back(m);
   }
   return arr;
 }
 /// The static objects with ground truth (hedges) as a TrackedObjectArray: class unknown, id k
-/// for points labelled kHedgeLabelBase + k, hits from @p hits (keyed by point label).
+/// for points labelled kHedgeLabelBase + k, hits from @p hits (keyed by that id).
 TrackedObjectArray staticGroundTruth(const sim::World& w, const std::map<uint32_t, uint32_t>& hits,
                                      const std_msgs::Header& header)
 {
   TrackedObjectArray arr;
   arr.header = header;
   for (const sim::StaticObject& o : w.staticObjects())
-  {
-    TrackedObject m;
-    m.id = o.id;
-    m.label = TrackedObject::CLASS_UNKNOWN;
-    m.label_confidence = 1.0f;
-    m.pose.position.x = o.x;
-    m.pose.position.y = o.y;
-    m.pose.position.z = o.z;
-    m.pose.orientation = yawQuat(o.yaw);
-    m.dimensions.x = o.length;
-    m.dimensions.y = o.width;
-    m.dimensions.z = o.height;
-    m.yaw = o.yaw;
-    auto it = hits.find(sim::kHedgeLabelBase + o.id);
-    m.hits = it == hits.end() ? 0u : it->second;
-    m.state = TrackedObject::STATE_CONFIRMED;
-    arr.objects.push_back(m);
-  }
+    arr.objects.push_back(truthBox(o.id, TrackedObject::CLASS_UNKNOWN, o.x, o.y, o.z, o.yaw, o.length, o.width,
+                                   o.height, hits));
   return arr;
 }
 }  // namespace
@@ -280,7 +274,7 @@ ScenarioStats writeScenarioBag(const ScenarioConfig& cfg, const std::string& pat
       if (p.label >= sim::kObjectLabelBase)
         ++hits[p.label - sim::kObjectLabelBase];
       else if (p.label >= sim::kHedgeLabelBase)
-        ++static_hits[p.label];
+        ++static_hits[p.label - sim::kHedgeLabelBase];
     std_msgs::Header h;
     h.seq = k;
     h.stamp = st;

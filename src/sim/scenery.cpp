@@ -115,7 +115,6 @@ void addHedge(World* w, Rng& rng, double x0, double y0, double x1, double y1, do
   }
   StaticObject gt;
   gt.id = id;
-  gt.kind = "hedge";
   gt.x = 0.5 * (x0 + x1), gt.y = 0.5 * (y0 + y1), gt.yaw = yaw;
   gt.length = len, gt.width = depth, gt.height = height;
   gt.z = w->terrain.height(gt.x, gt.y) + 0.5 * height;

@@ -6,13 +6,13 @@ import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 
+from lidar_tracking_eval.runner import built_tool  # noqa: E402
+
 
 @pytest.fixture
 def make_scenario_exe():
-    """The built make_scenario of the sourced workspace (rosrun is ambiguous when other
-    workspaces sit inside the package folder); the test is skipped without one."""
-    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
-        exe = os.path.join(prefix, "lib", "lidar_tracking", "make_scenario")
-        if prefix and os.access(exe, os.X_OK):
-            return exe
-    pytest.skip("make_scenario is not built in a sourced workspace (run through make test)")
+    """The built make_scenario of the sourced workspace; the test is skipped without one."""
+    exe = built_tool("make_scenario")
+    if not exe:
+        pytest.skip("make_scenario is not built in a sourced workspace (run through make test)")
+    return exe

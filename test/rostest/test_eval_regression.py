@@ -15,6 +15,8 @@ import unittest
 ROOT = os.path.realpath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", ".."))
 SHARED_KITTI = os.path.join(ROOT, "..", "shared", "data", "kitti_tracking_0000")
 VENV_PY = os.path.join(ROOT, ".venv", "bin", "python")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+from lidar_tracking_eval.runner import built_tool  # noqa: E402  (standard library only)
 
 # Measured with the default options (BEV centre distance 2 m, range 50 m), minus a margin.
 # "MIN": value >= threshold, "MAX": value <= threshold (errors).
@@ -121,13 +123,11 @@ KITTI_MAX = {"detection.heading_err_deg_median": 6.0, "state.speed_rmse": 0.5, "
 
 
 def make_scenario_exe():
-    """The built make_scenario of the sourced workspace (rosrun is ambiguous when other
-    workspaces sit inside the package folder)."""
-    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
-        exe = os.path.join(prefix, "lib", "lidar_tracking", "make_scenario")
-        if prefix and os.access(exe, os.X_OK):
-            return exe
-    raise AssertionError("make_scenario not found under CMAKE_PREFIX_PATH: source the workspace")
+    """The built make_scenario of the sourced workspace."""
+    exe = built_tool("make_scenario")
+    if not exe:
+        raise AssertionError("make_scenario not found under CMAKE_PREFIX_PATH: source the workspace")
+    return exe
 
 
 def get(d, dotted):

@@ -117,11 +117,12 @@ struct ClassifierConfig
   /// must still be no larger than the largest car. 0 = off.
   float merge_gap_shadow = 2.0f;
   /// A hedge, a fence or a wall seen behind parked cars, trees and poles breaks into pieces along
-  /// its line. Two thin pieces (at most line_join_max_width wide, at least twice as long, not a
-  /// person) on one line (axes within 8 deg, 0.5 m of each other, tops within 0.4 m) join when
-  /// the gap between them is at most line_join_max_gap (m) and hidden behind other boxes off
-  /// the line, as seen from the sensor; the joined box is classified again and must still be
-  /// thin. 0 = off.
+  /// its line. Two thin pieces (at most line_join_max_width wide, at least twice as long and 1 m;
+  /// a person-sized piece only with a line of another class 3 m long) on one line (axes within 8
+  /// deg, 0.5 m of each other, tops within 0.4 m + 0.15 per metre between their centres) join
+  /// when the gap between them is at most line_join_max_gap (m) and hidden behind other boxes
+  /// off the line, as seen from the sensor; the joined box is classified again and must still be
+  /// thin and no person. 0 = off.
   float line_join_max_gap = 6.0f;
   float line_join_max_width = 1.5f;
   /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen

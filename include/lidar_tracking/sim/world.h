@@ -44,7 +44,6 @@ enum ObjectClass : uint8_t
 struct StaticObject
 {
   uint32_t id = 0;  ///< its points' label is kHedgeLabelBase + id
-  std::string kind;
   double x = 0, y = 0, z = 0, yaw = 0;  ///< box centre, heading of its length
   double length = 0, width = 0, height = 0;
 };

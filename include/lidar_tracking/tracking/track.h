@@ -34,7 +34,7 @@ class Track
 {
 public:
   /// @brief Births a tentative track from an unmatched detection.
-  /// @p sensor (when given) marks the birth box's sensor-nearest corner (see nearTravel()).
+  /// @p sensor (when given) marks the birth box's sensor-nearest corner (see near_travel_).
   Track(uint32_t id, double stamp, const Detection& det, const TrackerConfig& cfg,
         const Eigen::Vector3d* sensor = nullptr);
 

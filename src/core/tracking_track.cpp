@@ -44,7 +44,33 @@ bool labelsCompatible(uint8_t a, uint8_t b)
 bool Track::isPartialView(const Detection& det, const TrackerConfig& cfg) const
 {
   return labelGroup(label()) == 1 &&
-         (labelGroup(det.label) == 2 || (det.label == kClassUnknown && !cfg.track_unknown));
+         (labelGroup(det.label) == 2 || (det.label == kClassUnknown && !cfg.track_unknown) || isMisfitView(det, cfg));
+}
+
+namespace
+{
+/// |a - b| modulo pi.
+double headingGap(double a, double b)
+{
+  return std::abs(MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(a, b) - b));
+}
+}  // namespace
+
+bool Track::headingMisfit(const Detection& det, const TrackerConfig& cfg) const
+{
+  return cfg.misaligned_view_deg > 0 && state_ != kTrackTentative && labelGroup(label()) == 1 &&
+         isVehicleClass(det.label) && yawObservable(det) && isStill(cfg) &&
+         headingGap(det.yaw, filter_.yaw()) > cfg.misaligned_view_deg * M_PI / 180.0;
+}
+
+bool Track::agreesWithMisfits(const Detection& det, const TrackerConfig& cfg) const
+{
+  return misfit_run_ > 0 && headingGap(det.yaw, misfit_yaw_) <= cfg.misaligned_view_deg * M_PI / 180.0;
+}
+
+bool Track::isMisfitView(const Detection& det, const TrackerConfig& cfg) const
+{
+  return headingMisfit(det, cfg) && !(misfit_run_ >= 2 && agreesWithMisfits(det, cfg));
 }
 
 bool Track::isStill(const TrackerConfig& cfg) const
@@ -153,8 +179,14 @@ void Track::predict(double dt, const TrackerConfig& cfg)
 Track::Measurement Track::measure(const Detection& det, const Eigen::Vector3d* sensor,
                                   const TrackerConfig& cfg) const
 {
+  return measureAs(det, sensor, cfg, isPartialView(det, cfg));
+}
+
+Track::Measurement Track::measureAs(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg,
+                                    bool as_view) const
+{
   Measurement m;
-  if (sensor && isPartialView(det, cfg))
+  if (sensor && as_view)
   {
     // A vehicle's face or slice (a cyclist-, pedestrian-sized or unknown box) has its own
     // heading, not the vehicle's: the view's extent is taken along the track's axes, and the
@@ -241,7 +273,12 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
                            const TrackerConfig& cfg) const
 {
   // The same anchored innovation the update will see, so gate and update agree.
-  return innovationNis(measure(det, sensor, cfg));
+  const double nis = innovationNis(measure(det, sensor, cfg));
+  // A box askew of the track is gated both as the whole box and as an anchored view: either
+  // may be the right reading (a box fitted across a car; the track's own heading drifted).
+  if (!headingMisfit(det, cfg))
+    return nis;
+  return std::min(nis, innovationNis(measureAs(det, sensor, cfg, !isMisfitView(det, cfg))));
 }
 
 Track::Innovation Track::innovation(const Measurement& m) const
@@ -262,17 +299,25 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // the scenario's vehicle speed RMSE 0.27 -> 0.38 m/s), but not its heading or size (KITTI
   // vehicle MOTP 0.45 -> 0.42 m); the view never votes for its small class.
   const bool partial = isPartialView(det, cfg);
-  if (!(partial && isStill(cfg)))
+  const bool misfit = isMisfitView(det, cfg), heading_misfit = headingMisfit(det, cfg);
+  // A misfit view (isMisfitView) is a whole vehicle fitted askew: its anchored position is kept
+  // as a weak fix even on a still track, whose prediction otherwise drifts while it lasts.
+  if (!(partial && isStill(cfg)) || misfit)
   {
     Measurement m = measure(det, sensor, cfg);
     m.R *= noise_scale * noise_scale;
     if (partial)
     {
       // A moving vehicle's face: its heading is the face's, not the vehicle's, and its size is
-      // not the vehicle's; the position is a weaker fix than a full view's.
-      m.use_yaw = false;
+      // not the vehicle's; the position is a weaker fix than a full view's. A misfit view holds
+      // the track's heading: a still track's position fix alone turns it (the motion model's
+      // heading is its velocity's, and a still track's velocity is noise).
+      m.use_yaw = misfit;
+      m.yaw = filter_.yaw();
       m.R *= 4.0;
     }
+    else if (heading_misfit)
+      m.use_yaw = yawObservable(det);  // agreeing misfit views: the track's heading is off
     // Normalised innovation squared (2 dof: 2 on average for a consistent filter), smoothed.
     if (!partial)
     {
@@ -300,6 +345,13 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
       votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
   }
 
+  if (heading_misfit)
+  {
+    misfit_run_ = agreesWithMisfits(det, cfg) ? misfit_run_ + 1 : 1;
+    misfit_yaw_ = det.yaw;
+  }
+  else
+    misfit_run_ = 0;
   max_travel_ = std::max(max_travel_, (filter_.position() - birth_position_).norm());
   if (sensor && have_birth_near_)
     near_travel_ = std::max(near_travel_, (nearCorner(det, *sensor) - birth_near_).norm());

@@ -61,6 +61,7 @@ private:
     pnh.param("publish_tentative", cfg.publish_tentative, cfg.publish_tentative);
     pnh.param("min_class_share", cfg.min_class_share, cfg.min_class_share);
     pnh.param("cyclist_min_travel", cfg.cyclist_min_travel, cfg.cyclist_min_travel);
+    pnh.param("misaligned_view_deg", cfg.misaligned_view_deg, cfg.misaligned_view_deg);
     pnh.param("lost_max_age", cfg.lost_max_age, cfg.lost_max_age);
     pnh.param("lost_gate", cfg.lost_gate, cfg.lost_gate);
     pnh.param("lost_max_travel", cfg.lost_max_travel, cfg.lost_max_travel);
@@ -189,6 +190,7 @@ private:
     next.publish_tentative = c.publish_tentative;
     next.min_class_share = c.min_class_share;
     next.cyclist_min_travel = c.cyclist_min_travel;
+    next.misaligned_view_deg = c.misaligned_view_deg;
     next.lost_max_age = c.lost_max_age;
     next.lost_gate = c.lost_gate;
     next.lost_max_travel = c.lost_max_travel;

@@ -595,6 +595,46 @@ TEST(TrackerScenario, VehicleSizeFloorExtendsAPartialViewAwayFromTheSensor)
   EXPECT_LT(floored.velocity.head<2>().norm(), 0.2);
 }
 
+// A car parked 30 m out, then seen for a second as boxes fitted askew (40-50 deg off its heading,
+// their centres 1 m off: a far car's points fitted across it, or merged with a post): with
+// misaligned_view_deg (20 deg, the default) they are partial views, the track stays put and
+// still; off, they drag it. Boxes that agree on a new heading three times in a row are believed:
+// the track turns to it.
+TEST(TrackerScenario, AStillCarIgnoresBoxesFittedAskewButNotANewHeading)
+{
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  std::size_t tracks = 0;
+  const auto run = [&](double misaligned_deg, bool agreeing) {
+    TrackerConfig cfg;
+    cfg.misaligned_view_deg = misaligned_deg;
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 30; ++k)
+      trk.update(k * kDt, { car(30, 5, 0) }, sensor);
+    for (int g = 0; g < 10; ++g, ++k)
+    {
+      const bool odd = g % 2;
+      const Detection askew = agreeing ? car(30, 5, 0.6) : car(odd ? 31.0 : 29.0, odd ? 4.6 : 5.3, odd ? 0.9 : -0.7, 3.5, 1.5);
+      trk.update(k * kDt, { askew }, sensor);
+    }
+    tracks = trk.numTracks();
+    EXPECT_GE(tracks, 1u);
+    return trk.tracks().empty() ? Track(0, 0, car(0, 0, 0), cfg) : trk.tracks()[0];  // the oldest
+  };
+  const Track on = run(20.0, false);
+  EXPECT_EQ(tracks, 1u);
+  EXPECT_LT(on.filter().velocity().norm(), 0.2);
+  EXPECT_LT((on.filter().position() - Eigen::Vector2d(30, 5)).norm(), 0.3);
+  EXPECT_LT(std::abs(on.filter().yaw()), 0.1);
+  // Off: the parked car's track is dragged, or the boxes start a second track beside it.
+  const Track off = run(0.0, false);
+  const double off_error = (off.filter().position() - Eigen::Vector2d(30, 5)).norm() + off.filter().velocity().norm();
+  EXPECT_TRUE(off_error > 0.5 || tracks > 1u) << "error " << off_error << " tracks " << tracks;
+  const Track turned = run(20.0, true);
+  EXPECT_EQ(tracks, 1u);
+  EXPECT_LT(std::abs(MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(turned.filter().yaw(), 0.6) - 0.6)), 0.15);
+}
+
 TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
 {
   // Unknown-class fragments are not tracked, but one inside a parked car's box keeps the car's

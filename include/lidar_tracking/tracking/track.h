@@ -60,6 +60,9 @@ public:
   /// A detection of another class group than this vehicle track's (or unknown, when unknown
   /// detections are not tracked): what takesPartialView() lets through is such a view.
   bool isPartialView(const Detection& det, const TrackerConfig& cfg) const;
+  /// A vehicle-class detection more than misaligned_view_deg off a still confirmed vehicle
+  /// track's heading (TrackerConfig::misaligned_view_deg): a partial view too.
+  bool isMisfitView(const Detection& det, const TrackerConfig& cfg) const;
   /// @p det is no larger than this track's box (plus @p margin) and its centre lies inside the
   /// box (plus @p margin): a view of this object, whatever its class.
   bool covers(const Detection& det, double margin) const;
@@ -98,6 +101,9 @@ private:
   };
   Measurement measure(const Detection& det, const Eigen::Vector3d* sensor,
                       const TrackerConfig& cfg) const;
+  /// measure() with the view handling chosen: @p as_view anchors the track's box on the view.
+  Measurement measureAs(const Detection& det, const Eigen::Vector3d* sensor, const TrackerConfig& cfg,
+                        bool as_view) const;
   /// The measurement's anchored innovation (before the shift) and its covariance.
   struct Innovation
   {
@@ -111,6 +117,10 @@ private:
 
   /// Whether the detector's heading is worth measuring (elongated, not a pedestrian).
   static bool yawObservable(const Detection& det);
+  /// The heading test of isMisfitView alone, without the run of agreeing views.
+  bool headingMisfit(const Detection& det, const TrackerConfig& cfg) const;
+  /// @p det's heading agrees with the run of misfit views before it (misfit_run_ > 0).
+  bool agreesWithMisfits(const Detection& det, const TrackerConfig& cfg) const;
 
   uint32_t id_;
   double birth_stamp_;
@@ -131,6 +141,11 @@ private:
   Eigen::Vector2d birth_near_ = Eigen::Vector2d::Zero();
   bool have_birth_near_ = false;
   double near_travel_ = 0.0;
+  /// Misfit views in a row whose headings agree (within half misaligned_view_deg), and the last
+  /// one's heading: from the third such view on they are taken as full views (the track's own
+  /// heading is what is off: a still track's drifts while it coasts).
+  int misfit_run_ = 0;
+  double misfit_yaw_ = 0.0;
   double nis_ema_ = 2.0;     ///< smoothed normalised innovation squared of full views
   double cusum_ahead_ = 0.0, cusum_behind_ = 0.0;  ///< CUSUM of the along-heading innovation
   uint8_t state_ = kTrackTentative;

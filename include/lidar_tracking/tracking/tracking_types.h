@@ -168,6 +168,16 @@ struct TrackerConfig
   /// A measured heading (modulo pi) more than this many sigma and 0.3 rad off the track's is
   /// treated as an outlier and not fused (a wrong association or an L-fit on the wrong side).
   double yaw_outlier_sigma = 3.0;
+  /// A vehicle detection whose heading (modulo pi) lies more than this many degrees off a still
+  /// confirmed vehicle track's is a misfit view: a far parked car's box, fitted across it or
+  /// merged with a post beside it, rotates from sweep to sweep, and its centre moved the track
+  /// at 1-2 m/s for a second. A misfit view is taken as a partial view (anchored on the sensor-
+  /// facing corner, 4x the noise, no size) that holds the track's heading. It is gated both ways
+  /// (as that view and as the whole box). From the third misfit view in a row whose headings
+  /// agree within the same angle, they are full views whose heading is fused whatever its
+  /// innovation: the track's own heading is what is off (a still track's drifts while it
+  /// coasts). 0 = off.
+  double misaligned_view_deg = 20.0;
 
   // --- measurement noise (standard deviations) ------------------------------------------
   double meas_pos_std = 0.15;  ///< box centre, per axis (m)

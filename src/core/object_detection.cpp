@@ -142,6 +142,59 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   return true;
 }
 
+/**
+ * A car seen end-on from behind (or ahead) a little way off (ClassifierConfig::stepped_end_max_depth):
+ * its rear face below, and over the trunk (whose lid the beams miss at that angle) its rear window
+ * and roof higher up and up to 1.5 m farther, two unknown fragments joined into an unknown box
+ * @p b (from @p pa and @p pb) deeper than an end face. When the joined box is a car's width across
+ * the ray from the cloud's origin and at most stepped_end_max_depth along it, of a car's height with
+ * a vehicle base, and the farther part's top stands higher than the nearer's, it becomes a car
+ * along the ray, end_face_length long, its near side where it was. True when it did.
+ */
+bool steppedEndToCar(ClassifiedBox& b, const FittedBox& pa, const FittedBox& pb, const ClassifierConfig& cfg)
+{
+  constexpr float kMinWidth = 1.2f;  // across the ray; a car's face seen a little short
+  constexpr float kMinStep = 0.1f;   // the roof's top above the face's (m)
+  if (!(cfg.stepped_end_max_depth > 0.0f) || b.label != kClassUnknown || b.box.footprint.empty())
+    return false;
+  const Eigen::Vector3f& d = b.box.dimensions;
+  if (b.box.pointsHeight() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
+      b.box.base_fraction < cfg.vehicle_min_base_fraction)
+    return false;
+  const Eigen::Vector2f c = b.box.center.head<2>();
+  const float range = c.norm();
+  if (range < 1.0f)
+    return false;
+  const Eigen::Vector2f ray = c / range, side(-ray.y(), ray.x());
+  float along_lo = std::numeric_limits<float>::max(), along_hi = -along_lo, across_lo = along_lo, across_hi = -along_lo;
+  for (const auto& v : b.box.footprint)
+  {
+    along_lo = std::min(along_lo, v.dot(ray)), along_hi = std::max(along_hi, v.dot(ray));
+    across_lo = std::min(across_lo, v.dot(side)), across_hi = std::max(across_hi, v.dot(side));
+  }
+  const float depth = along_hi - along_lo, width = across_hi - across_lo;
+  if (width < kMinWidth || width > cfg.car.max_width || depth > cfg.stepped_end_max_depth || depth > width + 0.5f)
+    return false;
+  // The nearer part (by its centre's range) is the face, the farther the roof over it.
+  const bool a_nearer = pa.center.head<2>().norm() <= pb.center.head<2>().norm();
+  const FittedBox &near = a_nearer ? pa : pb, &far = a_nearer ? pb : pa;
+  if (far.min_z + far.dimensions.z() < near.min_z + near.dimensions.z() + kMinStep)
+    return false;
+  const float length = std::max(depth, cfg.end_face_length);
+  const float mid_across = 0.5f * (across_lo + across_hi);
+  b.box.center.head<2>() = (along_lo + 0.5f * length) * ray + mid_across * side;
+  float yaw = std::atan2(ray.y(), ray.x());
+  if (yaw > static_cast<float>(M_PI_2))
+    yaw -= static_cast<float>(M_PI);
+  else if (yaw < -static_cast<float>(M_PI_2))
+    yaw += static_cast<float>(M_PI);
+  b.box.yaw = yaw;
+  b.box.dimensions = Eigen::Vector3f(length, width, d.z());
+  b.label = kClassCar;
+  b.confidence = 0.3f;
+  return true;
+}
+
 /// A car's side seen at a grazing angle (ClassifierConfig::grazing_side_as_car): widens the box
 /// away from the ray into a car. True when it did.
 bool grazingSideToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
@@ -528,6 +581,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     // A car's rear face and its roof line, joined, have a cyclist's size seen side-on.
     if (!isVehicleClass(merged.label))
       endFaceToCar(merged, cfg);
+    if (!isVehicleClass(merged.label) && out[ra].label == kClassUnknown && out[rb].label == kClassUnknown)
+      steppedEndToCar(merged, out[ra].box, out[rb].box, cfg);
     if (!isVehicleClass(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
                                       withinCar(merged.box.dimensions, cfg)))
       continue;

@@ -955,10 +955,20 @@ TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
   Cloud c;
   addSlab(c, 11.6f, 11.7f, 5.7f, 7.2f, 0.0f, 0.9f);
   addSlab(c, 12.8f, 12.85f, 6.45f, 7.05f, 0.1f, 1.25f);
-  ClassifiedBox joined;
-  // merge_gap_shadow 0 is off: the gap decides alone.
-  expectOneUnknownOfTwo(c, 0.06f, [](ClassifierConfig& cfg) { cfg.merge_gap_shadow = 0.0f; }, joined);
-  EXPECT_EQ(joined.box.num_points, c.size());
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
+  // Joined, the two are the stepped end view of ARearFaceAndTheRoofOverTheTrunkAreACar, a car;
+  // without that rule one unknown box. merge_gap_shadow 0 is off: the gap decides alone.
+  ClassifierConfig cfg;
+  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, 0.06f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassCar);
+  EXPECT_EQ(boxes[0].box.num_points, c.size());
+  cfg.stepped_end_max_depth = 0.0f;
+  boxes = joinedBoxes(c, cfg, 0.06f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassUnknown);
+  cfg.merge_gap_shadow = 0.0f;
+  EXPECT_EQ(joinedBoxes(c, cfg, 0.06f).size(), 2u);
 
   // The same slice as far from the trunk but beside it, on other bearings: seen apart.
   Cloud side;
@@ -1164,6 +1174,39 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
   Cloud tall;  // a cyclist seen side-on: as wide, but 1.9 m tall
   addSlab(tall, 20.0f, 20.3f, -0.9f, 0.9f, 0.0f, 1.9f);
   EXPECT_EQ(detect(tall, true).label, detect(tall, false).label);
+}
+
+// A car 20 m ahead seen from behind, its trunk lid missed by the beams: its rear face (1.6 m wide,
+// 0.3-0.9 m up) and, 1.1 m farther, its rear window and roof (1.4 m wide, 1.0-1.4 m up), two
+// clusters that the shadow join makes one 1.6 x 1.4 m unknown box, too deep for an end face.
+// With stepped_end_max_depth it is a car along the ray, end_face_length long, from the rear face
+// away from the sensor. Off, or with the farther part lower than the face (a low wall behind a
+// sign), it stays unknown.
+TEST(DetectObjects, ARearFaceAndTheRoofOverTheTrunkAreACar)
+{
+  auto detect = [](float far_z0, float far_z1, float max_depth) {
+    Cloud c;
+    addSlab(c, 20.0f, 20.1f, -0.8f, 0.8f, 0.3f, 0.9f);
+    addSlab(c, 21.2f, 21.3f, -0.7f, 0.7f, far_z0, far_z1);
+    Clusters clusters = fixedThresholdClusters(c);
+    EXPECT_EQ(clusters.size(), 2u);
+    ClassifierConfig cfg;
+    cfg.stepped_end_max_depth = max_depth;
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+    EXPECT_EQ(boxes.size(), 1u);  // joined either way (the shadow join)
+    return boxes.empty() ? ClassifiedBox() : boxes[0];
+  };
+  const ClassifiedBox on = detect(1.0f, 1.4f, 2.0f);
+  EXPECT_EQ(on.label, kClassCar);
+  EXPECT_NEAR(std::remainder(on.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);  // along the ray (x)
+  EXPECT_NEAR(on.box.dimensions.x(), 4.0f, 1e-3f);
+  EXPECT_NEAR(on.box.dimensions.y(), 1.6f, 0.1f);
+  EXPECT_NEAR(on.box.center.x(), 20.0f + 2.0f, 0.1f);  // from the rear face, away from the sensor
+  EXPECT_NEAR(on.box.center.y(), 0.0f, 0.1f);
+  EXPECT_EQ(detect(1.0f, 1.4f, 0.0f).label, kClassUnknown);  // off
+  EXPECT_EQ(detect(1.0f, 1.3f, 1.2f).label, kClassUnknown);  // deeper than allowed
+  EXPECT_EQ(detect(0.3f, 0.8f, 2.0f).label, kClassUnknown);  // the farther part no higher
 }
 
 // A car parked 15 m behind the sensor, 2.3 m to its right, seen along its near side at a grazing

@@ -167,6 +167,12 @@ struct ClassifierConfig
   float end_face_max_depth = 0.8f;
   float end_face_max_height = 1.6f;
   float end_face_length = 4.0f;
+  /// A car seen end-on a little way off shows its rear face and, over the trunk, its rear window
+  /// and roof, two unknown fragments joined into a box deeper than end_face_max_depth. Such a
+  /// joined box, a car's width across the ray and at most this deep along it (m), whose farther
+  /// part stands higher than the nearer, becomes a car along the ray as end_face_as_car makes
+  /// one (end_face_max_height, end_face_length). 0 = off.
+  float stepped_end_max_depth = 2.0f;
   /// A car ahead of or behind the sensor, beside its line of sight, shows its near side at a
   /// grazing angle and a sliver of its end: a box grazing_side_min_length to a car's max length
   /// long but thinner than a car's min width, of a car's height, whose points span at least

@@ -141,9 +141,9 @@ private:
   Eigen::Vector2d birth_near_ = Eigen::Vector2d::Zero();
   bool have_birth_near_ = false;
   double near_travel_ = 0.0;
-  /// Misfit views in a row whose headings agree (within half misaligned_view_deg), and the last
-  /// one's heading: from the third such view on they are taken as full views (the track's own
-  /// heading is what is off: a still track's drifts while it coasts).
+  /// Misfit views in a row whose headings agree (each within misaligned_view_deg of the one
+  /// before), and the last one's heading: from the third such view on they are taken as full
+  /// views (the track's own heading is what is off: a still track's drifts while it coasts).
   int misfit_run_ = 0;
   double misfit_yaw_ = 0.0;
   double nis_ema_ = 2.0;     ///< smoothed normalised innovation squared of full views

@@ -183,12 +183,7 @@ bool steppedEndToCar(ClassifiedBox& b, const FittedBox& pa, const FittedBox& pb,
   const float length = std::max(depth, cfg.end_face_length);
   const float mid_across = 0.5f * (across_lo + across_hi);
   b.box.center.head<2>() = (along_lo + 0.5f * length) * ray + mid_across * side;
-  float yaw = std::atan2(ray.y(), ray.x());
-  if (yaw > static_cast<float>(M_PI_2))
-    yaw -= static_cast<float>(M_PI);
-  else if (yaw < -static_cast<float>(M_PI_2))
-    yaw += static_cast<float>(M_PI);
-  b.box.yaw = yaw;
+  b.box.yaw = std::remainder(std::atan2(ray.y(), ray.x()), static_cast<float>(M_PI));  // a box's heading is modulo pi
   b.box.dimensions = Eigen::Vector3f(length, width, d.z());
   b.label = kClassCar;
   b.confidence = 0.3f;

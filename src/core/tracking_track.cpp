@@ -119,8 +119,7 @@ double Track::yawCost(const Detection& det, const TrackerConfig& cfg) const
 {
   if (cfg.yaw_cost_weight <= 0 || !yawObservable(det))
     return 0.0;
-  const double d =
-      MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(det.yaw, filter_.yaw()) - filter_.yaw());
+  const double d = headingGap(det.yaw, filter_.yaw());
   const double var = filter_.yawVariance() + cfg.meas_yaw_std * cfg.meas_yaw_std;
   return cfg.yaw_cost_weight * std::min(d * d / var, 9.0);
 }
@@ -273,12 +272,11 @@ double Track::gateDistance(const Detection& det, const Eigen::Vector3d* sensor,
                            const TrackerConfig& cfg) const
 {
   // The same anchored innovation the update will see, so gate and update agree.
-  const double nis = innovationNis(measure(det, sensor, cfg));
-  // A box askew of the track is gated both as the whole box and as an anchored view: either
+  // A box askew of the track is gated both as an anchored view and as the whole box: either
   // may be the right reading (a box fitted across a car; the track's own heading drifted).
-  if (!headingMisfit(det, cfg))
-    return nis;
-  return std::min(nis, innovationNis(measureAs(det, sensor, cfg, !isMisfitView(det, cfg))));
+  if (headingMisfit(det, cfg))
+    return std::min(innovationNis(measureAs(det, sensor, cfg, true)), innovationNis(measureAs(det, sensor, cfg, false)));
+  return innovationNis(measure(det, sensor, cfg));
 }
 
 Track::Innovation Track::innovation(const Measurement& m) const
@@ -304,7 +302,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // as a weak fix even on a still track, whose prediction otherwise drifts while it lasts.
   if (!(partial && isStill(cfg)) || misfit)
   {
-    Measurement m = measure(det, sensor, cfg);
+    Measurement m = measureAs(det, sensor, cfg, partial);
     m.R *= noise_scale * noise_scale;
     if (partial)
     {

@@ -594,6 +594,9 @@ namespace
 /// Line joins (ClassifierConfig::line_join_max_gap): pieces this far off each other's axis, with
 /// tops this close, along axes this parallel (when both are long enough to have one) are one line.
 constexpr float kLineMaxOffset = 0.5f;
+/// and the offset allowed grows by this per metre along the axis between the centres (a box's
+/// axis is fitted to within a few degrees: 3 deg is 0.05 m a metre)
+constexpr float kLineOffsetPerMetre = 0.05f;
 constexpr float kLineMaxTopStep = 0.4f;
 constexpr float kLineMaxSlope = 0.15f;  ///< and the tops' step may grow by this per metre between centres (a hill)
 constexpr float kLineMaxAngle = 8.0f * static_cast<float>(M_PI) / 180.0f;
@@ -623,6 +626,17 @@ bool isLinePiece(const ClassifiedBox& b, const ClassifierConfig& cfg)
   return d.y() <= cfg.line_join_max_width && d.x() >= std::max((isPersonClass(b.label) ? 1.5f : 2.0f) * d.y(), kLinePieceMinLength);
 }
 
+/// A stub (ClassifierConfig::line_join_stubs): a piece of no class or a person's, no side
+/// longer than a line's width, too short or too stubby for a line piece. It joins a line piece
+/// of no class as another line piece would (mayJoinLine, lineGap, gapHidden), never another
+/// stub: a hedge's end face seen along it, a stretch of it seen between two occluders.
+bool isLineStub(const ClassifiedBox& b, const ClassifierConfig& cfg)
+{
+  const Eigen::Vector3f& d = b.box.dimensions;
+  return cfg.line_join_stubs && (b.label == kClassUnknown || isPersonClass(b.label)) &&
+         std::max(d.x(), d.y()) <= cfg.line_join_max_width && !isLinePiece(b, cfg);
+}
+
 /// Line pieces @p a and @p b may join (a person-sized one only to a long line of another class).
 bool mayJoinLine(const ClassifiedBox& a, const ClassifiedBox& b)
 {
@@ -632,11 +646,12 @@ bool mayJoinLine(const ClassifiedBox& a, const ClassifiedBox& b)
 }
 
 /**
- * Two line pieces on one line: a's axis (a the longer) carries b within kLineMaxOffset, their
- * tops within kLineMaxTopStep. Returns the gap between their footprints along that axis
+ * Two line pieces on one line: a's axis (a the longer) carries b within kLineMaxOffset, plus
+ * @p offset_per_metre for every metre along the axis between their centres, their tops within
+ * kLineMaxTopStep. Returns the gap between their footprints along that axis
  * (negative: overlapping) with its ends in @p g0, @p g1, or NaN when they are not on one line.
  */
-float lineGap(const FittedBox& a, const FittedBox& b, Eigen::Vector2f& g0, Eigen::Vector2f& g1)
+float lineGap(const FittedBox& a, const FittedBox& b, float offset_per_metre, Eigen::Vector2f& g0, Eigen::Vector2f& g1)
 {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   if (a.dimensions.x() >= kLineAxisMinLength && b.dimensions.x() >= kLineAxisMinLength &&
@@ -644,7 +659,7 @@ float lineGap(const FittedBox& a, const FittedBox& b, Eigen::Vector2f& g0, Eigen
     return nan;
   const Eigen::Vector2f c = a.center.head<2>(), u(std::cos(a.yaw), std::sin(a.yaw)), nrm(-u.y(), u.x());
   const Eigen::Vector2f d = b.center.head<2>() - c;
-  if (std::fabs(nrm.dot(d)) > kLineMaxOffset ||
+  if (std::fabs(nrm.dot(d)) > kLineMaxOffset + offset_per_metre * std::fabs(u.dot(d)) ||
       std::fabs((a.min_z + a.dimensions.z()) - (b.min_z + b.dimensions.z())) > kLineMaxTopStep + kLineMaxSlope * d.norm())
     return nan;
   const auto span = [&](const FittedBox& f, float& lo, float& hi) {
@@ -730,17 +745,28 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     return;
   std::vector<int> pieces;
   for (std::size_t i = 0; i < n; ++i)
-    if (isLinePiece(out[i], cfg))
+    if (isLinePiece(out[i], cfg) || isLineStub(out[i], cfg))
       pieces.push_back(static_cast<int>(i));
   if (pieces.size() < 2)
     return;
+  // A stub joins only a line piece of no class (a joined box is a line piece, never a stub):
+  // not another stub, and not a car's side, which an end face of the car parked behind it
+  // would lengthen along the row.
+  const auto mayJoin = [&](int a, int b) {
+    const bool sa = isLineStub(out[a], cfg), sb = isLineStub(out[b], cfg);
+    return mayJoinLine(out[a], out[b]) && !(sa && sb) && (!sa || out[b].label == kClassUnknown) &&
+           (!sb || out[a].label == kClassUnknown);
+  };
   // The gap between two pieces along the longer one's axis (that piece is the line).
   Eigen::Vector2f g0, g1;
   const FittedBox* line = nullptr;
   const auto gapOf = [&](int a, int b) {
     const bool a_longer = out[a].box.dimensions.x() >= out[b].box.dimensions.x();
     line = &out[a_longer ? a : b].box;
-    return lineGap(*line, out[a_longer ? b : a].box, g0, g1);
+    // A person-sized piece only within kLineMaxOffset: a person or a car's end face beside the
+    // end of a long wall is no part of it.
+    const bool person = isPersonClass(out[a].label) || isPersonClass(out[b].label);
+    return lineGap(*line, out[a_longer ? b : a].box, person ? 0.0f : kLineOffsetPerMetre, g0, g1);
   };
   struct Pair
   {
@@ -752,7 +778,7 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     for (std::size_t y = x + 1; y < pieces.size(); ++y)
     {
       const int a = pieces[x], b = pieces[y];
-      if (!mayJoinLine(out[a], out[b]))
+      if (!mayJoin(a, b))
         continue;
       const float gap = gapOf(a, b);
       if (gap <= cfg.line_join_max_gap)  // false for NaN
@@ -772,7 +798,7 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
   for (const Pair& p : pairs)
   {
     const int ra = sets.find(p.a), rb = sets.find(p.b);
-    if (ra == rb || !mayJoinLine(out[ra], out[rb]))
+    if (ra == rb || !mayJoin(ra, rb))
       continue;
     const float gap = gapOf(ra, rb);
     if (!(gap <= cfg.line_join_max_gap))

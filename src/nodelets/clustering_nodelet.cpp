@@ -62,6 +62,7 @@ private:
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
     classifier_.line_join_max_gap = paramFloat(pnh, "line_join_max_gap", classifier_.line_join_max_gap);
     classifier_.line_join_max_width = paramFloat(pnh, "line_join_max_width", classifier_.line_join_max_width);
+    pnh.param("line_join_stubs", classifier_.line_join_stubs, classifier_.line_join_stubs);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = paramFloat(pnh, "vehicle_base_max_length", classifier_.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
@@ -212,6 +213,7 @@ private:
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
     classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);
     classifier_.line_join_max_width = static_cast<float>(c.line_join_max_width);
+    classifier_.line_join_stubs = c.line_join_stubs;
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = static_cast<float>(c.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);

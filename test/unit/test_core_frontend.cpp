@@ -1720,3 +1720,57 @@ TEST(DetectObjects, AHedgeCutByAPostsShadowIsOneLine)
   ASSERT_EQ(fixedThresholdClusters(close).size(), 3u);
   EXPECT_EQ(unknownLengths(joinedBoxes(close, cfg)).size(), 2u);
 }
+
+TEST(DetectObjects, AHedgesEndSeenPastAShadowJoinsItsLine)
+{
+  // A hedge's face 7.6 m to the side, 10 to 30.6 m along, 1.4 m tall, behind a post 4 m to the
+  // side and 15 m along: the post's shadow hides it from 27.2 to 29.9 m, so what is seen past
+  // the shadow is a 0.7 m stub, too short for a line piece (ClassifierConfig::line_join_stubs).
+  const auto scene = [](bool post, float stub_offset = 0.0f) {
+    Cloud c, post_points;
+    addSlab(post_points, 14.85f, 15.15f, 3.85f, 3.85f, 0.0f, 2.5f);
+    addSlab(post_points, 14.85f, 14.85f, 3.85f, 4.15f, 0.0f, 2.5f);
+    float lo = 10.0f, hi = -10.0f;
+    for (const auto& p : post_points.points)
+      lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
+    if (post)
+      c = post_points;
+    Cloud hedge;
+    addSlab(hedge, 10.0f, 30.6f, 7.6f, 7.6f, 0.0f, 1.4f);
+    for (auto p : hedge.points)
+    {
+      const float b = std::atan2(p.y, p.x);
+      if (p.x > 29.0f)
+        p.y += stub_offset;
+      if (b < lo || b > hi)
+        c.points.push_back(p);
+    }
+    return c;
+  };
+  const auto longest = [](const std::vector<ClassifiedBox>& boxes) {
+    float l = 0.0f;
+    for (const auto& b : boxes)
+      l = std::max(l, b.box.dimensions.x());
+    return l;
+  };
+  ClassifierConfig cfg, off;
+  off.line_join_stubs = false;
+  const Cloud c = scene(true);
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 3u);  // the post, the hedge up to its shadow, the stub
+  auto boxes = joinedBoxes(c, cfg);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_NEAR(longest(boxes), 20.6f, 0.1f);
+  // Without stubs the line join leaves the end alone.
+  boxes = joinedBoxes(c, off);
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_NEAR(longest(boxes), 17.2f, 0.1f);
+  // The same gap with nothing in front of it is seen to be empty: the stub stays apart.
+  const Cloud bare = scene(false);
+  ASSERT_EQ(fixedThresholdClusters(bare).size(), 2u);
+  EXPECT_EQ(joinedBoxes(bare, cfg).size(), 2u);
+  // The stub 0.6 m off the line's axis (farther than kLineMaxOffset, 0.5 m) but 15 m along it
+  // from the line's centre, where a fitted axis 3 deg off is 0.75 m off: it still joins.
+  const Cloud off_axis = scene(true, 0.6f);
+  ASSERT_EQ(fixedThresholdClusters(off_axis).size(), 3u);
+  EXPECT_EQ(joinedBoxes(off_axis, cfg).size(), 2u);
+}

@@ -125,6 +125,11 @@ struct ClassifierConfig
   /// thin and no person. 0 = off.
   float line_join_max_gap = 6.0f;
   float line_join_max_width = 1.5f;
+  /// With line joins on, a stub (a piece of no class or a person's, no side longer than
+  /// line_join_max_width and too short for a line piece: a hedge's end face seen along it, a
+  /// stretch seen between two occluders) joins a line piece of no class the same way; never
+  /// another stub, nor a car's side (an end face of the car parked behind it would lengthen it).
+  bool line_join_stubs = true;
   /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen
   /// through its trunk and the underside of its canopy has a car's size but no base.
   float vehicle_min_base_fraction = 0.3f;

@@ -52,6 +52,7 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    applyMemoryParam(pnh);
     std::vector<std::string> errors;
     const auto list = readCameraList(pnh, "cameras", "camera_front", errors);
     for (const auto& e : errors)

@@ -38,6 +38,7 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    applyMemoryParam(pnh);
     std::string method = "euclidean_grid";
     pnh.param("method", method, method);
     if (!parseClusterMethod(method, cfg_.method))

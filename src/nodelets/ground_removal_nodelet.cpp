@@ -29,6 +29,7 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    applyMemoryParam(pnh);
     pnh.param("enabled", enabled_, true);
     std::string method = "zone_pca";
     pnh.param("method", method, method);

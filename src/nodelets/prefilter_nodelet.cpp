@@ -27,6 +27,7 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    applyMemoryParam(pnh);
     pnh.param("enabled", enabled_, true);
     cfg_.min_range = paramFloat(pnh, "min_range", cfg_.min_range);
     cfg_.max_range = paramFloat(pnh, "max_range", cfg_.max_range);

@@ -29,6 +29,7 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    applyMemoryParam(pnh);
     pnh.param("enabled", enabled_, true);
     margin_ = paramFloat(pnh, "margin", 3.0f);
     pnh.param("free_threshold", free_threshold_, 50);

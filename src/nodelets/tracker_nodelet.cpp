@@ -39,6 +39,7 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    applyMemoryParam(pnh);
     fixed_frame_ = paramFrame(pnh, "fixed_frame", "odom");
     base_frame_ = paramFrame(pnh, "base_frame", "base_link");
     TrackerConfig cfg;

@@ -31,6 +31,7 @@
 #include "lidar_tracking/core/clustering.h"
 #include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/core/ground_segmentation.h"
+#include "lidar_tracking/core/memory_tuning.h"
 #include "lidar_tracking/core/prefilter.h"
 
 namespace lt = lidar_tracking;
@@ -60,6 +61,8 @@ const char* kUsage =
     "  --pcl-scaling-max N   largest size PCL clustering runs at in the scaling run (default 200000)\n"
     "  --cluster-method M    our clustering: euclidean_grid (default), dbscan\n"
     "  --tracker-objects N   objects per sweep in the tracker micro-benchmark (default 100)\n"
+    "  --retain-freed-memory 0|1  keep freed heap memory in the process, as the nodelets do by\n"
+    "                        default (retain_freed_memory; default 1)\n"
     "\n"
     "Exit codes: 0 ok, 2 bad arguments or unreadable data.\n";
 
@@ -73,6 +76,7 @@ struct Options
   std::string data, seq = "0000", out;
   std::string cluster_method = "euclidean_grid";
   int repeat = 3, pcl_every = 10, export_count = 3, max_sweeps = -1, scaling_sweeps = 3, tracker_objects = 100;
+  int retain_freed_memory = 1;
   std::vector<std::size_t> scaling_sizes{ 10000, 20000, 50000, 100000, 200000, 500000, 1000000 };
   std::size_t pcl_scaling_max = 200000;
 };
@@ -502,6 +506,8 @@ int parseArgs(int argc, char** argv, Options& o)
     }
     else if (a == "--tracker-objects")
       ok = parseInt(v, 1, o.tracker_objects);
+    else if (a == "--retain-freed-memory")
+      ok = parseInt(v, 0, o.retain_freed_memory) && o.retain_freed_memory <= 1;
     else if (a == "--cluster-method")
     {
       o.cluster_method = v;
@@ -526,6 +532,10 @@ int main(int argc, char** argv)
   if (parsed >= 0)
     return parsed;
 
+  // Before any allocation that matters, as the nodelets do in onInit.
+  std::string memory = "freed memory handed back to the kernel (glibc's defaults)";
+  if (opt.retain_freed_memory)
+    lt::retainFreedMemory(&memory);
   std::string error;
   const std::string dir = bn::resolveSweepDir(opt.data, opt.seq, error);
   if (dir.empty())
@@ -554,6 +564,7 @@ int main(int argc, char** argv)
   const std::size_t n = sweeps.size();
   std::printf("bench_pipeline: %zu sweeps from %s, fastest of %d runs per sweep, one thread\n", n, dir.c_str(),
               opt.repeat);
+  std::printf("  allocator: %s\n", memory.c_str());
 
   // Warm-up (caches, allocator, page faults): untimed passes before any measurement.
   {
@@ -768,7 +779,7 @@ int main(int argc, char** argv)
 
   std::ofstream js(out_dir / "bench_cpp.json");
   js << "{\n  \"sweep_dir\": \"" << dir << "\", \"sweeps\": " << n << ", \"repeat\": " << opt.repeat
-     << ", \"pcl_every\": " << opt.pcl_every
+     << ", \"pcl_every\": " << opt.pcl_every << ", \"retain_freed_memory\": " << (opt.retain_freed_memory ? "true" : "false")
      << ",\n  \"points_per_sweep\": " << summaryJson(raw_pts) << ",\n  \"points_after_prefilter\": "
      << summaryJson(filtered_pts) << ",\n  \"nonground_points\": " << summaryJson(nonground_pts)
      << ",\n  \"boxes_per_sweep\": " << summaryJson(n_boxes) << ",\n  \"ours\": {\"prefilter_ms\": " << summaryJson(t_pre)

@@ -15,6 +15,7 @@
 #include "lidar_tracking/core/drivable_area.h"
 #include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/core/ground_segmentation.h"
+#include "lidar_tracking/core/memory_tuning.h"
 #include "lidar_tracking/core/prefilter.h"
 
 using namespace lidar_tracking;
@@ -1773,4 +1774,53 @@ TEST(DetectObjects, AHedgesEndSeenPastAShadowJoinsItsLine)
   const Cloud off_axis = scene(true, 0.6f);
   ASSERT_EQ(fixedThresholdClusters(off_axis).size(), 3u);
   EXPECT_EQ(joinedBoxes(off_axis, cfg).size(), 2u);
+}
+
+#include <sys/resource.h>
+
+namespace
+{
+long minorFaults()
+{
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
+/// Minor page faults of one sweep-like cycle: three 8 MB blocks allocated, written and freed
+/// together (a stage's input, mask and output clouds).
+long faultsOfOneCycle()
+{
+  const long before = minorFaults();
+  {
+    std::vector<std::vector<char>> blocks;
+    for (int k = 0; k < 3; ++k)
+      blocks.emplace_back(8u << 20, static_cast<char>(k + 1));
+    volatile char sink = 0;
+    for (const auto& b : blocks)
+      sink = sink + b[b.size() / 2];
+  }
+  return minorFaults() - before;
+}
+}  // namespace
+
+TEST(MemoryTuning, FreedSweepBuffersAreReusedWithoutFaults)
+{
+  // 24 MB is about 6000 pages of 4 kB. With glibc's defaults such a cycle faults its pages in
+  // again and again, 6100 faults each (its trim threshold follows the largest block, 16 MB
+  // here); once freed memory is retained, the cycles after the heap's growth reuse its pages.
+  std::string what;
+#if defined(__GLIBC__)
+  ASSERT_TRUE(retainFreedMemory(&what)) << what;
+  EXPECT_NE(what.find("M_TRIM_THRESHOLD"), std::string::npos);
+  faultsOfOneCycle();  // the heap grows to its peak in the first cycles
+  faultsOfOneCycle();
+  long worst = 0;
+  for (int k = 0; k < 5; ++k)
+    worst = std::max(worst, faultsOfOneCycle());
+  EXPECT_LT(worst, 300) << "page faults per 24 MB cycle once the heap has grown";
+  EXPECT_TRUE(retainFreedMemory());  // idempotent
+#else
+  EXPECT_FALSE(retainFreedMemory(&what));
+#endif
 }

@@ -8,6 +8,8 @@
 
 #include <string>
 
+#include "lidar_tracking/core/memory_tuning.h"
+
 namespace lidar_tracking
 {
 /// Reads a float parameter through a double (rosparam has no float).
@@ -26,5 +28,21 @@ inline std::string paramFrame(const ros::NodeHandle& pnh, const std::string& nam
   if (!frame.empty() && frame[0] == '/')
     frame.erase(0, 1);
   return frame;
+}
+
+/// Reads ~retain_freed_memory (default true) and, when true, keeps freed heap memory in the
+/// process from then on (retainFreedMemory: process-wide, so one stage that asks for it sets
+/// it for the whole nodelet manager; no stage undoes it).
+inline void applyMemoryParam(const ros::NodeHandle& pnh)
+{
+  bool retain = true;
+  pnh.param("retain_freed_memory", retain, retain);
+  if (!retain)
+    return;
+  std::string what;
+  if (retainFreedMemory(&what))
+    ROS_INFO_STREAM_ONCE("retain_freed_memory: " << what);
+  else
+    ROS_WARN_STREAM_ONCE("retain_freed_memory: " << what);
 }
 }  // namespace lidar_tracking

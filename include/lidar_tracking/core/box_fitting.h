@@ -123,7 +123,7 @@ struct ClassifierConfig
   /// when the gap between them is at most line_join_max_gap (m) and hidden behind other boxes
   /// off the line, as seen from the sensor; the joined box is classified again and must still be
   /// thin and no person. 0 = off.
-  float line_join_max_gap = 6.0f;
+  float line_join_max_gap = 8.0f;
   float line_join_max_width = 1.5f;
   /// With line joins on, a stub (a piece of no class or a person's, no side longer than
   /// line_join_max_width and too short for a line piece: a hedge's end face seen along it, a

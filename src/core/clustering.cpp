@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -132,7 +133,7 @@ struct GridWorkspace
   struct Neighbour
   {
     int from, end;  // the neighbour column's cells still in reach, [from, end)
-    int rank;       // the column offset's rank
+    int reach;      // the column offset's Chebyshev radius: reached by cells of that radius or more
   };
   std::vector<int> point_col, point_z, col_start, order, by_z, zstart, fill, col_first_cell, point_cell, cell_radius,
       cell_z, cell_of, cell_root, slot, neighbour_col;
@@ -143,8 +144,9 @@ struct GridWorkspace
   std::vector<Cell> cells;
   std::vector<Neighbour> neighbours;
   ScanLineScratch scan_line;
-  std::vector<int> dense_index;  // DenseColumns' array, all -1 between sweeps
-  bool dense_clean = true;       // false while a sweep is using dense_index
+  std::vector<int> dense_index;       // DenseColumns' array, all -1 between sweeps
+  std::vector<uint64_t> dense_bits;  // and its occupancy bits, all 0 between sweeps
+  bool dense_clean = true;            // false while a sweep is using dense_index
   DisjointSet sets{ 0 };
 };
 
@@ -169,36 +171,78 @@ public:
   {
     return nx * ny <= std::max<int64_t>(kMaxDenseCells, 16 * static_cast<int64_t>(points));
   }
-  DenseColumns(int32_t x0, int32_t y0, int32_t nx, int32_t ny, std::vector<int>& index, bool& clean)
-    : x0_(x0), y0_(y0), nx_(nx), ny_(ny), index_(index), clean_(clean)
+  DenseColumns(int32_t x0, int32_t y0, int32_t nx, int32_t ny, std::vector<int>& index, std::vector<uint64_t>& bits,
+               bool& clean)
+    : x0_(x0), y0_(y0), nx_(nx), ny_(ny), index_(index), bits_(bits), clean_(clean)
   {
     if (!clean_)  // a sweep before this one did not finish: start from scratch
+    {
       std::fill(index_.begin(), index_.end(), -1);
+      std::fill(bits_.begin(), bits_.end(), 0);
+    }
     clean_ = false;
     const std::size_t size = static_cast<std::size_t>(nx) * ny;
     if (index_.size() < size)
       index_.resize(size, -1);
+    const std::size_t words = size / 64 + 2;  // a word to spare for rowBits()' unaligned read
+    if (bits_.size() < words)
+      bits_.resize(words, 0);
   }
   int insert(int32_t x, int32_t y, int value)
   {
-    int& slot = index_[static_cast<std::size_t>(x - x0_) * ny_ + (y - y0_)];
-    if (slot < 0)
-      slot = value;
-    return slot;
+    const std::size_t at = slot(x, y);
+    int& entry = index_[at];
+    if (entry < 0)
+    {
+      entry = value;
+      bits_[at >> 6] |= uint64_t(1) << (at & 63);
+    }
+    return entry;
   }
   /// Only for cells within the padding of an inserted one (see the constructor's caller).
-  int find(int32_t x, int32_t y) const { return index_[static_cast<std::size_t>(x - x0_) * ny_ + (y - y0_)]; }
-  /// Back to all -1 for the next sweep: only the inserted columns were set.
+  int find(int32_t x, int32_t y) const { return index_[slot(x, y)]; }
+  /**
+   * f(k, column) for every occupied cell (x, y0 + k), k in [0, count), in order of k: the
+   * occupancy of up to 57 cells of a row is one unaligned 64-bit read of the bits, and a
+   * column's neighbourhood is mostly empty. Same padding rule as find().
+   */
+  template <class F>
+  void forEachInRow(int32_t x, int32_t y0, int count, F&& f) const
+  {
+    const std::size_t at = slot(x, y0);
+    if (count > 57)
+    {
+      for (int k = 0; k < count; ++k)
+        if (index_[at + k] >= 0)
+          f(k, index_[at + k]);
+      return;
+    }
+    uint64_t word;
+    std::memcpy(&word, reinterpret_cast<const unsigned char*>(bits_.data()) + (at >> 3), sizeof word);
+    word = (word >> (at & 7)) & ((uint64_t(1) << count) - 1);
+    for (; word; word &= word - 1)
+    {
+      const int k = __builtin_ctzll(word);
+      f(k, index_[at + k]);
+    }
+  }
+  /// Back to all -1 (and no bits) for the next sweep: only the inserted columns were set.
   void reset(const std::vector<std::array<int32_t, 2>>& inserted)
   {
     for (const auto& xy : inserted)
-      index_[static_cast<std::size_t>(xy[0] - x0_) * ny_ + (xy[1] - y0_)] = -1;
+    {
+      const std::size_t at = slot(xy[0], xy[1]);
+      index_[at] = -1;
+      bits_[at >> 6] = 0;
+    }
     clean_ = true;
   }
 
 private:
+  std::size_t slot(int32_t x, int32_t y) const { return static_cast<std::size_t>(x - x0_) * ny_ + (y - y0_); }
   int32_t x0_, y0_, nx_, ny_;
   std::vector<int>& index_;
+  std::vector<uint64_t>& bits_;
   bool& clean_;
 };
 
@@ -209,6 +253,16 @@ public:
   explicit HashedColumns(std::size_t expected) : table_(expected) {}
   int insert(int32_t x, int32_t y, int value) { return table_.insert(packCell(x, y, 0), value); }
   int find(int32_t x, int32_t y) const { return table_.find(packCell(x, y, 0)); }
+  template <class F>
+  void forEachInRow(int32_t x, int32_t y0, int count, F&& f) const
+  {
+    for (int k = 0; k < count; ++k)
+    {
+      const int found = find(x, y0 + k);
+      if (found >= 0)
+        f(k, found);
+    }
+  }
   void reset(const std::vector<std::array<int32_t, 2>>&) {}
 
 private:
@@ -466,22 +520,6 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     const float y = std::max(0.0f, std::max(cell.lo[1], -cell.hi[1]));
     return std::max(cfg.tolerance, cfg.range_factor * std::sqrt(x * x + y * y));
   };
-  // Column offsets of the half neighbourhood, by Chebyshev radius: offsets[0 .. half_count[r]).
-  std::vector<std::array<int, 2>> offsets;
-  std::vector<std::size_t> half_count(1, 0);
-  const auto grow = [&](int radius) {
-    while (static_cast<int>(half_count.size()) <= radius)
-    {
-      const int r = static_cast<int>(half_count.size());
-      for (int dx = -r; dx <= r; ++dx)
-        for (int dy = -r; dy <= r; ++dy)
-          if (std::max(std::abs(dx), std::abs(dy)) == r && (dx > 0 || (dx == 0 && dy > 0)))
-            offsets.push_back({ dx, dy });
-      half_count.push_back(offsets.size());
-    }
-  };
-  grow(2);
-
   DisjointSet& sets = ws.sets;
   sets.reset(static_cast<std::size_t>(ncells));
   const auto linked = [&](const Cell& a, const Cell& b, float t2) {
@@ -557,9 +595,10 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       one = sets.find(ci) == root;
     whole[col] = one;
   }
-  // Then per column, its occupied neighbour columns in order of Chebyshev radius: the column's
-  // cells, the offset's rank (a cell of radius r reaches the ranks below half_count[r]) and the
-  // first cell of that column still in reach.
+  // Then per column, its occupied neighbour columns in the half neighbourhood within the
+  // largest radius of its cells (rows dx = 0 .. radius, dy > 0 in row 0): the column's cells,
+  // the offset's Chebyshev radius (reached by cells of that radius or more) and the first cell
+  // of that column still in reach. The order of the pairs does not change the sets.
   auto& neighbours = ws.neighbours;
   auto& neighbour_col = ws.neighbour_col;
   for (std::size_t col = 0; col < ncol; ++col)
@@ -567,19 +606,17 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     const auto& xy = col_xy[col];
     const int first = col_first_cell[col], last = col_first_cell[col + 1];
     const int col_radius = *std::max_element(cell_radius.begin() + first, cell_radius.begin() + last);
-    grow(col_radius);
-    // Every offset's entry is written, an empty column's to an empty range (the sentinel column
-    // ncol) and not counted: no branch on whether a column is occupied, which is unpredictable.
-    if (neighbours.size() < half_count[col_radius])
-      neighbours.resize(half_count[col_radius]), neighbour_col.resize(half_count[col_radius]);
+    const std::size_t half = static_cast<std::size_t>(col_radius) * (2 * col_radius + 2);
+    if (neighbours.size() < half)
+      neighbours.resize(half), neighbour_col.resize(half);
     std::size_t occupied = 0;
-    for (std::size_t o = 0; o < half_count[col_radius]; ++o)
+    for (int dx = 0; dx <= col_radius; ++dx)
     {
-      const int found = columns.find(xy[0] + offsets[o][0], xy[1] + offsets[o][1]);
-      const int other = found + ((found >> 31) & (static_cast<int>(ncol) + 1));  // -1 -> ncol
-      neighbours[occupied] = { col_first_cell[other], col_first_cell[other + 1], static_cast<int>(o) };
-      neighbour_col[occupied] = other;
-      occupied += found >= 0;
+      const int dy0 = dx == 0 ? 1 : -col_radius;
+      columns.forEachInRow(xy[0] + dx, xy[1] + dy0, col_radius - dy0 + 1, [&](int k, int other) {
+        neighbours[occupied] = { col_first_cell[other], col_first_cell[other + 1], std::max(dx, std::abs(dy0 + k)) };
+        neighbour_col[occupied++] = other;
+      });
     }
     const bool col_whole = whole[col];
     if (col_whole)  // drop the whole neighbour columns already in this column's set
@@ -598,12 +635,11 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     {
       const int z = cells[ci].z, radius = cell_radius[ci];
       int root_a = sets.find(ci);
-      const int reach = static_cast<int>(half_count[radius]);
       for (std::size_t m = 0; m < occupied; ++m)
       {
         Neighbour& nb = neighbours[m];
-        if (nb.rank >= reach)
-          break;
+        if (nb.reach > radius)
+          continue;
         // Both columns are sorted by z and a's z only grows: the neighbour column's cells below
         // reach of this column's cells are skipped once, not once per cell of a tall column.
         const int end = nb.end;
@@ -659,7 +695,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, Clusters
   if (n && DenseColumns::fits(nx, ny, n) && lo[0] >= INT32_MIN && lo[1] >= INT32_MIN && hi[0] <= INT32_MAX && hi[1] <= INT32_MAX)
   {
     DenseColumns columns(static_cast<int32_t>(lo[0]), static_cast<int32_t>(lo[1]), static_cast<int32_t>(nx),
-                         static_cast<int32_t>(ny), ws.dense_index, ws.dense_clean);
+                         static_cast<int32_t>(ny), ws.dense_index, ws.dense_bits, ws.dense_clean);
     clusterEuclideanGrid(cloud, cfg, inv, columns, ws, out);
   }
   else

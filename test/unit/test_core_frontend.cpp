@@ -736,26 +736,31 @@ TEST(EuclideanGridClustering, ScanLineJoinJoinsAGrazingSurfaceButNotTheCarBehind
   EXPECT_FALSE(validate(strict).empty());
 }
 
-TEST(EuclideanGridClustering, RangeAdaptiveMatchesBruteForce)
+namespace
 {
-  // Random far-field clouds against a brute force with the same pair threshold
-  // max(tol, f * min(range of the two cells' nearest corners)) bounded by the point ranges.
+/**
+ * Random far-field clouds (@p points points within 3 m of (60, 0)) clustered with @p tolerance
+ * and @p range_factor, against a brute force with the same pair threshold max(tol, f * min(range of
+ * the two cells' nearest corners)) bounded by the point ranges.
+ */
+void expectRangeAdaptiveWithinBruteForce(int points, float tolerance, float range_factor)
+{
   for (uint32_t seed = 0; seed < 5; ++seed)
   {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-3.0f, 3.0f);
     Cloud c;
-    for (int i = 0; i < 300; ++i)
+    for (int i = 0; i < points; ++i)
       c.points.push_back(pt(60.0f + u(rng), u(rng), 0.2f * u(rng)));
     ClusterConfig cfg;
-    cfg.tolerance = 0.3f;
-    cfg.range_factor = 0.01f;  // ~0.6 m at 60 m
+    cfg.tolerance = tolerance;
+    cfg.range_factor = range_factor;
     cfg.min_points = 1;
     Clusters clusters;
     cluster(c, cfg, clusters);
     // Every cluster is connected at the largest threshold in the cloud and no two clusters have
     // points closer than the smallest one.
-    const float t_max = 0.01f * 63.1f, t_min = 0.01f * 56.0f;
+    const float t_max = range_factor * 63.1f, t_min = range_factor * 56.0f;
     std::vector<int> got(c.size(), -1);
     for (std::size_t k = 0; k < clusters.size(); ++k)
       for (int i : clusters[k])
@@ -774,6 +779,20 @@ TEST(EuclideanGridClustering, RangeAdaptiveMatchesBruteForce)
         }
       }
   }
+}
+}  // namespace
+
+TEST(EuclideanGridClustering, RangeAdaptiveMatchesBruteForce)
+{
+  expectRangeAdaptiveWithinBruteForce(300, 0.3f, 0.01f);  // ~0.6 m at 60 m: a reach of 4 cells
+}
+
+// A threshold of about 3 m on cells of 5.8 cm: a column reaches some 52 cells to either side,
+// more than one 64-bit read of the dense column index's occupancy bits covers (57), so each row
+// of its neighbourhood is scanned cell by cell instead; 25 points, a metre or more apart.
+TEST(EuclideanGridClustering, ReachWiderThanAnOccupancyWordMatchesBruteForce)
+{
+  expectRangeAdaptiveWithinBruteForce(25, 0.1f, 0.05f);
 }
 
 namespace

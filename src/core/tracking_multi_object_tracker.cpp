@@ -100,19 +100,6 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
                                                   const std::vector<Detection>& all_detections,
                                                   const Eigen::Vector3d* sensor)
 {
-  // Unknown-class detections (walls, poles, fragments) are left out unless configured in.
-  // With vehicle_unknown_views they stay in, as partial views of vehicle tracks only.
-  const std::vector<Detection>* input = &all_detections;
-  const bool unknown_views = !cfg_.track_unknown && cfg_.vehicle_partial_views && cfg_.vehicle_unknown_views;
-  if (!cfg_.track_unknown && !unknown_views)
-  {
-    known_.clear();
-    for (const auto& d : all_detections)
-      if (d.label != kClassUnknown)
-        known_.push_back(d);
-    input = &known_;
-  }
-  const std::vector<Detection>& detections = *input;
   last_reason_ = ResetReason::None;
   double dt = 0;
   if (has_stamp_)
@@ -140,6 +127,38 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
   for (LostTrack& l : lost_)
     if (l.moving)
       l.track.predict(dt, cfg_);
+
+  // A road corner (Detection::road_corner) no live track's box holds is a car: the corner of a
+  // parked car seen past the cars in front of it. One inside a track's box stays unknown, a
+  // view of that track, not a second car beside it. It is not marked on the drivable area, so
+  // its track waits for confirm_hits (map_confirm_hits made a group of people waiting at a
+  // crosswalk 45 m out a car).
+  const std::vector<Detection>* input = &all_detections;
+  if (cfg_.road_corners_as_cars &&
+      std::any_of(all_detections.begin(), all_detections.end(), [](const Detection& d) { return d.road_corner; }))
+  {
+    corners_ = all_detections;
+    const double max_d2 = cfg_.max_gate_distance * cfg_.max_gate_distance;
+    for (Detection& d : corners_)
+      if (d.road_corner && d.label == kClassUnknown && coveringTracks(d, max_d2, 1) == 0)
+      {
+        d.label = kClassCar;
+        d.confidence = 0.2f;
+      }
+    input = &corners_;
+  }
+  // Unknown-class detections (walls, poles, fragments) are left out unless configured in.
+  // With vehicle_unknown_views they stay in, as partial views of vehicle tracks only.
+  const bool unknown_views = !cfg_.track_unknown && cfg_.vehicle_partial_views && cfg_.vehicle_unknown_views;
+  if (!cfg_.track_unknown && !unknown_views)
+  {
+    known_.clear();
+    for (const auto& d : *input)
+      if (d.label != kClassUnknown)
+        known_.push_back(d);
+    input = &known_;
+  }
+  const std::vector<Detection>& detections = *input;
 
   buildCostMatrix(detections, sensor);
   last_assignment_ = solveAssignment(cost_, kForbidden);

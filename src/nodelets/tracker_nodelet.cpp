@@ -73,6 +73,7 @@ private:
     pnh.param("maneuver_cusum", cfg.maneuver_cusum, cfg.maneuver_cusum);
     pnh.param("maneuver_cusum_drift", cfg.maneuver_cusum_drift, cfg.maneuver_cusum_drift);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
+    pnh.param("road_corners_as_cars", cfg.road_corners_as_cars, cfg.road_corners_as_cars);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
     pnh.param("moving_views_ungated", cfg.moving_views_ungated, cfg.moving_views_ungated);
@@ -202,6 +203,7 @@ private:
     next.maneuver_cusum = c.maneuver_cusum;
     next.maneuver_cusum_drift = c.maneuver_cusum_drift;
     next.track_unknown = c.track_unknown;
+    next.road_corners_as_cars = c.road_corners_as_cars;
     tracker_->setConfig(next);
   }
 
@@ -290,6 +292,15 @@ private:
     }
     for (Detection& d : detections)
     {
+      if (d.label == kClassUnknown)
+      {
+        if (isCarCorner(d.dimensions))
+        {
+          const Eigen::Vector3d p = fixed_to_map * d.center;
+          d.road_corner = road->covers(p.x(), p.y()) && road->drivable(p.x(), p.y());
+        }
+        continue;
+      }
       if (!isVehicleClass(d.label))
         continue;
       const Eigen::Vector3d p = fixed_to_map * d.center;

@@ -635,6 +635,60 @@ TEST(TrackerScenario, AStillCarIgnoresBoxesFittedAskewButNotANewHeading)
   EXPECT_LT(std::abs(MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(turned.filter().yaw(), 0.6) - 0.6)), 0.15);
 }
 
+TEST(TrackerScenario, ARoadCornerIsACarUnlessATrackHoldsIt)
+{
+  // A parked car 40 m out seen past the cars in front of it: only its corner, an unknown
+  // 1.7 x 1.5 x 1.3 m box on the drivable area (road_corner). It becomes a car, confirmed at
+  // confirm_hits (6), not at map_confirm_hits; without the flag (no map) or with
+  // road_corners_as_cars off it stays unknown and is never tracked.
+  const auto corner = [](double x, double y, bool on_road) {
+    Detection d = car(x, y, 0.3, 1.7, 1.5);
+    d.dimensions.z() = 1.3;
+    d.label = kClassUnknown;
+    d.confidence = 0.0f;
+    d.road_corner = on_road;
+    return d;
+  };
+  EXPECT_TRUE(isCarCorner(corner(0, 0, true).dimensions));
+  EXPECT_FALSE(isCarCorner(car(0, 0, 0).dimensions));            // a whole car
+  EXPECT_FALSE(isCarCorner(car(0, 0, 0, 0.6, 0.5).dimensions));  // a person's size
+  const auto firstConfirmed = [&](bool on_road, bool rule) {
+    TrackerConfig cfg;
+    cfg.road_corners_as_cars = rule;
+    MultiObjectTracker trk(cfg);
+    for (int k = 0; k < 10; ++k)
+    {
+      const auto out = trk.update(k * kDt, { corner(40, 3, on_road) });
+      if (!out.empty())
+      {
+        EXPECT_EQ(out[0].label, kClassCar);
+        return static_cast<int>(out[0].hits);
+      }
+    }
+    return -1;
+  };
+  EXPECT_EQ(firstConfirmed(true, true), TrackerConfig().confirm_hits);
+  EXPECT_EQ(firstConfirmed(false, true), -1);
+  EXPECT_EQ(firstConfirmed(true, false), -1);
+  EXPECT_TRUE(TrackerConfig().road_corners_as_cars);  // the default
+
+  // A corner inside a parked car's confirmed box is a view of that car, not a car of its own:
+  // the car's track stays the only one, with its id, and a still car's view leaves its
+  // position where it was (taken as a car, the corner would pull the box 1.5 m to its end).
+  MultiObjectTracker trk;
+  int k = 0;
+  for (; k < 10; ++k)
+    trk.update(k * kDt, { car(20, -8, 0) });
+  ASSERT_EQ(trk.numTracks(), 1u);
+  const uint32_t id = trk.tracks()[0].id();
+  for (int g = 0; g < 10; ++g, ++k)
+    trk.update(k * kDt, { corner(21.4, -8.4, true) });
+  ASSERT_EQ(trk.numTracks(), 1u);
+  EXPECT_EQ(trk.tracks()[0].id(), id);
+  EXPECT_EQ(trk.tracks()[0].label(), kClassCar);
+  EXPECT_LT((trk.tracks()[0].filter().position() - Eigen::Vector2d(20, -8)).norm(), 0.1);
+}
+
 TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
 {
   // Unknown-class fragments are not tracked, but one inside a parked car's box keeps the car's

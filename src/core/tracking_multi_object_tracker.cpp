@@ -128,24 +128,24 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
     if (l.moving)
       l.track.predict(dt, cfg_);
 
-  // A road corner (Detection::road_corner) no live track's box holds is a car: the corner of a
-  // parked car seen past the cars in front of it. One inside a track's box stays unknown, a
-  // view of that track, not a second car beside it. It is not marked on the drivable area, so
-  // its track waits for confirm_hits (map_confirm_hits made a group of people waiting at a
-  // crosswalk 45 m out a car).
+  // A road box (Detection::road_box) no live track's box holds is a car: the corner of a parked
+  // car seen past the cars in front of it, a van too tall for a car and too narrow for a truck.
+  // One inside a track's box stays unknown, a view of that track, not a second car beside it.
+  // It is not marked on the drivable area, so its track waits for confirm_hits
+  // (map_confirm_hits made a group of people waiting at a crosswalk 45 m out a car).
   const std::vector<Detection>* input = &all_detections;
-  if (cfg_.road_corners_as_cars &&
-      std::any_of(all_detections.begin(), all_detections.end(), [](const Detection& d) { return d.road_corner; }))
+  if (cfg_.road_boxes_as_cars &&
+      std::any_of(all_detections.begin(), all_detections.end(), [](const Detection& d) { return d.road_box; }))
   {
-    corners_ = all_detections;
+    road_boxes_ = all_detections;
     const double max_d2 = cfg_.max_gate_distance * cfg_.max_gate_distance;
-    for (Detection& d : corners_)
-      if (d.road_corner && d.label == kClassUnknown && coveringTracks(d, max_d2, 1) == 0)
+    for (Detection& d : road_boxes_)
+      if (d.road_box && d.label == kClassUnknown && coveringTracks(d, max_d2, 1) == 0)
       {
         d.label = kClassCar;
         d.confidence = 0.2f;
       }
-    input = &corners_;
+    input = &road_boxes_;
   }
   // Unknown-class detections (walls, poles, fragments) are left out unless configured in.
   // With vehicle_unknown_views they stay in, as partial views of vehicle tracks only.

@@ -73,7 +73,7 @@ private:
     pnh.param("maneuver_cusum", cfg.maneuver_cusum, cfg.maneuver_cusum);
     pnh.param("maneuver_cusum_drift", cfg.maneuver_cusum_drift, cfg.maneuver_cusum_drift);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
-    pnh.param("road_corners_as_cars", cfg.road_corners_as_cars, cfg.road_corners_as_cars);
+    pnh.param("road_boxes_as_cars", cfg.road_boxes_as_cars, cfg.road_boxes_as_cars);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
     pnh.param("moving_views_ungated", cfg.moving_views_ungated, cfg.moving_views_ungated);
@@ -203,7 +203,7 @@ private:
     next.maneuver_cusum = c.maneuver_cusum;
     next.maneuver_cusum_drift = c.maneuver_cusum_drift;
     next.track_unknown = c.track_unknown;
-    next.road_corners_as_cars = c.road_corners_as_cars;
+    next.road_boxes_as_cars = c.road_boxes_as_cars;
     tracker_->setConfig(next);
   }
 
@@ -265,8 +265,9 @@ private:
   /// Vehicle-class detections (fixed frame) whose centre lies on the map but off its drivable
   /// area and margin become unknown: a building's corner or a wall has a truck's size, a car
   /// does not park inside a building. Those whose centre lies within map_confirm_margin of the
-  /// drivable area are marked on it (map_confirm_hits). Without a map, or its transform at
-  /// @p stamp, nothing.
+  /// drivable area are marked on it (map_confirm_hits). Unknown ones of a car's size
+  /// (isCarSizedBox) centred there are marked road boxes (road_boxes_as_cars). Without a map,
+  /// or its transform at @p stamp, nothing.
   void markOffroadVehicles(std::vector<Detection>& detections, const ros::Time& stamp)
   {
     std::shared_ptr<const DrivableArea> area, road;
@@ -294,10 +295,10 @@ private:
     {
       if (d.label == kClassUnknown)
       {
-        if (isCarCorner(d.dimensions))
+        if (isCarSizedBox(d.dimensions))
         {
           const Eigen::Vector3d p = fixed_to_map * d.center;
-          d.road_corner = road->covers(p.x(), p.y()) && road->drivable(p.x(), p.y());
+          d.road_box = road->covers(p.x(), p.y()) && road->drivable(p.x(), p.y());
         }
         continue;
       }

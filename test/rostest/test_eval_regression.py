@@ -113,7 +113,7 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
 # session: speed RMSE 0.270 with the misfit views, so its ceiling is issue 7's target, 0.3.
 # Sixteenth session: hedge split 0.128 -> 0.044 with the line joins' stubs and 8 m gaps, so its
 # ceiling is issue 6's target, 0.05. Seventeenth session: vehicle MOTA / HOTA 0.824 / 0.784 ->
-# 0.838 / 0.788 with the road corners (road_corners_as_cars); the MOTA floor raised 0.80 -> 0.82.
+# 0.844 / 0.791 with the road boxes (road_boxes_as_cars); the MOTA floor raised 0.80 -> 0.82.
 HILLY_MIN = {"tracking.vehicle.MOTA": 0.82, "tracking.vehicle.HOTA": 0.76}
 HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "state.vehicle_speed_rmse": 0.30,
              "state.parked_vehicle_speed_p95": 0.1}

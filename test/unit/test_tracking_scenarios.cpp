@@ -635,30 +635,36 @@ TEST(TrackerScenario, AStillCarIgnoresBoxesFittedAskewButNotANewHeading)
   EXPECT_LT(std::abs(MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(turned.filter().yaw(), 0.6) - 0.6)), 0.15);
 }
 
-TEST(TrackerScenario, ARoadCornerIsACarUnlessATrackHoldsIt)
+TEST(TrackerScenario, ARoadBoxIsACarUnlessATrackHoldsIt)
 {
   // A parked car 40 m out seen past the cars in front of it: only its corner, an unknown
-  // 1.7 x 1.5 x 1.3 m box on the drivable area (road_corner). It becomes a car, confirmed at
+  // 1.7 x 1.5 x 1.3 m box on the drivable area (road_box). It becomes a car, confirmed at
   // confirm_hits (6), not at map_confirm_hits; without the flag (no map) or with
-  // road_corners_as_cars off it stays unknown and is never tracked.
-  const auto corner = [](double x, double y, bool on_road) {
-    Detection d = car(x, y, 0.3, 1.7, 1.5);
-    d.dimensions.z() = 1.3;
+  // road_boxes_as_cars off it stays unknown and is never tracked. So does a van too tall for a
+  // car and too narrow for a truck (5.2 x 1.9 x 2.2 m).
+  const auto unknown = [](double x, double y, double l, double w, double h, bool on_road) {
+    Detection d = car(x, y, 0.3, l, w);
+    d.dimensions.z() = h;
     d.label = kClassUnknown;
     d.confidence = 0.0f;
-    d.road_corner = on_road;
+    d.road_box = on_road;
     return d;
   };
-  EXPECT_TRUE(isCarCorner(corner(0, 0, true).dimensions));
-  EXPECT_FALSE(isCarCorner(car(0, 0, 0).dimensions));            // a whole car
-  EXPECT_FALSE(isCarCorner(car(0, 0, 0, 0.6, 0.5).dimensions));  // a person's size
-  const auto firstConfirmed = [&](bool on_road, bool rule) {
+  const auto corner = [&](double x, double y, bool on_road) { return unknown(x, y, 1.7, 1.5, 1.3, on_road); };
+  EXPECT_TRUE(isCarSizedBox(corner(0, 0, true).dimensions));
+  EXPECT_TRUE(isCarSizedBox(unknown(0, 0, 5.2, 1.9, 2.2, true).dimensions));  // a van
+  EXPECT_TRUE(isCarSizedBox(car(0, 0, 0).dimensions));                        // a whole car
+  EXPECT_FALSE(isCarSizedBox(car(0, 0, 0, 0.6, 0.5).dimensions));             // a person's size
+  EXPECT_FALSE(isCarSizedBox(car(0, 0, 0, 1.8, 0.6).dimensions));             // a cyclist's
+  EXPECT_FALSE(isCarSizedBox(car(0, 0, 0, 11.0, 2.5).dimensions));            // a bus's
+  EXPECT_FALSE(isCarSizedBox(unknown(0, 0, 4.5, 1.8, 3.2, true).dimensions)); // a car merged with a tree
+  const auto firstConfirmed = [&](const Detection& d, bool rule) {
     TrackerConfig cfg;
-    cfg.road_corners_as_cars = rule;
+    cfg.road_boxes_as_cars = rule;
     MultiObjectTracker trk(cfg);
     for (int k = 0; k < 10; ++k)
     {
-      const auto out = trk.update(k * kDt, { corner(40, 3, on_road) });
+      const auto out = trk.update(k * kDt, { d });
       if (!out.empty())
       {
         EXPECT_EQ(out[0].label, kClassCar);
@@ -667,10 +673,12 @@ TEST(TrackerScenario, ARoadCornerIsACarUnlessATrackHoldsIt)
     }
     return -1;
   };
-  EXPECT_EQ(firstConfirmed(true, true), TrackerConfig().confirm_hits);
-  EXPECT_EQ(firstConfirmed(false, true), -1);
-  EXPECT_EQ(firstConfirmed(true, false), -1);
-  EXPECT_TRUE(TrackerConfig().road_corners_as_cars);  // the default
+  const int confirm = TrackerConfig().confirm_hits;
+  EXPECT_EQ(firstConfirmed(corner(40, 3, true), true), confirm);
+  EXPECT_EQ(firstConfirmed(unknown(30, -3, 5.2, 1.9, 2.2, true), true), confirm);
+  EXPECT_EQ(firstConfirmed(corner(40, 3, false), true), -1);
+  EXPECT_EQ(firstConfirmed(corner(40, 3, true), false), -1);
+  EXPECT_TRUE(TrackerConfig().road_boxes_as_cars);  // the default
 
   // A corner inside a parked car's confirmed box is a view of that car, not a car of its own:
   // the car's track stays the only one, with its id, and a still car's view leaves its

@@ -103,7 +103,7 @@ private:
   std::vector<int> covering_;  ///< per detection: coveringTracks(.., 2) (buildCostMatrix)
   Assignment last_assignment_;
   std::vector<Detection> known_;  ///< the detections used when unknown ones are left out
-  std::vector<Detection> corners_;  ///< the sweep's detections with its road corners relabelled
+  std::vector<Detection> road_boxes_;  ///< the sweep's detections with its road boxes relabelled
   /// Confirmed vehicle tracks past their misses (TrackerConfig::lost_max_age,
   /// lost_moving_max_age): not published, revived by a detection at their (predicted) place.
   struct LostTrack

@@ -38,20 +38,20 @@ struct Detection
   /// Centre on a drivable-area map's free cells (within the nodelet's map_confirm_margin); false
   /// without a map.
   bool on_drivable_area = false;
-  /// An unknown box of a car corner's size (isCarCorner) centred on the drivable area itself:
-  /// set by the nodelet with a map and map_corners_as_cars; see TrackerConfig::road_corners_as_cars.
-  bool road_corner = false;
+  /// An unknown box of a car's size or a car corner's (isCarSizedBox) centred on the drivable
+  /// area itself: set by the nodelet from its map; see TrackerConfig::road_boxes_as_cars.
+  bool road_box = false;
 };
 
 /**
- * @brief A box the size of a car's corner seen past what hides the rest of it: 1.3-2.5 m long,
- * 1.0-2.0 m wide, 1.1-1.7 m tall (a car's roof height; a standing person is taller and thinner,
- * a cyclist thinner). @p dimensions as Detection::dimensions.
+ * @brief A box of a car's or a van's size, or of a car's corner seen past what hides the rest
+ * of it: 1.3-6.0 m long, 1.0-2.6 m wide, 1.1-2.3 m tall (a person or a cyclist is thinner, a
+ * bus longer). @p dimensions as Detection::dimensions.
  */
-inline bool isCarCorner(const Eigen::Vector3d& dimensions)
+inline bool isCarSizedBox(const Eigen::Vector3d& dimensions)
 {
   const double l = std::max(dimensions.x(), dimensions.y()), w = std::min(dimensions.x(), dimensions.y());
-  return l >= 1.3 && l <= 2.5 && w >= 1.0 && w <= 2.0 && dimensions.z() >= 1.1 && dimensions.z() <= 1.7;
+  return l >= 1.3 && l <= 6.0 && w >= 1.0 && w <= 2.6 && dimensions.z() >= 1.1 && dimensions.z() <= 2.3;
 }
 
 /// @brief Motion model of every track's Kalman filter.
@@ -142,11 +142,11 @@ struct TrackerConfig
   /// obstacle. Measured on the default scenario and KITTI 0000 (README): vehicle MOTA 0.31 ->
   /// 0.37 and -0.38 -> 0.35, speed RMSE 0.40 -> 0.27 m/s on the scenario.
   bool track_unknown = false;
-  /// A road corner (Detection::road_corner) that no confirmed or coasting track's box holds
-  /// (within partial_view_margin) is taken as a car, confidence 0.2, confirmed after
-  /// confirm_hits (not map_confirm_hits); one that a track's box holds stays unknown (a view of
-  /// that track). Without a map no detection is a road corner.
-  bool road_corners_as_cars = true;
+  /// A road box (Detection::road_box: unknown, of a car's size, on the drivable area) that no
+  /// confirmed or coasting track's box holds (within partial_view_margin) is taken as a car,
+  /// confidence 0.2, confirmed after confirm_hits (not map_confirm_hits); one that a track's box
+  /// holds stays unknown (a view of that track). Without a map no detection is a road box.
+  bool road_boxes_as_cars = true;
   /// A confirmed vehicle track may take a cyclist- or pedestrian-sized detection that lies
   /// inside its box and is no larger than it (plus partial_view_margin): a car's rear face or a
   /// slice of its side, seen from afar, fits the cyclist bounds. Such a detection is a hit that

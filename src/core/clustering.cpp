@@ -184,7 +184,7 @@ public:
     const std::size_t size = static_cast<std::size_t>(nx) * ny;
     if (index_.size() < size)
       index_.resize(size, -1);
-    const std::size_t words = size / 64 + 2;  // a word to spare for rowBits()' unaligned read
+    const std::size_t words = size / 64 + 2;  // a word to spare for forEachInRow()'s unaligned read
     if (bits_.size() < words)
       bits_.resize(words, 0);
   }
@@ -217,6 +217,9 @@ public:
           f(k, index_[at + k]);
       return;
     }
+    // Bit i of the bitmap is bit i % 8 of its byte i / 8 on a little-endian machine, so eight
+    // bytes read from byte at / 8 hold bits at - at % 8 onwards in order.
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the occupancy bits are read as little-endian words");
     uint64_t word;
     std::memcpy(&word, reinterpret_cast<const unsigned char*>(bits_.data()) + (at >> 3), sizeof word);
     word = (word >> (at & 7)) & ((uint64_t(1) << count) - 1);

@@ -26,7 +26,8 @@ enum class ResetReason
  * @brief Tracks boxes over sweeps.
  *
  * Per sweep: dt = stamp - previous stamp; every track is predicted by dt (dt == 0, a repeated
- * stamp, predicts nothing); the cost of track i / detection j is the squared Mahalanobis
+ * stamp, predicts nothing); road boxes no live track's box holds become cars
+ * (TrackerConfig::road_boxes_as_cars); the cost of track i / detection j is the squared Mahalanobis
  * distance of the BEV centre (re-anchored for partial views exactly as the update will use it)
  * under the innovation covariance, forbidden when above gate_chi2, when the raw centres are
  * farther apart than max_gate_distance or when the classes are incompatible; a capped heading
@@ -82,7 +83,8 @@ public:
   /// @brief The association result of the last update (rows: tracks before births, cols:
   ///        detections), for diagnostics and tests.
   /// (Detection indices count the detections that reach the association: all of them, except
-  /// with track_unknown and vehicle_unknown_views both off, the known-class ones in input order.)
+  /// with track_unknown and vehicle_unknown_views both off, the known-class ones in input order,
+  /// road boxes taken as cars among them.)
   const Assignment& lastAssignment() const { return last_assignment_; }
 
 private:

@@ -293,18 +293,15 @@ private:
     }
     for (Detection& d : detections)
     {
-      if (d.label == kClassUnknown)
-      {
-        if (isCarSizedBox(d.dimensions))
-        {
-          const Eigen::Vector3d p = fixed_to_map * d.center;
-          d.road_box = road->covers(p.x(), p.y()) && road->drivable(p.x(), p.y());
-        }
-        continue;
-      }
-      if (!isVehicleClass(d.label))
+      const bool road_box_size = d.label == kClassUnknown && isCarSizedBox(d.dimensions);
+      if (!road_box_size && !isVehicleClass(d.label))
         continue;
       const Eigen::Vector3d p = fixed_to_map * d.center;
+      if (road_box_size)
+      {
+        d.road_box = road->drivable(p.x(), p.y());  // false off the map too
+        continue;
+      }
       if (!area->covers(p.x(), p.y()))
         continue;
       if (!area->drivable(p.x(), p.y()))

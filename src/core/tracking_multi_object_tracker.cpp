@@ -52,6 +52,29 @@ int MultiObjectTracker::coveringTracks(const Detection& det, double max_d2, int 
   return n;
 }
 
+void MultiObjectTracker::confirmAloneMapCars()
+{
+  if (cfg_.map_alone_hits <= 0 || cfg_.map_confirm_hits <= 0)
+    return;
+  const auto reach = [](const Track& t) { return 0.5 * t.dimensions().head<2>().norm(); };  // half its diagonal
+  const auto near = [&](const Track& a, const Track& b) {
+    const double d = reach(a) + reach(b) + cfg_.map_alone_margin;
+    return (a.filter().position() - b.filter().position()).squaredNorm() <= d * d;
+  };
+  const uint32_t needed = static_cast<uint32_t>(std::min({ cfg_.map_alone_hits, cfg_.map_confirm_hits, cfg_.confirm_hits }));
+  for (Track& t : tracks_)
+  {
+    if (t.state() != kTrackTentative || !t.onMapCar() || t.hits() < needed ||
+        t.fewestPoints() < static_cast<uint32_t>(std::max(0, cfg_.map_alone_min_points)))
+      continue;
+    const bool alone =
+        std::none_of(tracks_.begin(), tracks_.end(), [&](const Track& o) { return &o != &t && near(t, o); }) &&
+        std::none_of(lost_.begin(), lost_.end(), [&](const LostTrack& l) { return near(t, l.track); });
+    if (alone)
+      t.confirm();
+  }
+}
+
 void MultiObjectTracker::buildCostMatrix(const std::vector<Detection>& detections,
                                          const Eigen::Vector3d* sensor)
 {
@@ -193,6 +216,7 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
                                return stamp - l.since > (l.moving ? cfg_.lost_moving_max_age : cfg_.lost_max_age);
                              }),
               lost_.end());
+  confirmAloneMapCars();
   std::vector<int> unmatched = last_assignment_.unmatched_cols;
   reviveLost(detections, unmatched, sensor);
   for (int j : unmatched)

@@ -160,6 +160,7 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
   filter_.init(cfg.model, det.center.head<2>(), baseMeasurementNoise(cfg), det.yaw, yaw_var, cfg);
   votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
   on_map_car_ = det.label == kClassCar && det.on_drivable_area;
+  fewest_points_ = det.num_points;
   on_map_truck_ = isTruckOrBus(det.label) && det.on_drivable_area;
 }
 
@@ -356,6 +357,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   ++hits_;
   misses_ = 0;
   on_map_car_ = on_map_car_ && det.label == kClassCar && det.on_drivable_area;
+  fewest_points_ = std::min(fewest_points_, det.num_points);
   on_map_truck_ = on_map_truck_ && isTruckOrBus(det.label) && det.on_drivable_area;
   // A truck or bus on the map only once it has moved: two parked cars seen as one 6-10 m box
   // are a truck by size, on the drivable area, and still.

@@ -50,6 +50,9 @@ private:
     pnh.param("confirm_hits", cfg.confirm_hits, cfg.confirm_hits);
     pnh.param("map_confirm_hits", cfg.map_confirm_hits, cfg.map_confirm_hits);
     pnh.param("map_confirm_moving_travel", cfg.map_confirm_moving_travel, cfg.map_confirm_moving_travel);
+    pnh.param("map_alone_hits", cfg.map_alone_hits, cfg.map_alone_hits);
+    pnh.param("map_alone_margin", cfg.map_alone_margin, cfg.map_alone_margin);
+    pnh.param("map_alone_min_points", cfg.map_alone_min_points, cfg.map_alone_min_points);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
@@ -94,10 +97,10 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits >= 0, max_misses >= 0, tentative_max_misses >= 1, gate_chi2 and "
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin and map_alone_min_points >= 0, max_misses >= 0, tentative_max_misses >= 1, gate_chi2 and "
                     "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();
@@ -170,6 +173,9 @@ private:
     next.confirm_hits = c.confirm_hits;
     next.map_confirm_hits = c.map_confirm_hits;
     next.map_confirm_moving_travel = c.map_confirm_moving_travel;
+    next.map_alone_hits = c.map_alone_hits;
+    next.map_alone_margin = c.map_alone_margin;
+    next.map_alone_min_points = c.map_alone_min_points;
     next.max_misses = c.max_misses;
     next.tentative_max_misses = c.tentative_max_misses;
     next.still_max_misses = c.still_max_misses;

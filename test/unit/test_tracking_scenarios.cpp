@@ -87,10 +87,11 @@ TEST(TrackerScenario, CarOnTheDrivableAreaIsConfirmedSooner)
 {
   // Every detection a car on a drivable-area map: confirmed at map_confirm_hits (3). Without
   // the map flag, or when its first detection was off the map, at confirm_hits (6); with
-  // map_confirm_hits 0 (off) at confirm_hits too.
+  // map_confirm_hits 0 (off) at confirm_hits too. (map_alone_hits off here: the next test.)
   auto hitsToConfirm = [](bool on_map_first, bool on_map_later, int map_hits = 3) {
     TrackerConfig cfg;
     cfg.map_confirm_hits = map_hits;
+    cfg.map_alone_hits = 0;
     MultiObjectTracker trk(cfg);
     for (int k = 0; k < 10; ++k)
     {
@@ -108,6 +109,50 @@ TEST(TrackerScenario, CarOnTheDrivableAreaIsConfirmedSooner)
   EXPECT_EQ(hitsToConfirm(true, false), 6);
   EXPECT_EQ(hitsToConfirm(true, true, 0), 6);
   EXPECT_EQ(hitsToConfirm(true, true, TrackerConfig().map_confirm_hits), 3);  // the default
+}
+
+TEST(TrackerScenario, ACarAloneOnTheDrivableAreaIsConfirmedAtItsSecondHit)
+{
+  // A car on the map with no other track near it is confirmed at map_alone_hits (2). Next to a
+  // tracked car (a second box on the same car: a view that split, a shifted box), or seen with
+  // fewer than map_alone_min_points points in a detection (three people crossing far out,
+  // one car box for two sweeps), it waits for map_confirm_hits (3); off the map, for
+  // confirm_hits (6).
+  const auto hitsToConfirm = [](const Detection& probe, const std::vector<Detection>& others, int alone_hits = 2) {
+    TrackerConfig cfg;
+    cfg.map_alone_hits = alone_hits;
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 10 && !others.empty(); ++k)  // the others' tracks first, confirmed
+      trk.update(k * kDt, others);
+    for (int hit = 0; hit < 10; ++hit, ++k)
+    {
+      std::vector<Detection> dets = others;
+      dets.push_back(probe);
+      for (const TrackOutput& o : trk.update(k * kDt, dets))
+        if ((o.center.head<2>() - probe.center.head<2>()).norm() < 0.5)
+          return static_cast<int>(o.hits);
+    }
+    return -1;
+  };
+  const auto onMap = [](Detection d, uint32_t points = 200) {
+    d.on_drivable_area = true;
+    d.num_points = points;
+    return d;
+  };
+  const TrackerConfig defaults;
+  EXPECT_EQ(defaults.map_alone_hits, 2);
+  EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0)), {}), 2);
+  EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0)), {}, 0), 3);  // off
+  EXPECT_EQ(hitsToConfirm(car(30, 2, 0), {}), 6);           // no map
+  // Points: at the minimum and one short of it.
+  const auto min_points = static_cast<uint32_t>(defaults.map_alone_min_points);
+  EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0), min_points), {}), 2);
+  EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0), min_points - 1), {}), 3);
+  // A tracked car (4.5 x 1.8 m, like the probe) centred 5.5 m from the probe: the two boxes'
+  // half diagonals (2.42 m each) plus map_alone_margin (1 m) reach that far; 8 m away they do not.
+  EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0)), { onMap(car(35.5, 2, 0)) }), 3);
+  EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0)), { onMap(car(38, 2, 0)) }), 2);
 }
 
 TEST(TrackerScenario, MovingTruckOnTheDrivableAreaIsConfirmedSooner)

@@ -116,6 +116,9 @@ private:
   };
   std::vector<LostTrack> lost_;
   void reviveLost(const std::vector<Detection>& detections, std::vector<int>& unmatched, const Eigen::Vector3d* sensor);
+  /// Confirms the tentative map cars that have map_alone_hits and no other track, live or lost,
+  /// within map_alone_margin of their box (TrackerConfig::map_alone_hits).
+  void confirmAloneMapCars();
 };
 
 }  // namespace lidar_tracking

@@ -78,6 +78,16 @@ public:
   double maxTravel() const { return max_travel_; }
   uint8_t label() const;
   uint8_t state() const { return state_; }
+  /// Every detection so far a car centred on the drivable area (TrackerConfig::map_confirm_hits).
+  bool onMapCar() const { return on_map_car_; }
+  /// The fewest points of any of its detections.
+  uint32_t fewestPoints() const { return fewest_points_; }
+  /// A tentative track becomes confirmed (TrackerConfig::map_alone_hits).
+  void confirm()
+  {
+    if (state_ == kTrackTentative)
+      state_ = kTrackConfirmed;
+  }
   TrackFilter& filter() { return filter_; }
   const TrackFilter& filter() const { return filter_; }
   const Eigen::Vector3d& dimensions() const { return dims_; }
@@ -133,6 +143,7 @@ private:
   double cyclist_min_travel_ = 0.0;  ///< TrackerConfig::cyclist_min_travel, likewise
   Eigen::Vector2d birth_position_ = Eigen::Vector2d::Zero();
   bool on_map_car_ = false;  ///< every detection so far a car on the drivable area
+  uint32_t fewest_points_ = 0;  ///< the fewest points of any of its detections
   bool on_map_truck_ = false;  ///< every detection so far a truck or bus on the drivable area
   double max_travel_ = 0.0;  ///< farthest distance from birth_position_ after an update (m)
   /// The sensor-nearest corner of the birth box, and the farthest any later box's moved from it

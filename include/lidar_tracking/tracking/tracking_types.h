@@ -81,6 +81,14 @@ struct TrackerConfig
   /// (Detection::on_drivable_area: its centre on the drivable area itself) is confirmed at this
   /// many hits instead (0 = off): cars on the road are confirmed sooner, clutter beside it is not.
   int map_confirm_hits = 3;
+  /// Such a car track is confirmed at this many hits when no other track (of any state or
+  /// class, lost ones included) comes within map_alone_margin of its box (0 = off): a car with
+  /// nothing around it is not a second view of a tracked one.
+  int map_alone_hits = 2;
+  double map_alone_margin = 1.0;
+  /// ... and when each of its detections had at least this many points: three people crossing
+  /// 45 m out were one car box of fewer than 20 points for two sweeps.
+  int map_alone_min_points = 20;
   /// A track whose every detection was a truck or bus on the drivable area is confirmed at
   /// map_confirm_hits too once it has been this far (m) from where it was born (0 = off): a
   /// truck driving past needed confirm_hits, and a still one may be two parked cars seen as one.

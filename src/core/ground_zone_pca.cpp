@@ -537,7 +537,19 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
             fit.mean.z() - (fit.normal.x() * (centre.x() - fit.mean.x()) + fit.normal.y() * (centre.y() - fit.mean.y())) /
                                std::max(fit.normal.z(), 1e-3f);
         const bool upright = fit.normal.z() >= cfg.min_normal_z;
-        const bool continuous = std::fabs(fit.mean.z() - ref_h) <= allowance;
+        // Continuous with the nearer ground: the bin's points lie at its height, or its plane,
+        // no steeper than max_slope, extended back to where that ground was found meets it (on
+        // a climb the heights of two bins' points differ by the grade times their distance:
+        // 14 % over the 3.6 m across the 22 m zone edge is 0.5 m, more than max_step). A plane
+        // through a car's roof and the ground beside it is steeper than that.
+        const Eigen::Vector3f at_ref(ref_r * std::cos(am), ref_r * std::sin(am), 0.0f);
+        const float h_at_ref =
+            fit.mean.z() - (fit.normal.x() * (at_ref.x() - fit.mean.x()) + fit.normal.y() * (at_ref.y() - fit.mean.y())) /
+                               std::max(fit.normal.z(), 1e-3f);
+        const float slope2 = (fit.normal.x() * fit.normal.x() + fit.normal.y() * fit.normal.y()) /
+                             std::max(fit.normal.z() * fit.normal.z(), 1e-6f);
+        const bool continuous = std::fabs(fit.mean.z() - ref_h) <= allowance ||
+                                (slope2 <= cfg.max_slope * cfg.max_slope && std::fabs(h_at_ref - ref_h) <= allowance);
         const bool flat = fit.flatness <= cfg.max_flatness;
         if (ok && upright && continuous && flat)
         {

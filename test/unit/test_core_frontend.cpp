@@ -634,6 +634,30 @@ TEST(GroundZonePca, RampWhereOnePlaneFails)
   EXPECT_LT(plane.f1(), zones.f1() - 0.05) << "plane_ransac should visibly fail on the ramp";
 }
 
+TEST(GroundZonePca, SteepHillBeyondAZoneEdge)
+{
+  // Flat, then a 14 % climb from x = 16 m: the ground's height rises 0.5 m between the centres
+  // of the last bin before the 22 m zone edge and the first after it, more than max_step. A bin
+  // is continuous when its plane, extended back to where the nearer ground was found, meets it:
+  // the climb's far side is ground, and the objects standing on it stay objects.
+  const auto h = [](float x, float) { return -1.73f + (x > 16.0f ? 0.14f * (x - 16.0f) : 0.0f); };
+  Cloud c;
+  addTerrain(c, h);
+  addObject(c, 30, -5, h(30, -5), 1.5f, 1001);
+  addObject(c, 25, 4, h(25, 4), 1.5f, 1001);
+  std::vector<uint8_t> mask;
+  segmentGround(c, GroundConfig(), mask);
+  std::size_t far_ground = 0, far_found = 0;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.points[i].label == kLabelGround && c.points[i].x > 22.0f && std::fabs(c.points[i].y) < 10.0f)
+      ++far_ground, far_found += mask[i];
+  ASSERT_GT(far_ground, 1000u);
+  EXPECT_GT(static_cast<double>(far_found) / far_ground, 0.95);
+  const Score s = score(c, mask, h);
+  EXPECT_GT(s.f1(), 0.97);
+  EXPECT_GE(s.object_high_kept, s.object_points_high * 99 / 100);
+}
+
 TEST(EuclideanGridClustering, RangeAdaptiveThresholdJoinsSparseFarPoints)
 {
   // Two pairs 0.7 m apart: one 5 m from the sensor, one 100 m away. With range_factor 0.01 the

@@ -114,7 +114,9 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
 # Sixteenth session: hedge split 0.128 -> 0.044 with the line joins' stubs and 8 m gaps, so its
 # ceiling is issue 6's target, 0.05. Seventeenth session: vehicle MOTA / HOTA 0.824 / 0.784 ->
 # 0.844 / 0.791 with the road boxes (road_boxes_as_cars); the MOTA floor raised 0.80 -> 0.82.
-HILLY_MIN = {"tracking.vehicle.MOTA": 0.82, "tracking.vehicle.HOTA": 0.76}
+# Eighteenth session: 0.876 / 0.818 with the 2-hit confirmation of a lone car on the map
+# (map_alone_hits) and the ground's continuity along a climb; floors raised to 0.85 / 0.79.
+HILLY_MIN = {"tracking.vehicle.MOTA": 0.85, "tracking.vehicle.HOTA": 0.79}
 HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "state.vehicle_speed_rmse": 0.30,
              "state.parked_vehicle_speed_p95": 0.1}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.89,

@@ -51,7 +51,9 @@ struct GroundConfig
   int max_fit_points = 256;
   float min_normal_z = 0.85f;          ///< uprightness: plane normal's z component (about 32 deg)
   float max_step = 0.35f;              ///< height jump allowed between neighbouring ground bins (m)
-  float max_slope = 0.25f;             ///< ground rise per metre allowed across missing bins
+  /// Ground rise per metre allowed across missing bins; also the steepest bin plane that counts
+  /// as continuous when, extended back to the nearer ground, it meets it within the allowance.
+  float max_slope = 0.25f;
   float max_flatness = 0.01f;          ///< smallest eigenvalue (m^2) above which a bin is rough
 };
 

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "lidar_tracking/core/box_fitting.h"
+#include "lidar_tracking/core/clustering.h"
 #include "lidar_tracking/core/disjoint_set.h"
 
 namespace lidar_tracking
@@ -308,6 +309,66 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
   return parts;
 }
 
+/**
+ * A vehicle 0.5-1 m from a tree, a hedge or a bollard beyond the range where the clustering's
+ * threshold grows with range is one cluster with it, unknown (cfg.split_merged_vehicles). Such
+ * an unknown cluster, larger than a car in some dimension and nearer than split_max_points, is
+ * clustered again at the fixed tolerance; the parts are returned (with their boxes) when one of
+ * them is a car, truck or bus by its own box, or becomes one as an end face or a grazing side.
+ * Empty: no split.
+ */
+std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::vector<int>& cluster,
+                                                 const ClassifiedBox& b, const ClassifierConfig& cfg,
+                                                 float angle_step_deg, std::vector<ClassifiedBox>& part_boxes,
+                                                 const std::function<ClassifiedBox(FittedBox)>& classified)
+{
+  std::vector<std::vector<int>> parts;
+  const ClusterConfig& cc = cfg.split_clustering;
+  const Eigen::Vector3f& d = b.box.dimensions;
+  if (!cfg.split_merged_vehicles || b.label != kClassUnknown || !(cc.range_factor > 0.0f) ||
+      cluster.size() > static_cast<std::size_t>(std::max(0, cfg.split_max_points)) ||
+      cluster.size() < static_cast<std::size_t>(2 * std::max(1, cc.min_points)) ||
+      !(d.x() > cfg.car.max_length || d.y() > cfg.car.max_width || d.z() > cfg.car.max_height))
+    return parts;
+  // Only where the range-adaptive threshold is wider than the tolerance: the cluster's nearest
+  // point beyond tolerance / range_factor.
+  float near2 = std::numeric_limits<float>::max();
+  for (int i : cluster)
+    near2 = std::min(near2, cloud.points[i].x * cloud.points[i].x + cloud.points[i].y * cloud.points[i].y);
+  const float from = cc.tolerance / cc.range_factor;
+  if (near2 <= from * from)
+    return parts;
+  thread_local Cloud sub;
+  sub.points.resize(cluster.size());
+  for (std::size_t k = 0; k < cluster.size(); ++k)
+    sub.points[k] = cloud.points[cluster[k]];  // in index order: the rings' firing order is kept
+  sub.width = static_cast<uint32_t>(sub.points.size());
+  sub.height = 1;
+  ClusterConfig fixed = cc;
+  fixed.range_factor = 0.0f;
+  fixed.max_points = std::numeric_limits<int>::max();
+  Clusters sub_clusters;
+  lidar_tracking::cluster(sub, fixed, sub_clusters);
+  if (sub_clusters.size() < 2)
+    return parts;
+  part_boxes.clear();
+  bool vehicle = false;
+  for (auto& sc : sub_clusters)
+  {
+    std::vector<int> part(sc.size());
+    for (std::size_t k = 0; k < sc.size(); ++k)
+      part[k] = cluster[static_cast<std::size_t>(sc[k])];
+    ClassifiedBox pb = classified(fitBox(cloud, part, angle_step_deg));
+    ClassifiedBox view = pb;
+    vehicle = vehicle || isVehicleClass(pb.label) || endFaceToCar(view, cfg) || grazingSideToCar(view, cfg);
+    part_boxes.push_back(std::move(pb));
+    parts.push_back(std::move(part));
+  }
+  if (!vehicle)
+    parts.clear();
+  return parts;
+}
+
 /// Every fitted box, single or joined, stands on the ground (when known) before it is classified.
 ClassifiedBox classifiedBox(FittedBox box, const ClassifierConfig& cfg, const GroundHeightGrid* ground)
 {
@@ -401,6 +462,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     for (std::size_t i = 0; i < n; ++i)
     {
       auto parts = splitPersonGroup(cloud, clusters[i], out[i], cfg, angle_step_deg, part_boxes, classified);
+      if (parts.empty())
+        parts = splitMergedVehicle(cloud, clusters[i], out[i], cfg, angle_step_deg, part_boxes, classified);
       if (parts.empty())
         continue;
       clusters[i] = std::move(parts[0]);

@@ -60,6 +60,8 @@ private:
     }
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
+    pnh.param("split_merged_vehicles", classifier_.split_merged_vehicles, classifier_.split_merged_vehicles);
+    pnh.param("split_max_points", classifier_.split_max_points, classifier_.split_max_points);
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
     classifier_.line_join_max_gap = paramFloat(pnh, "line_join_max_gap", classifier_.line_join_max_gap);
     classifier_.line_join_max_width = paramFloat(pnh, "line_join_max_width", classifier_.line_join_max_width);
@@ -211,6 +213,8 @@ private:
     cfg_ = next;
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
+    classifier_.split_merged_vehicles = c.split_merged_vehicles;
+    classifier_.split_max_points = c.split_max_points;
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
     classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);
     classifier_.line_join_max_width = static_cast<float>(c.line_join_max_width);
@@ -249,6 +253,7 @@ private:
     try
     {
       cluster(*cloud, cfg_, clusters_);
+      classifier_.split_clustering = cfg_;  // split_merged_vehicles clusters again as the clustering does
       detectObjects(*cloud, clusters_, classifier_, angle_step_deg_, merge_gap_, boxes_, merge_gap_range_factor_,
                     groundFor(*cloud));
       boost::shared_ptr<DetectedObjectArray> objects(new DetectedObjectArray);

@@ -99,7 +99,11 @@ struct Configs
   /// Working memory of the ground stage, kept between sweeps as the nodelet keeps it (outputs
   /// are still fresh per sweep).
   mutable lt::GroundSegmenter ground_segmenter;
-  Configs() { lt::parseGroundMethod("plane_ransac", ground_ransac.method); }
+  Configs()
+  {
+    lt::parseGroundMethod("plane_ransac", ground_ransac.method);
+    classifier.split_clustering = cluster;  // as the clustering nodelet does
+  }
 };
 
 // ---------------------------------------------------------------------------------------------

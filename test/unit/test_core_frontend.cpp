@@ -841,6 +841,52 @@ Clusters fixedThresholdClusters(const Cloud& c)
 }
 }  // namespace
 
+TEST(DetectObjects, ACarBesideAHedgeFarOutIsSplitFromIt)
+{
+  // 35 m out the range-adaptive threshold is 0.7 m: a car (4.2 x 1.8 x 1.4 m, its rear and its
+  // near side seen) 0.65 m beside a 14 m hedge 2 m tall is one cluster with it, too long for any
+  // class. Clustered again at the fixed 0.5 m, it is a car and a hedge. Two hedges 0.65 m apart
+  // stay one cluster (no part is a vehicle), and so does the car with split_merged_vehicles off.
+  const auto grid = [](Cloud& c, float x0, float x1, float y0, float y1, float z0, float z1, float step) {
+    for (float x = x0; x <= x1 + 1e-4f; x += step)
+      for (float y = y0; y <= y1 + 1e-4f; y += step)
+        for (float z = z0; z <= z1 + 1e-4f; z += step)
+          c.points.push_back(pt(x, y, z));
+  };
+  Cloud scene;
+  grid(scene, 34.0f, 38.2f, 1.0f, 1.0f, -1.6f, -0.3f, 0.1f);   // the car's near side
+  grid(scene, 34.0f, 34.0f, 1.1f, 2.8f, -1.6f, -0.3f, 0.1f);   // its rear
+  grid(scene, 28.0f, 42.0f, 0.35f, 0.35f, -1.7f, 0.3f, 0.15f); // the hedge, 0.65 m nearer
+  const auto detect = [](const Cloud& c, bool split, std::size_t expect_clusters) {
+    ClusterConfig cc;  // the defaults: range_factor 0.02
+    Clusters clusters;
+    cluster(c, cc, clusters);
+    EXPECT_EQ(clusters.size(), expect_clusters);
+    ClassifierConfig cfg;
+    cfg.split_merged_vehicles = split;
+    cfg.split_clustering = cc;
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f, nullptr);
+    return boxes;
+  };
+  ASSERT_LE(scene.size(), static_cast<std::size_t>(ClassifierConfig().split_max_points));
+  const auto split = detect(scene, true, 1);
+  ASSERT_EQ(split.size(), 2u);
+  const auto car_box = std::find_if(split.begin(), split.end(), [](const ClassifiedBox& b) { return b.label == kClassCar; });
+  ASSERT_NE(car_box, split.end());
+  EXPECT_NEAR(car_box->box.center.x(), 36.1f, 0.1f);
+  EXPECT_NEAR(car_box->box.center.y(), 1.9f, 0.1f);
+  EXPECT_NEAR(car_box->box.dimensions.x(), 4.2f, 0.1f);
+  const auto merged = detect(scene, false, 1);
+  ASSERT_EQ(merged.size(), 1u);
+  EXPECT_EQ(merged[0].label, kClassUnknown);
+
+  Cloud hedges;
+  grid(hedges, 28.0f, 42.0f, 0.35f, 0.35f, -1.7f, 0.3f, 0.15f);
+  grid(hedges, 28.0f, 42.0f, 1.0f, 1.0f, -1.7f, 0.3f, 0.15f);
+  EXPECT_EQ(detect(hedges, true, 1).size(), 1u);
+}
+
 TEST(DetectObjects, JoinsTheFragmentsOfACarButNotNeighbours)
 {
   // A car seen end-on through sparse rings: its rear face (1.8 m wide, low) and its cabin's

@@ -312,10 +312,11 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
 /**
  * A vehicle 0.5-1 m from a tree, a hedge or a bollard beyond the range where the clustering's
  * threshold grows with range is one cluster with it, unknown (cfg.split_merged_vehicles). Such
- * an unknown cluster, larger than a car in some dimension and nearer than split_max_points, is
- * clustered again at the fixed tolerance; the parts are returned (with their boxes) when one of
- * them is a car, truck or bus by its own box, or becomes one as an end face or a grazing side.
- * Empty: no split.
+ * an unknown cluster, larger than a car in some dimension, no longer than the longest bus (a
+ * wall's or a building's cluster is, and most of the points such tries would cost) and of
+ * split_min_points to split_max_points points, is clustered again at the fixed tolerance; the
+ * parts are returned (with their boxes) when one of them is a car, truck or bus by its own box,
+ * or becomes one as an end face or a grazing side. Empty: no split.
  */
 std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::vector<int>& cluster,
                                                  const ClassifiedBox& b, const ClassifierConfig& cfg,
@@ -327,8 +328,9 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
   const Eigen::Vector3f& d = b.box.dimensions;
   if (!cfg.split_merged_vehicles || b.label != kClassUnknown || !(cc.range_factor > 0.0f) ||
       cluster.size() > static_cast<std::size_t>(std::max(0, cfg.split_max_points)) ||
-      cluster.size() < static_cast<std::size_t>(2 * std::max(1, cc.min_points)) ||
-      !(d.x() > cfg.car.max_length || d.y() > cfg.car.max_width || d.z() > cfg.car.max_height))
+      cluster.size() < static_cast<std::size_t>(std::max(0, cfg.split_min_points)) ||
+      !(d.x() > cfg.car.max_length || d.y() > cfg.car.max_width || d.z() > cfg.car.max_height) ||
+      d.x() > cfg.bus.max_length)
     return parts;
   // Only where the range-adaptive threshold is wider than the tolerance: the cluster's nearest
   // point beyond tolerance / range_factor.

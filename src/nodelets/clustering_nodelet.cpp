@@ -61,6 +61,7 @@ private:
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
     pnh.param("split_merged_vehicles", classifier_.split_merged_vehicles, classifier_.split_merged_vehicles);
+    pnh.param("split_min_points", classifier_.split_min_points, classifier_.split_min_points);
     pnh.param("split_max_points", classifier_.split_max_points, classifier_.split_max_points);
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
     classifier_.line_join_max_gap = paramFloat(pnh, "line_join_max_gap", classifier_.line_join_max_gap);
@@ -214,6 +215,7 @@ private:
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
     classifier_.split_merged_vehicles = c.split_merged_vehicles;
+    classifier_.split_min_points = c.split_min_points;
     classifier_.split_max_points = c.split_max_points;
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
     classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);

@@ -63,6 +63,7 @@ const char* kUsage =
     "  --tracker-objects N   objects per sweep in the tracker micro-benchmark (default 100)\n"
     "  --retain-freed-memory 0|1  keep freed heap memory in the process, as the nodelets do by\n"
     "                        default (retain_freed_memory; default 1)\n"
+    "  --split-merged-vehicles 0|1  the clustering nodelet's split_merged_vehicles (default 0, as there)\n"
     "\n"
     "Exit codes: 0 ok, 2 bad arguments or unreadable data.\n";
 
@@ -77,6 +78,7 @@ struct Options
   std::string cluster_method = "euclidean_grid";
   int repeat = 3, pcl_every = 10, export_count = 3, max_sweeps = -1, scaling_sweeps = 3, tracker_objects = 100;
   int retain_freed_memory = 1;
+  int split_merged_vehicles = 0;
   std::vector<std::size_t> scaling_sizes{ 10000, 20000, 50000, 100000, 200000, 500000, 1000000 };
   std::size_t pcl_scaling_max = 200000;
 };
@@ -99,11 +101,7 @@ struct Configs
   /// Working memory of the ground stage, kept between sweeps as the nodelet keeps it (outputs
   /// are still fresh per sweep).
   mutable lt::GroundSegmenter ground_segmenter;
-  Configs()
-  {
-    lt::parseGroundMethod("plane_ransac", ground_ransac.method);
-    classifier.split_clustering = cluster;  // as the clustering nodelet does
-  }
+  Configs() { lt::parseGroundMethod("plane_ransac", ground_ransac.method); }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -512,6 +510,8 @@ int parseArgs(int argc, char** argv, Options& o)
       ok = parseInt(v, 1, o.tracker_objects);
     else if (a == "--retain-freed-memory")
       ok = parseInt(v, 0, o.retain_freed_memory) && o.retain_freed_memory <= 1;
+    else if (a == "--split-merged-vehicles")
+      ok = parseInt(v, 0, o.split_merged_vehicles) && o.split_merged_vehicles <= 1;
     else if (a == "--cluster-method")
     {
       o.cluster_method = v;
@@ -565,6 +565,8 @@ int main(int argc, char** argv)
 
   Configs cfg;
   lt::parseClusterMethod(opt.cluster_method, cfg.cluster.method);
+  cfg.classifier.split_clustering = cfg.cluster;  // as the clustering nodelet does
+  cfg.classifier.split_merged_vehicles = opt.split_merged_vehicles != 0;
   const std::size_t n = sweeps.size();
   std::printf("bench_pipeline: %zu sweeps from %s, fastest of %d runs per sweep, one thread\n", n, dir.c_str(),
               opt.repeat);

@@ -151,12 +151,14 @@ struct ClassifierConfig
   /// Beyond the range where the clustering's range-adaptive threshold exceeds its tolerance, a
   /// vehicle 0.5-1 m from a tree, a hedge or a bollard is one cluster with it, too large for
   /// any class. With split_merged_vehicles, an unknown cluster larger than a car (longer,
-  /// wider or taller) of at most split_max_points points, beyond that range, is clustered
-  /// again with split_clustering's fixed tolerance (its range_factor ignored, its scan-line
-  /// join kept), and the split is kept when one part is a car, truck or bus by its own box.
-  /// The clustering nodelet copies its own ClusterConfig into split_clustering.
-  bool split_merged_vehicles = true;
-  int split_max_points = 3000;
+  /// wider or taller) but no longer than the longest bus, of split_min_points to
+  /// split_max_points points, beyond that range, is clustered again with split_clustering's
+  /// fixed tolerance (its range_factor ignored, its scan-line join kept), and the split is kept
+  /// when one part is a car, truck or bus by its own box. The clustering nodelet copies its own
+  /// ClusterConfig into split_clustering. Off by default: on KITTI it changes no vehicle
+  /// figure but HOTA (+0.003) and costs about 0.8 ms a sweep (README).
+  bool split_merged_vehicles = false;
+  int split_min_points = 40, split_max_points = 3000;
   ClusterConfig split_clustering;
   /// A pedestrian box whose highest points lie within this angle (deg) of the sweep's highest
   /// elevation above the sensor (the cloud's origin), its top beam, is cut off by the field of

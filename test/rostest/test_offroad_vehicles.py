@@ -8,7 +8,9 @@ hold a still car at (10, -1) in the lidar frame (map y 1: on the road) and a tru
 4.8: 0.8 m beside the road, within the 1 m margin). The tracker with the check reports the cars
 and not the truck; the one without reports all three. The one with map_confirm_hits 3 reports
 the car on the road from its third sweep, and the car beside the road only from its sixth
-(confirm_hits): its centre is off the drivable area itself (map_confirm_margin 0).
+(confirm_hits): its centre is off the drivable area itself (map_confirm_margin 0); that tracker
+has map_alone_hits off. The one with the defaults reports the car on the road from its second
+sweep: no other track comes within map_alone_margin of its box (map_alone_hits 2).
 """
 import threading
 import time
@@ -102,6 +104,10 @@ class OffroadVehicles(unittest.TestCase):
         self.assertEqual(len(near(fast[2].objects, -1.0)), 1, "the car on the road is confirmed at its third hit")
         self.assertEqual(len(near(fast[4].objects, 2.8)), 0, "the car beside the road was confirmed early")
         self.assertEqual(len(near(fast[-1].objects, 2.8)), 1, "the car beside the road is confirmed at confirm_hits")
+        # map_alone_hits (the defaults): the car on the road, alone there, at its second hit
+        alone = sorted(got["/or/tracks"], key=lambda m: m.header.stamp)
+        self.assertEqual(len(near(alone[0].objects, -1.0)), 0, "confirmed at its first hit")
+        self.assertEqual(len(near(alone[1].objects, -1.0)), 1, "the car alone on the road is confirmed at its second hit")
 
 
 if __name__ == "__main__":

@@ -530,26 +530,23 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
           if (!ok)
             fit = prev, ok = true;
         }
-        // Plane height at the bin centre along the bin's middle direction.
-        const float am = 0.5f * (a0 + a1);
-        const Eigen::Vector3f centre(r_mid * std::cos(am), r_mid * std::sin(am), 0.0f);
-        const float h_centre =
-            fit.mean.z() - (fit.normal.x() * (centre.x() - fit.mean.x()) + fit.normal.y() * (centre.y() - fit.mean.y())) /
-                               std::max(fit.normal.z(), 1e-3f);
+        // The plane's height at range r along the bin's middle direction.
+        const float am = 0.5f * (a0 + a1), cos_am = std::cos(am), sin_am = std::sin(am);
+        const auto planeHeightAt = [&](float r) {
+          return fit.mean.z() - (fit.normal.x() * (r * cos_am - fit.mean.x()) + fit.normal.y() * (r * sin_am - fit.mean.y())) /
+                                    std::max(fit.normal.z(), 1e-3f);
+        };
+        const float h_centre = planeHeightAt(r_mid);
         const bool upright = fit.normal.z() >= cfg.min_normal_z;
         // Continuous with the nearer ground: the bin's points lie at its height, or its plane,
         // no steeper than max_slope, extended back to where that ground was found meets it (on
         // a climb the heights of two bins' points differ by the grade times their distance:
         // 14 % over the 3.6 m across the 22 m zone edge is 0.5 m, more than max_step). A plane
         // through a car's roof and the ground beside it is steeper than that.
-        const Eigen::Vector3f at_ref(ref_r * std::cos(am), ref_r * std::sin(am), 0.0f);
-        const float h_at_ref =
-            fit.mean.z() - (fit.normal.x() * (at_ref.x() - fit.mean.x()) + fit.normal.y() * (at_ref.y() - fit.mean.y())) /
-                               std::max(fit.normal.z(), 1e-3f);
         const float slope2 = (fit.normal.x() * fit.normal.x() + fit.normal.y() * fit.normal.y()) /
                              std::max(fit.normal.z() * fit.normal.z(), 1e-6f);
         const bool continuous = std::fabs(fit.mean.z() - ref_h) <= allowance ||
-                                (slope2 <= cfg.max_slope * cfg.max_slope && std::fabs(h_at_ref - ref_h) <= allowance);
+                                (slope2 <= cfg.max_slope * cfg.max_slope && std::fabs(planeHeightAt(ref_r) - ref_h) <= allowance);
         const bool flat = fit.flatness <= cfg.max_flatness;
         if (ok && upright && continuous && flat)
         {

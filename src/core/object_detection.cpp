@@ -458,8 +458,9 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     out[i] = classified(fitBox(cloud, clusters[i], angle_step_deg));
   // People standing in a group: one part per person; a vehicle joined with what stands beside
   // it (split_merged_vehicles): its parts at the fixed tolerance, parts smaller than the
-  // clustering's min_points dropped. A cut cluster's first part takes its place, the others go to the end, and the clusters are put back in order of their smallest
-  // point index, as the joining below relies on (a cluster's indices are sorted).
+  // clustering's min_points dropped. A cut cluster's first part takes its place, the others go
+  // to the end, and the clusters are put back in order of their smallest point index, as the
+  // joining below relies on (a cluster's indices are sorted).
   {
     std::vector<ClassifiedBox> part_boxes;
     for (std::size_t i = 0; i < n; ++i)

@@ -58,6 +58,7 @@ private:
       NODELET_ERROR("invalid parameters (%s); falling back to the defaults", problem.c_str());
       cfg_ = ClusterConfig();
     }
+    classifier_.split_clustering = cfg_;  // split_merged_vehicles clusters again as the clustering does
     pnh.param("keep_unknown", classifier_.keep_unknown, classifier_.keep_unknown);
     pnh.param("join_unknown_fragments", classifier_.join_unknown_fragments, classifier_.join_unknown_fragments);
     pnh.param("split_merged_vehicles", classifier_.split_merged_vehicles, classifier_.split_merged_vehicles);
@@ -212,6 +213,7 @@ private:
       return;
     }
     cfg_ = next;
+    classifier_.split_clustering = cfg_;
     classifier_.keep_unknown = c.keep_unknown;
     classifier_.join_unknown_fragments = c.join_unknown_fragments;
     classifier_.split_merged_vehicles = c.split_merged_vehicles;
@@ -255,7 +257,6 @@ private:
     try
     {
       cluster(*cloud, cfg_, clusters_);
-      classifier_.split_clustering = cfg_;  // split_merged_vehicles clusters again as the clustering does
       detectObjects(*cloud, clusters_, classifier_, angle_step_deg_, merge_gap_, boxes_, merge_gap_range_factor_,
                     groundFor(*cloud));
       boost::shared_ptr<DetectedObjectArray> objects(new DetectedObjectArray);

@@ -822,11 +822,11 @@ TEST(EuclideanGridClustering, ReachWiderThanAnOccupancyWordMatchesBruteForce)
 namespace
 {
 /// A dense vertical slab of points: x0..x1 along x, y0..y1 along y, z0..z1 (step 5 cm).
-void addSlab(Cloud& c, float x0, float x1, float y0, float y1, float z0, float z1)
+void addSlab(Cloud& c, float x0, float x1, float y0, float y1, float z0, float z1, float step = 0.05f)
 {
-  for (float x = x0; x <= x1 + 1e-4f; x += 0.05f)
-    for (float y = y0; y <= y1 + 1e-4f; y += 0.05f)
-      for (float z = z0; z <= z1 + 1e-4f; z += 0.05f)
+  for (float x = x0; x <= x1 + 1e-4f; x += step)
+    for (float y = y0; y <= y1 + 1e-4f; y += step)
+      for (float z = z0; z <= z1 + 1e-4f; z += step)
         c.points.push_back(pt(x, y, z));
 }
 
@@ -847,16 +847,10 @@ TEST(DetectObjects, ACarBesideAHedgeFarOutIsSplitFromIt)
   // near side seen) 0.65 m beside a 14 m hedge 2 m tall is one cluster with it, too long for any
   // class. Clustered again at the fixed 0.5 m, it is a car and a hedge. Two hedges 0.65 m apart
   // stay one cluster (no part is a vehicle), and so does the car with split_merged_vehicles off.
-  const auto grid = [](Cloud& c, float x0, float x1, float y0, float y1, float z0, float z1, float step) {
-    for (float x = x0; x <= x1 + 1e-4f; x += step)
-      for (float y = y0; y <= y1 + 1e-4f; y += step)
-        for (float z = z0; z <= z1 + 1e-4f; z += step)
-          c.points.push_back(pt(x, y, z));
-  };
   Cloud scene;
-  grid(scene, 34.0f, 38.2f, 1.0f, 1.0f, -1.6f, -0.3f, 0.1f);   // the car's near side
-  grid(scene, 34.0f, 34.0f, 1.1f, 2.8f, -1.6f, -0.3f, 0.1f);   // its rear
-  grid(scene, 28.0f, 42.0f, 0.35f, 0.35f, -1.7f, 0.3f, 0.15f); // the hedge, 0.65 m nearer
+  addSlab(scene, 34.0f, 38.2f, 1.0f, 1.0f, -1.6f, -0.3f, 0.1f);   // the car's near side
+  addSlab(scene, 34.0f, 34.0f, 1.1f, 2.8f, -1.6f, -0.3f, 0.1f);   // its rear
+  addSlab(scene, 28.0f, 42.0f, 0.35f, 0.35f, -1.7f, 0.3f, 0.15f); // the hedge, 0.65 m nearer
   const auto detect = [](const Cloud& c, bool split, std::size_t expect_clusters) {
     ClusterConfig cc;  // the defaults: range_factor 0.02
     Clusters clusters;
@@ -882,8 +876,8 @@ TEST(DetectObjects, ACarBesideAHedgeFarOutIsSplitFromIt)
   EXPECT_EQ(merged[0].label, kClassUnknown);
 
   Cloud hedges;
-  grid(hedges, 28.0f, 42.0f, 0.35f, 0.35f, -1.7f, 0.3f, 0.15f);
-  grid(hedges, 28.0f, 42.0f, 1.0f, 1.0f, -1.7f, 0.3f, 0.15f);
+  addSlab(hedges, 28.0f, 42.0f, 0.35f, 0.35f, -1.7f, 0.3f, 0.15f);
+  addSlab(hedges, 28.0f, 42.0f, 1.0f, 1.0f, -1.7f, 0.3f, 0.15f);
   EXPECT_EQ(detect(hedges, true, 1).size(), 1u);
 }
 

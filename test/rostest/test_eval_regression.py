@@ -119,6 +119,21 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
 HILLY_MIN = {"tracking.vehicle.MOTA": 0.85, "tracking.vehicle.HOTA": 0.79}
 HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "state.vehicle_speed_rmse": 0.30,
              "state.parked_vehicle_speed_p95": 0.1}
+# multi_lane and crowded_pedestrian (nineteenth session). multi_lane's 20 s bag: vehicle MOTA /
+# HOTA / IDS 0.977 / 0.902 / 0, vehicle speed RMSE 0.281 m/s (issue 7's ceiling, 0.3), yaw-rate
+# RMSE 0.016 rad/s. crowded_pedestrian's only vehicle, a bus, comes within 50 m at 19.1 s: on
+# the 20 s bag its MOTA is over 9 frames (3 missed before its track is confirmed, 0.667), so the
+# test runs that preset for 30 s: vehicle MOTA / HOTA 0.970 / 0.820 (100 frames, the same 3
+# missed), bus speed RMSE 0.066 m/s, pedestrian MOTA / HOTA 0.650 / 0.573, cyclist MOTA 0.757,
+# road-user recall 0.966 (issue 6's 0.95), ground F1 0.982 (issue 5's 0.97).
+MULTI_LANE_MIN = {"tracking.vehicle.MOTA": 0.95, "tracking.vehicle.HOTA": 0.88,
+                  "detection_targets.road_user_recall_30pts": 0.97, "ground.f1": 0.97}
+MULTI_LANE_MAX = {"tracking.vehicle.IDS": 1, "state.vehicle_speed_rmse": 0.30, "state.vehicle_yaw_rate_rmse": 0.1,
+                  "state.moving_vehicle_yaw_err_deg_median": 5.0}
+CROWDED_MIN = {"tracking.vehicle.MOTA": 0.90, "tracking.vehicle.HOTA": 0.75, "tracking.pedestrian.MOTA": 0.60,
+               "tracking.pedestrian.HOTA": 0.52, "tracking.cyclist.MOTA": 0.65,
+               "detection_targets.road_user_recall_30pts": 0.95, "ground.f1": 0.97}
+CROWDED_MAX = {"tracking.vehicle.IDS": 0, "state.vehicle_speed_rmse": 0.30, "state.vehicle_yaw_rate_rmse": 0.1}
 KITTI_MIN = {"detection.recall": 0.85, "detection.precision": 0.045, "tracking.vehicle.MOTA": 0.89,
              "tracking.vehicle.HOTA": 0.68, "tracking.cyclist.HOTA": 0.70,
              "detection_targets.vehicle_recall_40m": 0.97,
@@ -163,14 +178,14 @@ class EvalRegression(unittest.TestCase):
             self.assertLessEqual(get(r, k), v, k)
         self.assertEqual(r["frames_out"], r["frames_in"], "every sweep in must give one tracks message out")
 
-    def evaluate_preset(self, preset):
-        """The preset's 20 s bag (seed 1, no camera) in a temporary folder, evaluated: the result,
-        the folder and the bag."""
+    def evaluate_preset(self, preset, duration=20):
+        """The preset's bag (seed 1, no camera, 20 s unless told) in a temporary folder,
+        evaluated: the result, the folder and the bag."""
         tmp = tempfile.mkdtemp(prefix="eval_%s_" % preset)
         self.addCleanup(shutil.rmtree, tmp, True)
         bag = os.path.join(tmp, "%s-1.bag" % preset)
         subprocess.check_call([make_scenario_exe(), "--preset", preset,
-                               "--seed", "1", "--duration", "20", "--no-camera", "--out", bag])
+                               "--seed", "1", "--duration", str(duration), "--no-camera", "--out", bag])
         return evaluate(["--bag", bag], os.path.join(tmp, "eval")), tmp, bag
 
     def test_default_scenario(self):
@@ -185,6 +200,14 @@ class EvalRegression(unittest.TestCase):
         r, _, _ = self.evaluate_preset("hilly_street")
         self.check(r, HILLY_MIN, HILLY_MAX)
         self.assertGreaterEqual(r["detection_targets"]["hedge_objects"], 10)
+
+    def test_multi_lane(self):
+        r, _, _ = self.evaluate_preset("multi_lane")
+        self.check(r, MULTI_LANE_MIN, MULTI_LANE_MAX)
+
+    def test_crowded_pedestrian_30s(self):
+        r, _, _ = self.evaluate_preset("crowded_pedestrian", duration=30)
+        self.check(r, CROWDED_MIN, CROWDED_MAX)
 
     def test_kitti_split(self):
         if not os.path.isdir(SHARED_KITTI):

@@ -22,10 +22,23 @@ roslaunch lidar_tracking demo.launch out_dir:="$OUT" > "$OUT/pipeline.log" 2>&1 
 launch=$!
 # Show the monitor's per-sweep lines and every warning or error live.
 tail -n +1 -f "$OUT/pipeline.log" --pid=$launch | grep --line-buffered -E "^ *(sweep|[0-9]+ )|summary:|outputs:|WARN|ERROR" &
-for _ in $(seq 100); do grep -q "sweep" "$OUT/pipeline.log" 2>/dev/null && break; sleep 0.2; done
-sleep 2
+# Play only once the nodelet manager listens to /points and the monitor to the tracks (a fixed
+# wait after the monitor's first line could start the bag before the nodelets had loaded).
+ready=0
+for _ in $(seq 150); do
+  if rostopic info /points 2>/dev/null | grep -q lidar_tracking_manager &&
+     rostopic info /lidar_tracking/tracks 2>/dev/null | grep -q demo_monitor; then
+    ready=1
+    break
+  fi
+  sleep 0.2
+done
+[ "$ready" = 1 ] || echo "demo: WARN the pipeline did not come up within 30 s; playing anyway"
+sleep 1  # the subscribers' connections
 echo "demo: playing $BAG"
-rosbag play --clock --quiet "$BAG" > "$OUT/rosbag_play.log" 2>&1
+# -d 1: a second after advertising each topic before its first message (rosbag's default 0.2 s
+# was too short for the nodelet manager to connect to /points: the first sweep was lost).
+rosbag play --clock --quiet -d 1 "$BAG" > "$OUT/rosbag_play.log" 2>&1
 sleep 3  # let the last sweeps drain through the pipeline
 kill -INT $launch 2>/dev/null || true
 wait $launch 2>/dev/null || true

@@ -34,7 +34,6 @@ for _ in $(seq 150); do
   sleep 0.2
 done
 [ "$ready" = 1 ] || echo "demo: WARN the pipeline did not come up within 30 s; playing anyway"
-sleep 1  # the subscribers' connections
 echo "demo: playing $BAG"
 # -d 1: a second after advertising each topic before its first message (rosbag's default 0.2 s
 # was too short for the nodelet manager to connect to /points: the first sweep was lost).

@@ -821,7 +821,7 @@ TEST(EuclideanGridClustering, ReachWiderThanAnOccupancyWordMatchesBruteForce)
 
 namespace
 {
-/// A dense vertical slab of points: x0..x1 along x, y0..y1 along y, z0..z1 (step 5 cm).
+/// A dense vertical slab of points: x0..x1 along x, y0..y1 along y, z0..z1, @p step apart.
 void addSlab(Cloud& c, float x0, float x1, float y0, float y1, float z0, float z1, float step = 0.05f)
 {
   for (float x = x0; x <= x1 + 1e-4f; x += step)

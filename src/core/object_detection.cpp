@@ -645,6 +645,12 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       endFaceToCar(merged, cfg);
     if (!isVehicleClass(merged.label) && out[ra].label == kClassUnknown && out[rb].label == kClassUnknown)
       steppedEndToCar(merged, out[ra].box, out[rb].box, cfg);
+    // Two unknown pieces each longer than a person's fragment that together have a person's
+    // size: a far parked car's face and the roof line behind it, or its face and a sliver of its
+    // side (fragment_pair_min_length). One unknown box.
+    if (unknown_pair && isPersonClass(merged.label) && cfg.fragment_pair_min_length > 0.0f &&
+        std::min(out[ra].box.dimensions.x(), out[rb].box.dimensions.x()) >= cfg.fragment_pair_min_length)
+      merged.label = kClassUnknown, merged.confidence = 0.0f;
     if (!isVehicleClass(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
                                       withinCar(merged.box.dimensions, cfg)))
       continue;

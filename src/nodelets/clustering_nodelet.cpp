@@ -65,6 +65,8 @@ private:
     pnh.param("split_min_points", classifier_.split_min_points, classifier_.split_min_points);
     pnh.param("split_max_points", classifier_.split_max_points, classifier_.split_max_points);
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
+    classifier_.fragment_pair_min_length =
+        paramFloat(pnh, "fragment_pair_min_length", classifier_.fragment_pair_min_length);
     classifier_.line_join_max_gap = paramFloat(pnh, "line_join_max_gap", classifier_.line_join_max_gap);
     classifier_.line_join_max_width = paramFloat(pnh, "line_join_max_width", classifier_.line_join_max_width);
     pnh.param("line_join_stubs", classifier_.line_join_stubs, classifier_.line_join_stubs);
@@ -110,6 +112,8 @@ private:
     nonNegative("ground_search_radius", classifier_.ground_search_radius, defaults.ground_search_radius, "");
     nonNegative("ground_fallback_radius", classifier_.ground_fallback_radius, defaults.ground_fallback_radius, " (0 = none)");
     nonNegative("merge_gap_shadow", classifier_.merge_gap_shadow, defaults.merge_gap_shadow, " (0 = off)");
+    nonNegative("fragment_pair_min_length", classifier_.fragment_pair_min_length, defaults.fragment_pair_min_length,
+                " (0 = off)");
     nonNegative("line_join_max_gap", classifier_.line_join_max_gap, defaults.line_join_max_gap, " (0 = off)");
     nonNegative("line_join_max_width", classifier_.line_join_max_width, defaults.line_join_max_width, "");
     nonNegative("person_fov_margin_deg", classifier_.person_fov_margin_deg, defaults.person_fov_margin_deg, " (0 = off)");
@@ -220,6 +224,7 @@ private:
     classifier_.split_min_points = c.split_min_points;
     classifier_.split_max_points = c.split_max_points;
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
+    classifier_.fragment_pair_min_length = static_cast<float>(c.fragment_pair_min_length);
     classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);
     classifier_.line_join_max_width = static_cast<float>(c.line_join_max_width);
     classifier_.line_join_stubs = c.line_join_stubs;

@@ -1031,6 +1031,28 @@ TEST(DetectObjects, LowUnknownFragmentsJoinToo)
   EXPECT_NEAR(joined.box.dimensions.x(), 2.0f, 0.1f);
 }
 
+TEST(DetectObjects, TwoLongUnknownPiecesOfAPersonsSizeTogetherJoinAndStayUnknown)
+{
+  // A parked car's end 40 m ahead: the lower face (1.1 m across, 0.6 m of points) and, 1.2 m
+  // behind it, the line of its roof (0.9 m across, 1.2 m tall, 5 cm deep). Each is unknown
+  // (too low, too thin); joined they have a cyclist's size (1.35 x 1.1 x 1.2 m).
+  Cloud c;
+  addSlab(c, 40.0f, 40.1f, 0.0f, 1.1f, 0.0f, 0.6f);
+  addSlab(c, 41.3f, 41.35f, 0.1f, 1.0f, 0.0f, 1.2f);
+  ClassifiedBox joined;
+  expectOneUnknownOfTwo(c, 0.06f, [](ClassifierConfig& cfg) { cfg.fragment_pair_min_length = 0.0f; }, joined);
+  EXPECT_NEAR(joined.box.dimensions.x(), 1.35f, 0.1f);
+  EXPECT_EQ(joined.box.num_points, c.size());
+  {
+    // Pieces shorter than the minimum (a person's: 0.5 m) stay apart.
+    Cloud person;
+    addSlab(person, 40.0f, 40.1f, 0.0f, 0.5f, 0.0f, 0.6f);
+    addSlab(person, 41.3f, 41.35f, 0.1f, 0.6f, 0.0f, 1.2f);
+    ASSERT_EQ(fixedThresholdClusters(person).size(), 2u);
+    EXPECT_EQ(joinedBoxes(person, ClassifierConfig(), 0.06f).size(), 2u);
+  }
+}
+
 TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
 {
   // A parked car 13 m ahead and 6 m to the side: its trunk (a face 1.5 m wide, 0.9 m high) and,

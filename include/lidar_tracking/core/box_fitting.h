@@ -109,6 +109,12 @@ struct ClassifierConfig
   /// largest car (it stays unknown unless it then fits a class): a far parked car seen side-on
   /// through its windows breaks into slivers that fit no class alone or together.
   bool join_unknown_fragments = true;
+  /// Two such unknown fragments, each at least this long (m), also join when their joined box has
+  /// a pedestrian's or cyclist's size, and it stays unknown (0 = off). A far parked car's end is
+  /// its face and, over the trunk, the line of its roof 1-1.5 m behind, or its face and a sliver
+  /// of its side: two thin pieces 0.8-1.5 m long, a cyclist's size together. A person's pieces
+  /// are shorter (a pedestrian is at most 0.9 m long whole).
+  float fragment_pair_min_length = 0.8f;
   /// Two unknown fragments of which the farther is seen behind the nearer (wholly beyond it in
   /// range, at least half of its bearing interval inside the nearer's) also join across a gap
   /// of up to this much (m; 2.0 took the hilly street's parked-car split 0.065 -> 0.050): the

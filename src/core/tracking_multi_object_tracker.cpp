@@ -238,16 +238,6 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
         if (t.maxTravel() < cfg_.stationary_max_travel)
           out.back().velocity.setZero();
       }
-      // A vehicle's velocity not significantly away from zero is reported as none.
-      if (cfg_.velocity_min_sigma > 0 && isVehicleClass(out.back().label))
-      {
-        TrackOutput& o = out.back();
-        const Eigen::Vector2d v = o.velocity.head<2>();
-        const double v2 = v.squaredNorm();
-        const double var = v2 > 0 ? v.dot(o.velocity_covariance.topLeftCorner<2, 2>() * v) / v2 : 0.0;
-        if (v2 < cfg_.velocity_min_sigma * cfg_.velocity_min_sigma * var)
-          o.velocity.setZero();
-      }
     }
   return out;  // sorted by id (revived tracks are sorted back in)
 }

@@ -58,7 +58,6 @@ private:
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
     pnh.param("still_speed", cfg.still_speed, cfg.still_speed);
     pnh.param("stationary_max_travel", cfg.stationary_max_travel, cfg.stationary_max_travel);
-    pnh.param("velocity_min_sigma", cfg.velocity_min_sigma, cfg.velocity_min_sigma);
     pnh.param("gate_chi2", cfg.gate_chi2, cfg.gate_chi2);
     pnh.param("max_gate_distance", cfg.max_gate_distance, cfg.max_gate_distance);
     pnh.param("min_gate_distance", cfg.min_gate_distance, cfg.min_gate_distance);
@@ -99,11 +98,10 @@ private:
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
     if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
-        !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0) ||
-        !(cfg.velocity_min_sigma >= 0))
+        !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
       NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin and map_alone_min_points >= 0, max_misses >= 0, tentative_max_misses >= 1, gate_chi2 and "
-                    "max_gate_distance > 0, min_gate_distance, maneuver_cusum, maneuver_cusum_drift and velocity_min_sigma >= 0); "
+                    "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();
     }
@@ -183,7 +181,6 @@ private:
     next.still_max_misses = c.still_max_misses;
     next.still_speed = c.still_speed;
     next.stationary_max_travel = c.stationary_max_travel;
-    next.velocity_min_sigma = c.velocity_min_sigma;
     next.vehicle_partial_views = c.vehicle_partial_views;
     next.partial_view_margin = c.partial_view_margin;
     next.moving_views_ungated = c.moving_views_ungated;

@@ -219,7 +219,6 @@ TEST(TrackerScenario, AStationaryTrackReportsZeroVelocity)
   auto speeds = [](double max_travel) {
     TrackerConfig cfg;
     cfg.stationary_max_travel = max_travel;
-    cfg.velocity_min_sigma = 0.0;  // this test's rule alone (that one zeroes the wander too)
     MultiObjectTracker trk(cfg);
     double parked = 0, moving = 0;
     for (int k = 0; k < 60; ++k)
@@ -238,44 +237,6 @@ TEST(TrackerScenario, AStationaryTrackReportsZeroVelocity)
   EXPECT_EQ(on.first, 0.0);
   EXPECT_NEAR(on.second, 5.0, 0.3);
   EXPECT_NEAR(off.second, on.second, 1e-9);
-}
-
-// A parked car whose box centre creeps 0.25 m a sweep for its first 4 sweeps (its view grows)
-// has a filter velocity of 2 m/s when confirmed, decaying over the next second. Once that is
-// less than two standard deviations of the filter's velocity (velocity_min_sigma) it is
-// reported as zero; a car driving at 10 m/s reports its speed throughout.
-TEST(TrackerScenario, AnInsignificantVehicleVelocityIsReportedAsZero)
-{
-  struct Speeds
-  {
-    double confirmed = -1, tail = 0, moving = 0;  // parked: at confirmation, the most from k = 8 on
-  };
-  auto speeds = [](double min_sigma) {
-    TrackerConfig cfg;
-    cfg.velocity_min_sigma = min_sigma;
-    cfg.stationary_max_travel = 0.0;  // this test's rule alone
-    MultiObjectTracker trk(cfg);
-    Speeds s;
-    for (int k = 0; k < 12; ++k)
-      for (const auto& o : trk.update(k * kDt, { car(20.0 + 0.25 * std::min(k, 4), -6, 0), car(5 + 10.0 * k * kDt, 3, 0) }))
-      {
-        const double v = o.velocity.head<2>().norm();
-        if (o.center.y() > 0)
-          s.moving = v;
-        else if (s.confirmed < 0)
-          s.confirmed = v;
-        else if (k >= 8)
-          s.tail = std::max(s.tail, v);
-      }
-    return s;
-  };
-  const Speeds off = speeds(0.0), on = speeds(2.0);
-  EXPECT_GT(off.confirmed, 1.0);
-  EXPECT_NEAR(on.confirmed, off.confirmed, 1e-9);  // significant then
-  EXPECT_GT(off.tail, 0.3);
-  EXPECT_EQ(on.tail, 0.0);
-  EXPECT_NEAR(on.moving, 10.0, 0.5);
-  EXPECT_NEAR(off.moving, on.moving, 1e-9);
 }
 
 TEST(TrackerScenario, PublishTentativeAndTentativeDiesAtFirstMiss)

@@ -103,12 +103,6 @@ struct TrackerConfig
   /// velocity: a parked car's box centre wanders with the view (0.1-0.5 m/s in the filter).
   /// 0 = off.
   double stationary_max_travel = 2.0;
-  /// A vehicle track reports zero velocity while its speed is less than this many standard
-  /// deviations of its filter's velocity along its direction (0 = off; the filter and the
-  /// reported velocity covariance are untouched). A young track's velocity is the difference of
-  /// a few box centres, and a parked car's box centre jumps as its view grows (a 2.3 m box
-  /// becoming a 4.5 m one): 4-8 m/s at its confirmation, decaying over a second.
-  double velocity_min_sigma = 2.0;
   /// Tentative tracks are deleted at this many consecutive misses (1: at the first miss, which
   /// keeps clutter from ever reaching confirm_hits).
   int tentative_max_misses = 1;

@@ -252,7 +252,9 @@ struct ClassifiedBox
  * footprints (convex hulls) are within @p merge_gap m of each other and whose height ranges
  * overlap are merged when neither is a pedestrian or cyclist, at most one is already a vehicle,
  * and the merged box fits a vehicle class (car, truck, bus), or (join_unknown_fragments) both are
- * unknown and the merged box is no larger than the largest car. Pairs are tried closest first.
+ * unknown and the merged box is no larger than the largest car and fits no person class (unless
+ * both are at least cfg.fragment_pair_min_length long: then it stays unknown). Pairs are tried
+ * closest first.
  * A car seen through sparse rings breaks up into roof, trunk and side slabs more than the
  * clustering tolerance apart; this puts it back together. @p clusters is updated (merged
  * clusters concatenated, in order of their smallest point index) and @p out holds one entry per

@@ -37,6 +37,8 @@ std::string validate(const ClusterConfig& cfg)
     return "range_factor must be in [0, 1]";
   if (!(cfg.scan_line_max_step >= 0.0f))
     return "scan_line_max_step must be >= 0 (0 = off)";
+  if (!(cfg.scan_line_range_factor >= 0.0f) || cfg.scan_line_range_factor > 1.0f)
+    return "scan_line_range_factor must be in [0, 1] (0 = off)";
   if (!(cfg.scan_line_step_tolerance >= 0.0f) || cfg.scan_line_step_tolerance > 1.0f)
     return "scan_line_step_tolerance must be in [0, 1]";
   if (cfg.scan_line_max_points < 1)
@@ -279,7 +281,8 @@ private:
  * repeats the same spacing; each column then becomes a cluster of its own. Three points that
  * follow each other in one ring (cloud order: the driver's firing order, which the stages keep)
  * join when the steps a -> b and b -> c are longer than the tolerance, at most
- * scan_line_max_step, and equal within scan_line_step_tolerance of the longer: the points lie
+ * max(scan_line_max_step, scan_line_range_factor * b's horizontal range: the column spacing grows
+ * with range), and equal within scan_line_step_tolerance of the longer: the points lie
  * evenly on a straight line, which is what a flat surface gives at equal angle steps. A depth
  * jump (the far end of a car to the car behind it, an object to the wall behind) is one long
  * step between two short ones and is not joined. Evenly spaced points on a line are joined even
@@ -297,6 +300,7 @@ void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch
   const float min2 = cfg.tolerance * cfg.tolerance;
   const float max2 = cfg.scan_line_max_step * cfg.scan_line_max_step;
   const float rel2 = cfg.scan_line_step_tolerance * cfg.scan_line_step_tolerance;
+  const float range2 = cfg.scan_line_range_factor * cfg.scan_line_range_factor;
   // The evenly spaced triples first: few per sweep, most points fail the first test.
   auto& last = scratch.last;
   auto& triples = scratch.triples;
@@ -317,12 +321,13 @@ void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch
     const auto& pb = cloud.points[b];
     const float s2x = c.x - pb.x, s2y = c.y - pb.y, s2z = c.z - pb.z;
     const float l2 = s2x * s2x + s2y * s2y + s2z * s2z;
-    if (l2 <= min2 || l2 > max2)
+    const float step2 = std::max(max2, range2 * (pb.x * pb.x + pb.y * pb.y));  // longest step at b's range
+    if (l2 <= min2 || l2 > step2)
       continue;
     const auto& pa = cloud.points[a];
     const float s1x = pb.x - pa.x, s1y = pb.y - pa.y, s1z = pb.z - pa.z;
     const float l1 = s1x * s1x + s1y * s1y + s1z * s1z;
-    if (l1 <= min2 || l1 > max2)
+    if (l1 <= min2 || l1 > step2)
       continue;
     const float dx = s2x - s1x, dy = s2y - s1y, dz = s2z - s1z;
     if (dx * dx + dy * dy + dz * dz > rel2 * std::max(l1, l2))

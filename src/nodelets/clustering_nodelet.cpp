@@ -46,6 +46,7 @@ private:
     cfg_.tolerance = paramFloat(pnh, "tolerance", cfg_.tolerance);
     cfg_.range_factor = paramFloat(pnh, "range_factor", cfg_.range_factor);
     cfg_.scan_line_max_step = paramFloat(pnh, "scan_line_max_step", cfg_.scan_line_max_step);
+    cfg_.scan_line_range_factor = paramFloat(pnh, "scan_line_range_factor", cfg_.scan_line_range_factor);
     cfg_.scan_line_step_tolerance = paramFloat(pnh, "scan_line_step_tolerance", cfg_.scan_line_step_tolerance);
     pnh.param("scan_line_max_points", cfg_.scan_line_max_points, cfg_.scan_line_max_points);
     cfg_.dbscan_eps = paramFloat(pnh, "dbscan_eps", cfg_.dbscan_eps);
@@ -195,6 +196,7 @@ private:
     next.tolerance = static_cast<float>(c.tolerance);
     next.range_factor = static_cast<float>(c.range_factor);
     next.scan_line_max_step = static_cast<float>(c.scan_line_max_step);
+    next.scan_line_range_factor = static_cast<float>(c.scan_line_range_factor);
     next.scan_line_step_tolerance = static_cast<float>(c.scan_line_step_tolerance);
     next.scan_line_max_points = c.scan_line_max_points;
     next.dbscan_eps = static_cast<float>(c.dbscan_eps);
@@ -208,6 +210,7 @@ private:
       c.tolerance = cfg_.tolerance;
       c.range_factor = cfg_.range_factor;
       c.scan_line_max_step = cfg_.scan_line_max_step;
+      c.scan_line_range_factor = cfg_.scan_line_range_factor;
       c.scan_line_step_tolerance = cfg_.scan_line_step_tolerance;
       c.scan_line_max_points = cfg_.scan_line_max_points;
       c.dbscan_eps = cfg_.dbscan_eps;

@@ -734,9 +734,11 @@ TEST(EuclideanGridClustering, ScanLineJoinJoinsAGrazingSurfaceButNotTheCarBehind
   cluster(no_rings, cfg, clusters);
   EXPECT_EQ(clusters.size(), columns);
 
-  // Steps longer than scan_line_max_step are not joined: 0.8 m takes only the nearest columns.
+  // Steps longer than scan_line_max_step are not joined: 0.8 m takes only the nearest columns
+  // (with no allowance growing with range, which would reach 2-3 m here).
   ClusterConfig short_steps = cfg;
   short_steps.scan_line_max_step = 0.8f;
+  short_steps.scan_line_range_factor = 0.0f;
   cluster(c, short_steps, clusters);
   EXPECT_GT(clusters.size(), 2u);
   EXPECT_LT(clusters.size(), columns);
@@ -747,6 +749,25 @@ TEST(EuclideanGridClustering, ScanLineJoinJoinsAGrazingSurfaceButNotTheCarBehind
   EXPECT_GT(clusters.size(), 2u);
   for (const auto& k : clusters)
     EXPECT_LE(k.size(), side_a - 1);
+
+  // Farther out the columns lie farther apart than scan_line_max_step: a side 2 m beside the
+  // line of sight 40-57 m out has steps of 2.4-4.9 m. The step allowed grows with range
+  // (scan_line_range_factor) and takes the far columns too; at a fixed 3 m they stay apart.
+  {
+    Cloud far;
+    addGrazingSide(far, -2.0f, 40.0f, 57.0f);
+    Clusters far_clusters;
+    cluster(far, cfg, far_clusters);
+    EXPECT_EQ(far_clusters.size(), 1u);
+    ClusterConfig fixed_step = cfg;
+    fixed_step.scan_line_range_factor = 0.0f;
+    cluster(far, fixed_step, far_clusters);
+    EXPECT_GT(far_clusters.size(), 1u);
+    fixed_step.scan_line_range_factor = -0.1f;
+    EXPECT_FALSE(validate(fixed_step).empty());
+    fixed_step.scan_line_range_factor = 1.5f;
+    EXPECT_FALSE(validate(fixed_step).empty());
+  }
 
   // Steps that differ by more than scan_line_step_tolerance: nothing joins.
   ClusterConfig strict = cfg;
@@ -780,6 +801,9 @@ void expectRangeAdaptiveWithinBruteForce(int points, float tolerance, float rang
     cfg.tolerance = tolerance;
     cfg.range_factor = range_factor;
     cfg.min_points = 1;
+    // The points all carry ring 0 in random order: the scan-line join, which the brute force
+    // does not model, would take random evenly spaced triples.
+    cfg.scan_line_max_step = 0.0f;
     Clusters clusters;
     cluster(c, cfg, clusters);
     // Every cluster is connected at the largest threshold in the cloud and no two clusters have

@@ -37,6 +37,10 @@ struct ClusterConfig
   /// scan_line_step_tolerance: a surface seen at a grazing angle (a parked car's side along the
   /// line of sight), whose columns are farther apart than the tolerance. 0 = off.
   float scan_line_max_step = 3.0f;
+  /// The longest step joined grows with range: at most max(scan_line_max_step, this times the
+  /// middle point's horizontal range from the sensor). A bus's side 1 m beside the line of sight
+  /// 55 m out shows columns 4-6 m apart, one per ring step. 0 = scan_line_max_step at any range.
+  float scan_line_range_factor = 0.1f;
   /// The two steps' vector difference may be at most this fraction of the longer one.
   float scan_line_step_tolerance = 0.2f;
   /// The scan-line join builds objects of at most this many points: a far car's side, not a

@@ -113,17 +113,12 @@ Extent extentOf(const FittedBox& b)
 
 namespace
 {
-/// A car seen end-on (ClassifierConfig::end_face_as_car): turns the box into a car along the
-/// viewing ray. True when it did.
-bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
+/// An end face @p b whose long side lies within 30 deg of square to the ray from the cloud's
+/// origin becomes a @p label box along that ray, at least @p min_length long: the face stays
+/// where it is and the box extends away from the sensor. True when it did.
+bool faceToBoxAlongRay(ClassifiedBox& b, uint8_t label, float min_length)
 {
-  if (!cfg.end_face_as_car || isVehicleClass(b.label))
-    return false;
-  const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
-  if (d.x() < 1.4f || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
-      b.box.pointsHeight() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
-      b.box.base_fraction < cfg.vehicle_min_base_fraction)
-    return false;
+  const Eigen::Vector3f d = b.box.dimensions;  // length >= width
   const Eigen::Vector2f ray = b.box.center.head<2>();
   const float range = ray.norm();
   if (range < 1e-3f)
@@ -135,12 +130,41 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   if (yaw > static_cast<float>(M_PI_2))
     yaw -= static_cast<float>(M_PI);
   b.box.yaw = yaw;
-  const float length = std::max(d.y(), cfg.end_face_length);
+  const float length = std::max(d.y(), min_length);
   b.box.center.head<2>() += (0.5f * (length - d.y()) / range) * ray;  // away from the sensor
   b.box.dimensions = Eigen::Vector3f(length, d.x(), d.z());
-  b.label = kClassCar;
+  b.label = label;
   b.confidence = 0.3f;
   return true;
+}
+
+/// A car seen end-on (ClassifierConfig::end_face_as_car): turns the box into a car along the
+/// viewing ray. True when it did.
+bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
+{
+  if (!cfg.end_face_as_car || isVehicleClass(b.label))
+    return false;
+  const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
+  if (d.x() < 1.4f || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
+      b.box.pointsHeight() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
+      b.box.base_fraction < cfg.vehicle_min_base_fraction)
+    return false;
+  return faceToBoxAlongRay(b, kClassCar, cfg.end_face_length);
+}
+
+/// A truck or a van seen end-on (ClassifierConfig::truck_face_length): turns an unknown box of a
+/// truck's width and height, end_face_max_depth deep at most, into a truck along the viewing ray.
+/// True when it did.
+bool endFaceToTruck(ClassifiedBox& b, const ClassifierConfig& cfg)
+{
+  if (!(cfg.truck_face_length > 0.0f) || b.label != kClassUnknown)
+    return false;
+  const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
+  if (d.x() < cfg.truck.min_width || d.x() > cfg.truck.max_width || d.y() > cfg.end_face_max_depth ||
+      d.z() < cfg.truck_face_min_height || d.z() > cfg.truck.max_height ||
+      b.box.pointsHeight() < cfg.truck.min_height || b.box.base_fraction < cfg.vehicle_min_base_fraction)
+    return false;
+  return faceToBoxAlongRay(b, kClassTruck, cfg.truck_face_length);
 }
 
 /**
@@ -362,7 +386,8 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
       part[k] = cluster[static_cast<std::size_t>(sc[k])];
     ClassifiedBox pb = classified(fitBox(cloud, part, angle_step_deg));
     ClassifiedBox view = pb;
-    vehicle = vehicle || isVehicleClass(pb.label) || endFaceToCar(view, cfg) || grazingSideToCar(view, cfg);
+    vehicle = vehicle || isVehicleClass(pb.label) || endFaceToCar(view, cfg) || grazingSideToCar(view, cfg) ||
+              endFaceToTruck(view, cfg);
     part_boxes.push_back(std::move(pb));
     parts.push_back(std::move(part));
   }
@@ -1050,7 +1075,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor, ground);
   joinOccludedLines(cloud, clusters, cfg, angle_step_deg, out, ground);
   for (ClassifiedBox& b : out)
-    endFaceToCar(b, cfg) || grazingSideToCar(b, cfg);
+    endFaceToCar(b, cfg) || grazingSideToCar(b, cfg) || endFaceToTruck(b, cfg);
   absorbSlivers(clusters, cfg, out);
   classifyCutByTheView(cloud, clusters, cfg, out);
 }

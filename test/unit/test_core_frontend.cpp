@@ -1306,6 +1306,36 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
   EXPECT_EQ(detect(tall, true).label, detect(tall, false).label);
 }
 
+// A truck 25 m ahead seen from behind: only its rear doors, 2.4 m wide, 0.1 m deep and 2.8 m
+// tall (0.3-3.1 m up). Unknown by size; with truck_face_length it is a truck heading along the
+// ray, that long, its face where it was. A face as wide but 2.2 m tall (below
+// truck_face_min_height: a van's or a wall's) stays unknown, and 0 turns the rule off.
+TEST(DetectObjects, ATallEndFaceIsATruckAlongTheRay)
+{
+  auto detect = [](const Cloud& c, float length) {
+    ClassifierConfig cfg;
+    cfg.truck_face_length = length;
+    return detectOne(c, cfg);
+  };
+  Cloud rear;
+  addSlab(rear, 25.0f, 25.1f, -1.2f, 1.2f, 0.3f, 3.1f);
+  const ClassifiedBox off = detect(rear, 0.0f), on = detect(rear, 8.0f);
+  EXPECT_EQ(off.label, kClassUnknown);
+  ASSERT_EQ(on.label, kClassTruck);
+  EXPECT_NEAR(std::remainder(on.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);  // along the ray (x)
+  EXPECT_NEAR(on.box.dimensions.x(), 8.0f, 1e-3f);
+  EXPECT_NEAR(on.box.dimensions.y(), 2.4f, 0.1f);
+  EXPECT_NEAR(on.box.center.x(), 25.0f + 4.0f, 0.1f);  // the face stays, the box extends away
+  EXPECT_NEAR(on.box.center.y(), 0.0f, 0.1f);
+
+  Cloud low;  // 2.2 m tall
+  addSlab(low, 25.0f, 25.1f, -1.2f, 1.2f, 0.3f, 2.5f);
+  EXPECT_EQ(detect(low, 8.0f).label, kClassUnknown);
+  Cloud edge_on;  // the tall face turned 90 deg: its long side points at the sensor
+  addSlab(edge_on, 25.0f, 27.4f, -0.05f, 0.05f, 0.3f, 3.1f);
+  EXPECT_NE(detect(edge_on, 8.0f).label, kClassTruck);
+}
+
 // A car 20 m ahead seen from behind, its trunk lid missed by the beams: its rear face (1.6 m wide,
 // 0.3-0.9 m up) and, 1.1 m farther, its rear window and roof (1.4 m wide, 1.0-1.4 m up), two
 // clusters that the shadow join makes one 1.6 x 1.4 m unknown box, too deep for an end face.

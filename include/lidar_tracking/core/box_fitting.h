@@ -191,6 +191,14 @@ struct ClassifierConfig
   float end_face_max_depth = 0.8f;
   float end_face_max_height = 1.6f;
   float end_face_length = 4.0f;
+  /// A truck, bus or van seen end-on shows only its rear or front, a face too tall for a car: an
+  /// unknown box of a truck's width (truck.min_width to truck.max_width) across, at most
+  /// end_face_max_depth deep, truck_face_min_height up to truck.max_height tall, whose points
+  /// span at least a truck's min_height, with a vehicle base, its long side facing the sensor
+  /// (within 30 deg of square to the ray). Such a box becomes a truck along the ray,
+  /// truck_face_length long, extending away from the sensor as end_face_as_car does. 0 = off.
+  float truck_face_length = 8.0f;
+  float truck_face_min_height = 2.5f;
   /// A car seen end-on a little way off shows its rear face and, over the trunk, its rear window
   /// and roof, two unknown fragments joined into a box deeper than end_face_max_depth. Such a
   /// joined box, a car's width across the ray and at most this deep along it (m), whose farther

@@ -154,8 +154,9 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
 
 /// A truck or a van seen end-on (ClassifierConfig::truck_face_length): turns an unknown box of a
 /// truck's width and height, end_face_max_depth deep at most, into a truck along the viewing ray.
-/// True when it did.
-bool endFaceToTruck(ClassifiedBox& b, const ClassifierConfig& cfg)
+/// The points of @p cluster higher than a car's max height above the box's bottom must span half
+/// the face's width: a car's face with a pole or a trunk beside it has that box too. True when it did.
+bool endFaceToTruck(ClassifiedBox& b, const Cloud& cloud, const std::vector<int>& cluster, const ClassifierConfig& cfg)
 {
   if (!(cfg.truck_face_length > 0.0f) || b.label != kClassUnknown)
     return false;
@@ -163,6 +164,19 @@ bool endFaceToTruck(ClassifiedBox& b, const ClassifierConfig& cfg)
   if (d.x() < cfg.truck.min_width || d.x() > cfg.truck.max_width || d.y() > cfg.end_face_max_depth ||
       d.z() < cfg.truck_face_min_height || d.z() > cfg.truck.max_height ||
       b.box.pointsHeight() < cfg.truck.min_height || b.box.base_fraction < cfg.vehicle_min_base_fraction)
+    return false;
+  const Eigen::Vector2f along(std::cos(b.box.yaw), std::sin(b.box.yaw));
+  const float high = b.box.min_z + cfg.car.max_height;
+  float lo = std::numeric_limits<float>::max(), hi = -lo;
+  for (int k : cluster)
+  {
+    const auto& p = cloud.points[static_cast<std::size_t>(k)];
+    if (p.z <= high)
+      continue;
+    const float a = along.x() * p.x + along.y() * p.y;
+    lo = std::min(lo, a), hi = std::max(hi, a);
+  }
+  if (!(hi - lo >= 0.5f * d.x()))
     return false;
   return faceToBoxAlongRay(b, kClassTruck, cfg.truck_face_length);
 }
@@ -387,7 +401,7 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
     ClassifiedBox pb = classified(fitBox(cloud, part, angle_step_deg));
     ClassifiedBox view = pb;
     vehicle = vehicle || isVehicleClass(pb.label) || endFaceToCar(view, cfg) || grazingSideToCar(view, cfg) ||
-              endFaceToTruck(view, cfg);
+              endFaceToTruck(view, cloud, part, cfg);
     part_boxes.push_back(std::move(pb));
     parts.push_back(std::move(part));
   }
@@ -1074,8 +1088,8 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
 {
   joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor, ground);
   joinOccludedLines(cloud, clusters, cfg, angle_step_deg, out, ground);
-  for (ClassifiedBox& b : out)
-    endFaceToCar(b, cfg) || grazingSideToCar(b, cfg) || endFaceToTruck(b, cfg);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    endFaceToCar(out[i], cfg) || grazingSideToCar(out[i], cfg) || endFaceToTruck(out[i], cloud, clusters[i], cfg);
   absorbSlivers(clusters, cfg, out);
   classifyCutByTheView(cloud, clusters, cfg, out);
 }

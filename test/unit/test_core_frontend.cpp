@@ -1309,7 +1309,9 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
 // A truck 25 m ahead seen from behind: only its rear doors, 2.4 m wide, 0.1 m deep and 2.8 m
 // tall (0.3-3.1 m up). Unknown by size; with truck_face_length it is a truck heading along the
 // ray, that long, its face where it was. A face as wide but 2.2 m tall (below
-// truck_face_min_height: a van's or a wall's) stays unknown, and 0 turns the rule off.
+// truck_face_min_height: a van's or a wall's) stays unknown, and 0 turns the rule off. A car's
+// rear face with a pole 0.3 m beside it makes a box of that size too, but only the pole reaches
+// above a car's height: it stays unknown.
 TEST(DetectObjects, ATallEndFaceIsATruckAlongTheRay)
 {
   auto detect = [](const Cloud& c, float length) {
@@ -1334,6 +1336,13 @@ TEST(DetectObjects, ATallEndFaceIsATruckAlongTheRay)
   Cloud edge_on;  // the tall face turned 90 deg: its long side points at the sensor
   addSlab(edge_on, 25.0f, 27.4f, -0.05f, 0.05f, 0.3f, 3.1f);
   EXPECT_NE(detect(edge_on, 8.0f).label, kClassTruck);
+  Cloud car_and_pole;
+  addSlab(car_and_pole, 25.0f, 25.1f, -0.9f, 0.9f, 0.3f, 1.6f);
+  addSlab(car_and_pole, 25.0f, 25.1f, 1.2f, 1.25f, 0.3f, 3.1f);
+  const ClassifiedBox cp = detect(car_and_pole, 8.0f);
+  ASSERT_GE(cp.box.dimensions.x(), 1.9f);  // a truck's width and height: only the upper span tells
+  ASSERT_GE(cp.box.dimensions.z(), 2.5f);
+  EXPECT_EQ(cp.label, kClassUnknown);
 }
 
 // A car 20 m ahead seen from behind, its trunk lid missed by the beams: its rear face (1.6 m wide,

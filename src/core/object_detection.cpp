@@ -145,9 +145,12 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   if (!cfg.end_face_as_car || isVehicleClass(b.label))
     return false;
   const Eigen::Vector3f& d = b.box.dimensions;  // length >= width
+  // Far off, fewer rings cross the face and a parked car's nearer neighbour hides its lower part.
+  const bool far = cfg.end_face_far_range > 0.0f && b.box.center.head<2>().norm() >= cfg.end_face_far_range;
+  const float min_points_height = far ? cfg.end_face_far_min_points_height : cfg.car.min_height;
+  const float min_base = far ? cfg.end_face_far_min_base_fraction : cfg.vehicle_min_base_fraction;
   if (d.x() < 1.4f || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
-      b.box.pointsHeight() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
-      b.box.base_fraction < cfg.vehicle_min_base_fraction)
+      b.box.pointsHeight() < min_points_height || d.z() > cfg.end_face_max_height || b.box.base_fraction < min_base)
     return false;
   return faceToBoxAlongRay(b, kClassCar, cfg.end_face_length);
 }
@@ -1082,14 +1085,80 @@ void classifyCutByTheView(const Cloud& cloud, const Clusters& clusters, const Cl
 }
 }  // namespace
 
+namespace
+{
+/**
+ * A car with a pole, a sign post or a tree trunk standing beside it, closer than the clustering
+ * tolerance, is one cluster too tall for a car, unknown (ClassifierConfig::pole_split_max_width).
+ * When the points of unknown box @p b higher than a car's max height above its bottom lie within
+ * pole_split_max_width of each other along both of its axes (a pole, not a truck's body), the
+ * points under them (within 0.15 m of their footprint, any height) are split off into @p pole;
+ * the split is kept when the rest is a car, truck or bus by its own box (or an end face or a
+ * grazing side). @p cluster and @p b become the rest; true when split.
+ */
+bool splitOffPole(const Cloud& cloud, std::vector<int>& cluster, ClassifiedBox& b, const ClassifierConfig& cfg,
+                  float angle_step_deg, const GroundHeightGrid* ground, std::vector<int>& pole, ClassifiedBox& pole_box)
+{
+  constexpr float kMargin = 0.15f;  // around the tall part's footprint (m)
+  constexpr std::size_t kMinTall = 3, kMinRest = 5;
+  if (!(cfg.pole_split_max_width > 0.0f) || b.label != kClassUnknown ||
+      !(b.box.dimensions.z() > cfg.car.max_height) || b.box.dimensions.x() > cfg.car.max_length + 1.0f)
+    return false;
+  const Eigen::Vector2f ax(std::cos(b.box.yaw), std::sin(b.box.yaw)), ay(-ax.y(), ax.x());
+  const float high = b.box.min_z + cfg.car.max_height;
+  float lo_x = std::numeric_limits<float>::max(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
+  std::size_t tall = 0;
+  for (int k : cluster)
+  {
+    const auto& p = cloud.points[static_cast<std::size_t>(k)];
+    if (p.z <= high)
+      continue;
+    const float u = ax.x() * p.x + ax.y() * p.y, v = ay.x() * p.x + ay.y() * p.y;
+    lo_x = std::min(lo_x, u), hi_x = std::max(hi_x, u), lo_y = std::min(lo_y, v), hi_y = std::max(hi_y, v);
+    ++tall;
+  }
+  if (tall < kMinTall || hi_x - lo_x > cfg.pole_split_max_width || hi_y - lo_y > cfg.pole_split_max_width)
+    return false;
+  std::vector<int> rest;
+  pole.clear();
+  for (int k : cluster)
+  {
+    const auto& p = cloud.points[static_cast<std::size_t>(k)];
+    const float u = ax.x() * p.x + ax.y() * p.y, v = ay.x() * p.x + ay.y() * p.y;
+    const bool under = u >= lo_x - kMargin && u <= hi_x + kMargin && v >= lo_y - kMargin && v <= hi_y + kMargin;
+    (under ? pole : rest).push_back(k);
+  }
+  if (rest.size() < kMinRest)
+    return false;
+  ClassifiedBox r = classifiedBox(fitBox(cloud, rest, angle_step_deg), cfg, ground);
+  if (!(isVehicleClass(r.label) || endFaceToCar(r, cfg) || grazingSideToCar(r, cfg)))
+    return false;
+  pole_box = classifiedBox(fitBox(cloud, pole, angle_step_deg), cfg, ground);
+  cluster = std::move(rest);
+  b = std::move(r);
+  return true;
+}
+}  // namespace
+
 void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
                    float merge_gap, std::vector<ClassifiedBox>& out, float merge_gap_range_factor,
                    const GroundHeightGrid* ground)
 {
   joinFragments(cloud, clusters, cfg, angle_step_deg, merge_gap, out, merge_gap_range_factor, ground);
   joinOccludedLines(cloud, clusters, cfg, angle_step_deg, out, ground);
-  for (std::size_t i = 0; i < out.size(); ++i)
-    endFaceToCar(out[i], cfg) || grazingSideToCar(out[i], cfg) || endFaceToTruck(out[i], cloud, clusters[i], cfg);
+  const std::size_t n = out.size();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    std::vector<int> pole;
+    ClassifiedBox pole_box;
+    if (endFaceToCar(out[i], cfg) || grazingSideToCar(out[i], cfg) || endFaceToTruck(out[i], cloud, clusters[i], cfg))
+      continue;
+    if (splitOffPole(cloud, clusters[i], out[i], cfg, angle_step_deg, ground, pole, pole_box))
+    {
+      clusters.push_back(std::move(pole));
+      out.push_back(std::move(pole_box));
+    }
+  }
   absorbSlivers(clusters, cfg, out);
   classifyCutByTheView(cloud, clusters, cfg, out);
 }

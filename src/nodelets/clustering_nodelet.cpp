@@ -85,6 +85,12 @@ private:
     classifier_.end_face_length = paramFloat(pnh, "end_face_length", classifier_.end_face_length);
     classifier_.truck_face_length = paramFloat(pnh, "truck_face_length", classifier_.truck_face_length);
     classifier_.truck_face_min_height = paramFloat(pnh, "truck_face_min_height", classifier_.truck_face_min_height);
+    classifier_.end_face_far_range = paramFloat(pnh, "end_face_far_range", classifier_.end_face_far_range);
+    classifier_.end_face_far_min_points_height =
+        paramFloat(pnh, "end_face_far_min_points_height", classifier_.end_face_far_min_points_height);
+    classifier_.end_face_far_min_base_fraction =
+        paramFloat(pnh, "end_face_far_min_base_fraction", classifier_.end_face_far_min_base_fraction);
+    classifier_.pole_split_max_width = paramFloat(pnh, "pole_split_max_width", classifier_.pole_split_max_width);
     classifier_.stepped_end_max_depth = paramFloat(pnh, "stepped_end_max_depth", classifier_.stepped_end_max_depth);
     pnh.param("grazing_side_as_car", classifier_.grazing_side_as_car, classifier_.grazing_side_as_car);
     classifier_.grazing_side_max_range = paramFloat(pnh, "grazing_side_max_range", classifier_.grazing_side_max_range);
@@ -247,6 +253,10 @@ private:
     classifier_.end_face_length = static_cast<float>(c.end_face_length);
     classifier_.truck_face_length = static_cast<float>(c.truck_face_length);
     classifier_.truck_face_min_height = static_cast<float>(c.truck_face_min_height);
+    classifier_.end_face_far_range = static_cast<float>(c.end_face_far_range);
+    classifier_.end_face_far_min_points_height = static_cast<float>(c.end_face_far_min_points_height);
+    classifier_.end_face_far_min_base_fraction = static_cast<float>(c.end_face_far_min_base_fraction);
+    classifier_.pole_split_max_width = static_cast<float>(c.pole_split_max_width);
     classifier_.stepped_end_max_depth = static_cast<float>(c.stepped_end_max_depth);
     classifier_.grazing_side_as_car = c.grazing_side_as_car;
     classifier_.grazing_side_max_range = static_cast<float>(c.grazing_side_max_range);

@@ -1306,12 +1306,43 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
   EXPECT_EQ(detect(tall, true).label, detect(tall, false).label);
 }
 
+// A car 40 m ahead seen from behind by three rings: its face 1.6 m wide, 0.3 m deep, points
+// spanning 0.8 m (0.5-1.3 m up) on a box standing on the ground. Beyond end_face_far_range its
+// points need only end_face_far_min_points_height: a car along the ray. The same face 20 m out,
+// or with the far range off, spans less than a car's min height and stays what it was.
+TEST(DetectObjects, AFarEndFaceNeedsFewerRings)
+{
+  auto detect = [](float x, float far_range) {
+    Cloud face;
+    addSlab(face, x, x + 0.3f, -0.8f, 0.8f, 0.5f, 1.3f);
+    ClassifierConfig cfg;
+    cfg.end_face_far_range = far_range;
+    Clusters clusters = fixedThresholdClusters(face);
+    EXPECT_EQ(clusters.size(), 1u);
+    // Ground at z = 0 all round: the box stands on it (1.3 m tall, its points 0.8 m).
+    GroundHeightGrid ground;
+    ground.resolution = 0.5f;
+    ground.origin_x = x - 5.0f, ground.origin_y = -5.0f;
+    ground.width = ground.height = 20;
+    ground.z.assign(400, 0.0f);
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(face, clusters, cfg, 1.0f, 0.8f, boxes, 0.0f, &ground);
+    EXPECT_EQ(boxes.size(), 1u);
+    return boxes.empty() ? ClassifiedBox() : boxes[0];
+  };
+  const ClassifiedBox far = detect(40.0f, 30.0f);
+  EXPECT_EQ(far.label, kClassCar);
+  EXPECT_NEAR(far.box.dimensions.x(), 4.0f, 1e-3f);
+  EXPECT_NE(detect(40.0f, 0.0f).label, kClassCar);
+  EXPECT_NE(detect(20.0f, 30.0f).label, kClassCar);
+}
+
 // A truck 25 m ahead seen from behind: only its rear doors, 2.4 m wide, 0.1 m deep and 2.8 m
 // tall (0.3-3.1 m up). Unknown by size; with truck_face_length it is a truck heading along the
 // ray, that long, its face where it was. A face as wide but 2.2 m tall (below
 // truck_face_min_height: a van's or a wall's) stays unknown, and 0 turns the rule off. A car's
 // rear face with a pole 0.3 m beside it makes a box of that size too, but only the pole reaches
-// above a car's height: it stays unknown.
+// above a car's height: it stays unknown (without pole_split_max_width, which splits it first).
 TEST(DetectObjects, ATallEndFaceIsATruckAlongTheRay)
 {
   auto detect = [](const Cloud& c, float length) {
@@ -1339,10 +1370,52 @@ TEST(DetectObjects, ATallEndFaceIsATruckAlongTheRay)
   Cloud car_and_pole;
   addSlab(car_and_pole, 25.0f, 25.1f, -0.9f, 0.9f, 0.3f, 1.6f);
   addSlab(car_and_pole, 25.0f, 25.1f, 1.2f, 1.25f, 0.3f, 3.1f);
-  const ClassifiedBox cp = detect(car_and_pole, 8.0f);
+  ClassifierConfig no_pole_split;  // the pole split would cut the pole off first
+  no_pole_split.pole_split_max_width = 0.0f;
+  const ClassifiedBox cp = detectOne(car_and_pole, no_pole_split);
   ASSERT_GE(cp.box.dimensions.x(), 1.9f);  // a truck's width and height: only the upper span tells
   ASSERT_GE(cp.box.dimensions.z(), 2.5f);
   EXPECT_EQ(cp.label, kClassUnknown);
+}
+
+// A parked car 20 m out (4 x 1.8 m, 0.2-1.5 m up) with a 3.5 m pole 0.3 m beside it: one cluster,
+// 4 x 2.4 x 3.5 m, too tall for a car. Only the pole reaches above a car's height, so with
+// pole_split_max_width the pole's points are split off and the rest is a car; off (0), one
+// unknown box. A van's body (all of it 2.6 m tall) is not split.
+TEST(DetectObjects, APoleBesideACarIsSplitOff)
+{
+  auto detect = [](const Cloud& c, float width) {
+    ClassifierConfig cfg;
+    cfg.pole_split_max_width = width;
+    Clusters clusters = fixedThresholdClusters(c);
+    EXPECT_EQ(clusters.size(), 1u);
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes);
+    EXPECT_EQ(boxes.size(), clusters.size());
+    return boxes;
+  };
+  Cloud scene;
+  addSlab(scene, 20.0f, 24.0f, -0.9f, 0.9f, 0.2f, 1.5f, 0.1f);
+  addSlab(scene, 20.5f, 20.6f, 1.2f, 1.3f, 0.2f, 3.5f);
+  const auto off = detect(scene, 0.0f);
+  ASSERT_EQ(off.size(), 1u);
+  EXPECT_EQ(off[0].label, kClassUnknown);
+  const auto on = detect(scene, 0.5f);
+  ASSERT_EQ(on.size(), 2u);
+  const ClassifiedBox& car = on[0].label == kClassCar ? on[0] : on[1];
+  const ClassifiedBox& pole = on[0].label == kClassCar ? on[1] : on[0];
+  EXPECT_EQ(car.label, kClassCar);
+  EXPECT_NEAR(car.box.dimensions.x(), 4.0f, 0.15f);
+  EXPECT_NEAR(car.box.dimensions.y(), 1.8f, 0.15f);
+  EXPECT_NEAR(car.box.center.y(), 0.0f, 0.1f);
+  EXPECT_EQ(pole.label, kClassUnknown);
+  EXPECT_NEAR(pole.box.center.y(), 1.25f, 0.1f);
+
+  Cloud van;  // 4.2 x 1.9 x 2.6 m: too tall for a car, too short for a truck, wide at the top
+  addSlab(van, 20.0f, 24.2f, -0.95f, 0.95f, 0.2f, 2.8f, 0.1f);
+  const auto v = detect(van, 0.5f);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].label, kClassUnknown);
 }
 
 // A car 20 m ahead seen from behind, its trunk lid missed by the beams: its rear face (1.6 m wide,

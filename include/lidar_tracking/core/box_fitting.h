@@ -191,6 +191,14 @@ struct ClassifierConfig
   float end_face_max_depth = 0.8f;
   float end_face_max_height = 1.6f;
   float end_face_length = 4.0f;
+  /// From end_face_far_range (m, from the cloud's origin; 0 = never) an end face needs only
+  /// end_face_far_min_points_height of points (instead of a car's min height) and a base
+  /// fraction of end_face_far_min_base_fraction (instead of vehicle_min_base_fraction): 30 m out
+  /// a car's 1.4 m face is crossed by three or four rings (its points span 0.7-0.8 m), and in a
+  /// parked row the car in front hides the lower part of the next one's face.
+  float end_face_far_range = 30.0f;
+  float end_face_far_min_points_height = 0.7f;
+  float end_face_far_min_base_fraction = 0.1f;
   /// A truck, bus or van seen end-on shows only its rear or front, a face too tall for a car: an
   /// unknown box of a truck's width (truck.min_width to truck.max_width) across, at most
   /// end_face_max_depth deep, truck_face_min_height up to truck.max_height tall, whose points
@@ -199,6 +207,13 @@ struct ClassifierConfig
   /// truck_face_length long, extending away from the sensor as end_face_as_car does. 0 = off.
   float truck_face_length = 8.0f;
   float truck_face_min_height = 2.5f;
+  /// A car with a pole, a sign post or a tree trunk beside it, closer than the clustering
+  /// tolerance, is one cluster too tall for a car. When the points of such an unknown box (at
+  /// most a car's max length + 1 m long) higher than a car's max height above its bottom lie
+  /// within this width of each other along both of the box's axes (m), the points under them
+  /// are split off and the rest becomes its own box, kept when it is a car, truck or bus by
+  /// size (or an end face or a grazing side). 0 = off.
+  float pole_split_max_width = 0.5f;
   /// A car seen end-on a little way off shows its rear face and, over the trunk, its rear window
   /// and roof, two unknown fragments joined into a box deeper than end_face_max_depth. Such a
   /// joined box, a car's width across the ray and at most this deep along it (m), whose farther

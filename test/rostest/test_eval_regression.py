@@ -116,7 +116,9 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
 # 0.844 / 0.791 with the road boxes (road_boxes_as_cars); the MOTA floor raised 0.80 -> 0.82.
 # Eighteenth session: 0.876 / 0.818 with the 2-hit confirmation of a lone car on the map
 # (map_alone_hits) and the ground's continuity along a climb; floors raised to 0.85 / 0.79.
-HILLY_MIN = {"tracking.vehicle.MOTA": 0.85, "tracking.vehicle.HOTA": 0.79}
+# Twenty-second session: 0.890 / 0.828 with the truck faces, the far end faces and the pole
+# split; floors raised to 0.87 / 0.81.
+HILLY_MIN = {"tracking.vehicle.MOTA": 0.87, "tracking.vehicle.HOTA": 0.81}
 HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "state.vehicle_speed_rmse": 0.30,
              "state.parked_vehicle_speed_p95": 0.1}
 # multi_lane and crowded_pedestrian (nineteenth session). multi_lane's 20 s bag: vehicle MOTA /
@@ -125,12 +127,14 @@ HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "state.vehicle_speed_rm
 # the 20 s bag its MOTA is over 9 frames (3 missed before its track is confirmed, 0.667), so the
 # test runs that preset for 30 s: vehicle MOTA / HOTA 0.970 / 0.820 (100 frames, the same 3
 # missed), bus speed RMSE 0.066 m/s, pedestrian MOTA / HOTA 0.650 / 0.573, cyclist MOTA 0.757,
-# road-user recall 0.966 (issue 6's 0.95), ground F1 0.982 (issue 5's 0.97).
+# road-user recall 0.966 (issue 6's 0.95), ground F1 0.982 (issue 5's 0.97). Twenty-first
+# session: the range-grown scan-line step makes the far bus one cluster, a truck track as it
+# enters the 50 m range: vehicle MOTA / HOTA 1.000 / 0.892 on the 30 s bag; floors 0.95 / 0.85.
 MULTI_LANE_MIN = {"tracking.vehicle.MOTA": 0.95, "tracking.vehicle.HOTA": 0.88,
                   "detection_targets.road_user_recall_30pts": 0.97, "ground.f1": 0.97}
 MULTI_LANE_MAX = {"tracking.vehicle.IDS": 1, "state.vehicle_speed_rmse": 0.30, "state.vehicle_yaw_rate_rmse": 0.1,
                   "state.moving_vehicle_yaw_err_deg_median": 5.0}
-CROWDED_MIN = {"tracking.vehicle.MOTA": 0.90, "tracking.vehicle.HOTA": 0.75, "tracking.pedestrian.MOTA": 0.60,
+CROWDED_MIN = {"tracking.vehicle.MOTA": 0.95, "tracking.vehicle.HOTA": 0.85, "tracking.pedestrian.MOTA": 0.60,
                "tracking.pedestrian.HOTA": 0.52, "tracking.cyclist.MOTA": 0.65,
                "detection_targets.road_user_recall_30pts": 0.95, "ground.f1": 0.97}
 CROWDED_MAX = {"tracking.vehicle.IDS": 0, "state.vehicle_speed_rmse": 0.30, "state.vehicle_yaw_rate_rmse": 0.1}

@@ -190,12 +190,37 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
     tracks_[m.first].update(detections[m.second], sensor, cfg_);
   for (int i : last_assignment_.unmatched_rows)
     tracks_[i].markMissed();
+  std::vector<char> dropped(tracks_.size(), 0);
+  if (cfg_.drop_people_in_vehicles)
+    for (int i : last_assignment_.unmatched_rows)
+    {
+      const Track& t = tracks_[static_cast<std::size_t>(i)];
+      if (!isPersonClass(t.label()) || !t.isStill(cfg_))
+        continue;
+      const Eigen::Vector2d p = t.filter().position();
+      for (const Detection& d : detections)
+      {
+        if (!isVehicleClass(d.label))
+          continue;
+        const Eigen::Vector2d r = p - d.center.head<2>();
+        const double c = std::cos(d.yaw), s = std::sin(d.yaw);
+        if (std::fabs(c * r.x() + s * r.y()) <= 0.5 * d.dimensions.x() &&
+            std::fabs(-s * r.x() + c * r.y()) <= 0.5 * d.dimensions.y())
+        {
+          dropped[static_cast<std::size_t>(i)] = 1;
+          break;
+        }
+      }
+    }
 
   // Expired tracks go, except confirmed vehicle ones, which are kept as lost for a while.
   std::vector<Track> live;
   live.reserve(tracks_.size());
-  for (Track& t : tracks_)
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
   {
+    Track& t = tracks_[i];
+    if (dropped[i])
+      continue;
     if (!t.expired(cfg_))
     {
       live.push_back(std::move(t));

@@ -77,6 +77,7 @@ private:
     pnh.param("maneuver_cusum_drift", cfg.maneuver_cusum_drift, cfg.maneuver_cusum_drift);
     pnh.param("track_unknown", cfg.track_unknown, cfg.track_unknown);
     pnh.param("road_boxes_as_cars", cfg.road_boxes_as_cars, cfg.road_boxes_as_cars);
+    pnh.param("drop_people_in_vehicles", cfg.drop_people_in_vehicles, cfg.drop_people_in_vehicles);
     pnh.param("vehicle_partial_views", cfg.vehicle_partial_views, cfg.vehicle_partial_views);
     pnh.param("partial_view_margin", cfg.partial_view_margin, cfg.partial_view_margin);
     pnh.param("moving_views_ungated", cfg.moving_views_ungated, cfg.moving_views_ungated);
@@ -210,6 +211,7 @@ private:
     next.maneuver_cusum_drift = c.maneuver_cusum_drift;
     next.track_unknown = c.track_unknown;
     next.road_boxes_as_cars = c.road_boxes_as_cars;
+    next.drop_people_in_vehicles = c.drop_people_in_vehicles;
     tracker_->setConfig(next);
   }
 

@@ -539,6 +539,39 @@ TEST(TrackerScenario, VehicleAndPedestrianNeverAssociate)
   EXPECT_FALSE(labelsCompatible(kClassTruck, kClassCyclist));
 }
 
+// A still pedestrian track on a far parked car's corner (a person by size in its first sweeps):
+// when the car is then seen whole, a car box holding the pedestrian track's centre that the
+// pedestrian track cannot take, that track is deleted (drop_people_in_vehicles). Off, it coasts
+// on. A walking pedestrian missed inside a car box (its cluster joined with something for a
+// sweep) is kept.
+TEST(TrackerScenario, AStillPersonTrackInsideACarBoxIsDropped)
+{
+  auto run = [](bool drop, double walk) {
+    SCOPED_TRACE(walk);
+    TrackerConfig cfg;
+    cfg.drop_people_in_vehicles = drop;
+    MultiObjectTracker trk(cfg);
+    Detection ped = car(31.5, 0.5, 0.0, 0.6, 0.5);
+    ped.label = kClassPedestrian;
+    for (int k = 0; k < 30; ++k)
+    {
+      ped.center.x() = 31.5 + walk * k * kDt;  // walking along its box's heading
+      trk.update(k * kDt, {ped});
+    }
+    EXPECT_EQ(trk.numTracks(), 1u);
+    EXPECT_NE(trk.tracks()[0].state(), kTrackTentative);
+    EXPECT_EQ(trk.tracks()[0].isStill(TrackerConfig()), walk == 0.0);
+    trk.update(3.0, {car(30.0 + walk * 3.0, 0.5, 0.0)});  // holds the person's centre, 1.5 m off its own
+    std::size_t people = 0;
+    for (const Track& t : trk.tracks())
+      people += isPersonClass(t.label()) ? 1 : 0;
+    return people;
+  };
+  EXPECT_EQ(run(true, 0.0), 0u);
+  EXPECT_EQ(run(false, 0.0), 1u);
+  EXPECT_EQ(run(true, 1.5), 1u);
+}
+
 TEST(TrackerScenario, VehicleTrackTakesItsOwnPartialViewOnly)
 {
   // A parked car, then only a cyclist-sized slice of it (its rear face, 1.7 x 0.5 m, inside the

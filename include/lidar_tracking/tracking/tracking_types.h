@@ -155,6 +155,12 @@ struct TrackerConfig
   /// confidence 0.2, confirmed after confirm_hits (not map_confirm_hits); one that a track's box
   /// holds stays unknown (a view of that track). Without a map no detection is a road box.
   bool road_boxes_as_cars = true;
+  /// A still (slower than still_speed) pedestrian or cyclist track that no detection took this
+  /// sweep and whose centre lies inside a car, truck or bus detection's box is deleted: the
+  /// person was a car's corner seen small (a far parked car's end, a person by size in its first
+  /// sweeps), and now the car is seen whole, in a detection the person track cannot take. A
+  /// moving one is kept: a cyclist passing a bollard is a car-sized box for a sweep or two.
+  bool drop_people_in_vehicles = true;
   /// A confirmed vehicle track may take a cyclist- or pedestrian-sized detection that lies
   /// inside its box and is no larger than it (plus partial_view_margin): a car's rear face or a
   /// slice of its side, seen from afar, fits the cyclist bounds. Such a detection is a hit that

@@ -1278,25 +1278,37 @@ ClassifiedBox detectOne(const Cloud& c, const ClassifierConfig& cfg)
   EXPECT_EQ(boxes.size(), 1u);
   return boxes.empty() ? ClassifiedBox() : boxes[0];
 }
+
+/// detectOne with the default classifier but for one member.
+template <class T>
+ClassifiedBox detectWith(const Cloud& c, T ClassifierConfig::*member, T value)
+{
+  ClassifierConfig cfg;
+  cfg.*member = value;
+  return detectOne(c, cfg);
+}
+
+/// A box made from a face at x = @p face_x seen from the origin: heading along the ray (x),
+/// @p length long and about @p width wide, the face where it was and the box extending away.
+void expectAlongTheRay(const ClassifiedBox& b, float face_x, float length, float width)
+{
+  EXPECT_NEAR(std::remainder(b.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);
+  EXPECT_NEAR(b.box.dimensions.x(), length, 1e-3f);
+  EXPECT_NEAR(b.box.dimensions.y(), width, 0.1f);
+  EXPECT_NEAR(b.box.center.x(), face_x + 0.5f * length, 0.1f);
+  EXPECT_NEAR(b.box.center.y(), 0.0f, 0.1f);
+}
 }  // namespace
 
 TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
 {
-  auto detect = [](const Cloud& c, bool end_face) {
-    ClassifierConfig cfg;
-    cfg.end_face_as_car = end_face;
-    return detectOne(c, cfg);
-  };
+  auto detect = [](const Cloud& c, bool end_face) { return detectWith(c, &ClassifierConfig::end_face_as_car, end_face); };
   Cloud rear;
   addSlab(rear, 20.0f, 20.3f, -0.9f, 0.9f, 0.3f, 1.6f);
   const ClassifiedBox off = detect(rear, false), on = detect(rear, true);
   EXPECT_NE(off.label, kClassCar);
   EXPECT_EQ(on.label, kClassCar);
-  EXPECT_NEAR(std::remainder(on.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);  // along the ray (x)
-  EXPECT_NEAR(on.box.dimensions.x(), 4.0f, 1e-3f);
-  EXPECT_NEAR(on.box.dimensions.y(), 1.8f, 0.1f);
-  EXPECT_NEAR(on.box.center.x(), 20.0f + 2.0f, 0.1f);  // the face stays, the box extends away
-  EXPECT_NEAR(on.box.center.y(), 0.0f, 0.1f);
+  expectAlongTheRay(on, 20.0f, 4.0f, 1.8f);
 
   Cloud edge_on;  // the same slab turned 90 deg: its long side points at the sensor
   addSlab(edge_on, 20.0f, 21.8f, -0.15f, 0.15f, 0.3f, 1.6f);
@@ -1345,21 +1357,13 @@ TEST(DetectObjects, AFarEndFaceNeedsFewerRings)
 // above a car's height: it stays unknown (without pole_split_max_width, which splits it first).
 TEST(DetectObjects, ATallEndFaceIsATruckAlongTheRay)
 {
-  auto detect = [](const Cloud& c, float length) {
-    ClassifierConfig cfg;
-    cfg.truck_face_length = length;
-    return detectOne(c, cfg);
-  };
+  auto detect = [](const Cloud& c, float length) { return detectWith(c, &ClassifierConfig::truck_face_length, length); };
   Cloud rear;
   addSlab(rear, 25.0f, 25.1f, -1.2f, 1.2f, 0.3f, 3.1f);
   const ClassifiedBox off = detect(rear, 0.0f), on = detect(rear, 8.0f);
   EXPECT_EQ(off.label, kClassUnknown);
   ASSERT_EQ(on.label, kClassTruck);
-  EXPECT_NEAR(std::remainder(on.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);  // along the ray (x)
-  EXPECT_NEAR(on.box.dimensions.x(), 8.0f, 1e-3f);
-  EXPECT_NEAR(on.box.dimensions.y(), 2.4f, 0.1f);
-  EXPECT_NEAR(on.box.center.x(), 25.0f + 4.0f, 0.1f);  // the face stays, the box extends away
-  EXPECT_NEAR(on.box.center.y(), 0.0f, 0.1f);
+  expectAlongTheRay(on, 25.0f, 8.0f, 2.4f);
 
   Cloud low;  // 2.2 m tall
   addSlab(low, 25.0f, 25.1f, -1.2f, 1.2f, 0.3f, 2.5f);
@@ -1458,11 +1462,7 @@ TEST(DetectObjects, ARearFaceAndTheRoofOverTheTrunkAreACar)
 // seen face-on), stays unknown.
 TEST(DetectObjects, AGrazingSideIsACarWithinItsRange)
 {
-  auto detect = [](const Cloud& c, bool on) {
-    ClassifierConfig cfg;
-    cfg.grazing_side_as_car = on;
-    return detectOne(c, cfg);
-  };
+  auto detect = [](const Cloud& c, bool on) { return detectWith(c, &ClassifierConfig::grazing_side_as_car, on); };
   auto car_side = [](float x0) {
     Cloud c;
     addSlab(c, x0, x0 + 4.3f, -2.0f, -2.0f, 0.3f, 1.4f);  // the near side

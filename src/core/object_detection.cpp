@@ -155,6 +155,34 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   return faceToBoxAlongRay(b, kClassCar, cfg.end_face_length);
 }
 
+/// The points of @p cluster higher than a car's max height above box @p box's bottom: their
+/// extent along the box's axes (ax: its heading, ay: across it) and their count.
+struct TallPart
+{
+  Eigen::Vector2f ax, ay;
+  float lo_x = std::numeric_limits<float>::max(), hi_x = -std::numeric_limits<float>::max();
+  float lo_y = std::numeric_limits<float>::max(), hi_y = -std::numeric_limits<float>::max();
+  std::size_t count = 0;
+};
+
+TallPart tallPart(const Cloud& cloud, const std::vector<int>& cluster, const FittedBox& box, const ClassifierConfig& cfg)
+{
+  TallPart t;
+  t.ax = Eigen::Vector2f(std::cos(box.yaw), std::sin(box.yaw));
+  t.ay = Eigen::Vector2f(-t.ax.y(), t.ax.x());
+  const float high = box.min_z + cfg.car.max_height;
+  for (int k : cluster)
+  {
+    const auto& p = cloud.points[static_cast<std::size_t>(k)];
+    if (p.z <= high)
+      continue;
+    const float u = t.ax.x() * p.x + t.ax.y() * p.y, v = t.ay.x() * p.x + t.ay.y() * p.y;
+    t.lo_x = std::min(t.lo_x, u), t.hi_x = std::max(t.hi_x, u), t.lo_y = std::min(t.lo_y, v), t.hi_y = std::max(t.hi_y, v);
+    ++t.count;
+  }
+  return t;
+}
+
 /// A truck or a van seen end-on (ClassifierConfig::truck_face_length): turns an unknown box of a
 /// truck's width and height, end_face_max_depth deep at most, into a truck along the viewing ray.
 /// The points of @p cluster higher than a car's max height above the box's bottom must span half
@@ -168,18 +196,8 @@ bool endFaceToTruck(ClassifiedBox& b, const Cloud& cloud, const std::vector<int>
       d.z() < cfg.truck_face_min_height || d.z() > cfg.truck.max_height ||
       b.box.pointsHeight() < cfg.truck.min_height || b.box.base_fraction < cfg.vehicle_min_base_fraction)
     return false;
-  const Eigen::Vector2f along(std::cos(b.box.yaw), std::sin(b.box.yaw));
-  const float high = b.box.min_z + cfg.car.max_height;
-  float lo = std::numeric_limits<float>::max(), hi = -lo;
-  for (int k : cluster)
-  {
-    const auto& p = cloud.points[static_cast<std::size_t>(k)];
-    if (p.z <= high)
-      continue;
-    const float a = along.x() * p.x + along.y() * p.y;
-    lo = std::min(lo, a), hi = std::max(hi, a);
-  }
-  if (!(hi - lo >= 0.5f * d.x()))
+  const TallPart tall = tallPart(cloud, cluster, b.box, cfg);
+  if (!(tall.hi_x - tall.lo_x >= 0.5f * d.x()))
     return false;
   return faceToBoxAlongRay(b, kClassTruck, cfg.truck_face_length);
 }
@@ -1104,28 +1122,18 @@ bool splitOffPole(const Cloud& cloud, std::vector<int>& cluster, ClassifiedBox& 
   if (!(cfg.pole_split_max_width > 0.0f) || b.label != kClassUnknown ||
       !(b.box.dimensions.z() > cfg.car.max_height) || b.box.dimensions.x() > cfg.car.max_length + 1.0f)
     return false;
-  const Eigen::Vector2f ax(std::cos(b.box.yaw), std::sin(b.box.yaw)), ay(-ax.y(), ax.x());
-  const float high = b.box.min_z + cfg.car.max_height;
-  float lo_x = std::numeric_limits<float>::max(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
-  std::size_t tall = 0;
-  for (int k : cluster)
-  {
-    const auto& p = cloud.points[static_cast<std::size_t>(k)];
-    if (p.z <= high)
-      continue;
-    const float u = ax.x() * p.x + ax.y() * p.y, v = ay.x() * p.x + ay.y() * p.y;
-    lo_x = std::min(lo_x, u), hi_x = std::max(hi_x, u), lo_y = std::min(lo_y, v), hi_y = std::max(hi_y, v);
-    ++tall;
-  }
-  if (tall < kMinTall || hi_x - lo_x > cfg.pole_split_max_width || hi_y - lo_y > cfg.pole_split_max_width)
+  const TallPart tall = tallPart(cloud, cluster, b.box, cfg);
+  if (tall.count < kMinTall || tall.hi_x - tall.lo_x > cfg.pole_split_max_width ||
+      tall.hi_y - tall.lo_y > cfg.pole_split_max_width)
     return false;
   std::vector<int> rest;
   pole.clear();
   for (int k : cluster)
   {
     const auto& p = cloud.points[static_cast<std::size_t>(k)];
-    const float u = ax.x() * p.x + ax.y() * p.y, v = ay.x() * p.x + ay.y() * p.y;
-    const bool under = u >= lo_x - kMargin && u <= hi_x + kMargin && v >= lo_y - kMargin && v <= hi_y + kMargin;
+    const float u = tall.ax.x() * p.x + tall.ax.y() * p.y, v = tall.ay.x() * p.x + tall.ay.y() * p.y;
+    const bool under = u >= tall.lo_x - kMargin && u <= tall.hi_x + kMargin && v >= tall.lo_y - kMargin &&
+                       v <= tall.hi_y + kMargin;
     (under ? pole : rest).push_back(k);
   }
   if (rest.size() < kMinRest)

@@ -198,19 +198,9 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
       if (!isPersonClass(t.label()) || !t.isStill(cfg_))
         continue;
       const Eigen::Vector2d p = t.filter().position();
-      for (const Detection& d : detections)
-      {
-        if (!isVehicleClass(d.label))
-          continue;
-        const Eigen::Vector2d r = p - d.center.head<2>();
-        const double c = std::cos(d.yaw), s = std::sin(d.yaw);
-        if (std::fabs(c * r.x() + s * r.y()) <= 0.5 * d.dimensions.x() &&
-            std::fabs(-s * r.x() + c * r.y()) <= 0.5 * d.dimensions.y())
-        {
-          dropped[static_cast<std::size_t>(i)] = 1;
-          break;
-        }
-      }
+      dropped[static_cast<std::size_t>(i)] = std::any_of(detections.begin(), detections.end(), [&](const Detection& d) {
+        return isVehicleClass(d.label) && insideBox(p, d.center.head<2>(), d.yaw, d.dimensions.x(), d.dimensions.y());
+      });
     }
 
   // Expired tracks go, except confirmed vehicle ones, which are kept as lost for a while.

@@ -111,8 +111,7 @@ bool Track::covers(const Detection& det, double m) const
   const double reach = 0.5 * std::hypot(dims_.x(), dims_.y()) + std::sqrt(2.0) * m;
   if (d.squaredNorm() > reach * reach)
     return false;
-  const double c = std::cos(filter_.yaw()), s = std::sin(filter_.yaw());
-  return std::fabs(c * d.x() + s * d.y()) <= 0.5 * dims_.x() + m && std::fabs(-s * d.x() + c * d.y()) <= 0.5 * dims_.y() + m;
+  return insideBox(det.center.head<2>(), filter_.position(), filter_.yaw(), dims_.x(), dims_.y(), m);
 }
 
 double Track::yawCost(const Detection& det, const TrackerConfig& cfg) const

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "lidar_tracking/object_class.h"
@@ -52,6 +53,17 @@ inline bool isCarSizedBox(const Eigen::Vector3d& dimensions)
 {
   const double l = std::max(dimensions.x(), dimensions.y()), w = std::min(dimensions.x(), dimensions.y());
   return l >= 1.3 && l <= 6.0 && w >= 1.0 && w <= 2.6 && dimensions.z() >= 1.1 && dimensions.z() <= 2.3;
+}
+
+/// @brief Whether @p p lies in the x-y box centred at @p centre, heading @p yaw, @p length x
+/// @p width, grown by @p margin on every side.
+inline bool insideBox(const Eigen::Vector2d& p, const Eigen::Vector2d& centre, double yaw, double length,
+                      double width, double margin = 0.0)
+{
+  const Eigen::Vector2d d = p - centre;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return std::fabs(c * d.x() + s * d.y()) <= 0.5 * length + margin &&
+         std::fabs(-s * d.x() + c * d.y()) <= 0.5 * width + margin;
 }
 
 /// @brief Motion model of every track's Kalman filter.

@@ -52,6 +52,77 @@ int MultiObjectTracker::coveringTracks(const Detection& det, double max_d2, int 
   return n;
 }
 
+void MultiObjectTracker::takeMergedViews(const std::vector<Detection>& detections, const Eigen::Vector3d* sensor)
+{
+  auto& rows = last_assignment_.unmatched_rows;
+  auto& cols = last_assignment_.unmatched_cols;
+  if (rows.empty() || cols.empty())
+    return;
+  // Whether the detection's box holds the track's centre.
+  const auto holds = [&](const Detection& d, const Track& t) {
+    return insideBox(t.filter().position(), d.center.head<2>(), d.yaw, d.dimensions.x(), d.dimensions.y());
+  };
+  // Whether it is larger than the track's box: longer or wider by more than the margin.
+  const auto larger = [&](const Detection& d, const Track& t) {
+    const double l = std::max(d.dimensions.x(), d.dimensions.y()), w = std::min(d.dimensions.x(), d.dimensions.y());
+    return l > t.dimensions().x() + cfg_.partial_view_margin || w > t.dimensions().y() + cfg_.partial_view_margin;
+  };
+  std::vector<char> unmatched_row(tracks_.size(), 0), taken_row(tracks_.size(), 0);
+  for (int i : rows)
+    unmatched_row[static_cast<std::size_t>(i)] = 1;
+  for (auto c = cols.begin(); c != cols.end();)
+  {
+    const Detection& d = detections[static_cast<std::size_t>(*c)];
+    int owner = -1, holders = 0;
+    if (isVehicleClass(d.label))
+      for (std::size_t i = 0; i < tracks_.size() && holders < 2; ++i)
+      {
+        const Track& t = tracks_[i];
+        if (t.state() == kTrackTentative || !holds(d, t))
+          continue;
+        ++holders;
+        if (unmatched_row[i] && !taken_row[i] && isVehicleClass(t.label()) && t.isStill(cfg_) && larger(d, t))
+          owner = static_cast<int>(i);
+      }
+    if (owner < 0 || holders != 1)
+    {
+      ++c;
+      continue;
+    }
+    // A view of the still vehicle: a hit that leaves its state alone (see Track::update).
+    Detection view = d;
+    view.label = kClassUnknown;
+    tracks_[static_cast<std::size_t>(owner)].update(view, sensor, cfg_);
+    taken_row[static_cast<std::size_t>(owner)] = 1;
+    c = cols.erase(c);
+  }
+  rows.erase(std::remove_if(rows.begin(), rows.end(), [&](int i) { return taken_row[static_cast<std::size_t>(i)] != 0; }),
+             rows.end());
+}
+
+bool MultiObjectTracker::keptOnlyAsMapTentative(const Track& t) const
+{
+  return t.state() == kTrackTentative && cfg_.map_tentative_max_misses > 0 &&
+         static_cast<int>(t.misses()) >= std::max(cfg_.tentative_max_misses, 1);
+}
+
+bool MultiObjectTracker::nearConfirmedTrack(const Track& t) const
+{
+  const Eigen::Vector2d p = t.filter().position();
+  const Eigen::Vector3d& dt = t.dimensions();
+  for (const Track& o : tracks_)
+  {
+    if (&o == &t || o.state() == kTrackTentative)
+      continue;
+    const Eigen::Vector2d q = o.filter().position();
+    const Eigen::Vector3d& dq = o.dimensions();
+    if (insideBox(p, q, o.filter().yaw(), dq.x(), dq.y(), cfg_.partial_view_margin) ||
+        insideBox(q, p, t.filter().yaw(), dt.x(), dt.y(), cfg_.partial_view_margin))
+      return true;
+  }
+  return false;
+}
+
 void MultiObjectTracker::confirmAloneMapCars()
 {
   if (cfg_.map_alone_hits <= 0 || cfg_.map_confirm_hits <= 0)
@@ -188,6 +259,8 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
 
   for (const auto& m : last_assignment_.matches)
     tracks_[m.first].update(detections[m.second], sensor, cfg_);
+  if (cfg_.still_merged_views && !cfg_.track_unknown)
+    takeMergedViews(detections, sensor);
   for (int i : last_assignment_.unmatched_rows)
     tracks_[i].markMissed();
   std::vector<char> dropped(tracks_.size(), 0);
@@ -213,7 +286,8 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
       continue;
     if (!t.expired(cfg_))
     {
-      live.push_back(std::move(t));
+      if (!keptOnlyAsMapTentative(t) || !nearConfirmedTrack(t))
+        live.push_back(std::move(t));
       continue;
     }
     if (t.state() == kTrackTentative || !isVehicleClass(t.label()))

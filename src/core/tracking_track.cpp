@@ -161,6 +161,8 @@ Track::Track(uint32_t id, double stamp, const Detection& det, const TrackerConfi
   on_map_car_ = det.label == kClassCar && det.on_drivable_area;
   fewest_points_ = det.num_points;
   on_map_truck_ = isTruckOrBus(det.label) && det.on_drivable_area;
+  first_length_ = std::max(det.dimensions.x(), det.dimensions.y());
+  map_van_ = det.label == kClassTruck && det.on_drivable_area && first_length_ <= cfg.map_van_max_length;
 }
 
 void Track::predict(double dt, const TrackerConfig& cfg)
@@ -358,9 +360,14 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   on_map_car_ = on_map_car_ && det.label == kClassCar && det.on_drivable_area;
   fewest_points_ = std::min(fewest_points_, det.num_points);
   on_map_truck_ = on_map_truck_ && isTruckOrBus(det.label) && det.on_drivable_area;
+  const double length = std::max(det.dimensions.x(), det.dimensions.y());
+  map_van_ = map_van_ && det.label == kClassTruck && det.on_drivable_area && length <= cfg.map_van_max_length &&
+             std::fabs(length - first_length_) <= cfg.map_van_length_tolerance;
   // A truck or bus on the map only once it has moved: two parked cars seen as one 6-10 m box
   // are a truck by size, on the drivable area, and still.
-  const bool early = on_map_car_ || (on_map_truck_ && cfg.map_confirm_moving_travel > 0 &&
+  // A parked van: a truck's box of one steady length, still. Two parked cars seen as one box,
+  // or a car merged with a tree, change their box's length as the view changes.
+  const bool early = on_map_car_ || (map_van_ && isStill(cfg)) || (on_map_truck_ && cfg.map_confirm_moving_travel > 0 &&
                                      std::max(max_travel_, near_travel_) >= cfg.map_confirm_moving_travel);
   const uint32_t needed = static_cast<uint32_t>(
       early && cfg.map_confirm_hits > 0 ? std::min(cfg.map_confirm_hits, cfg.confirm_hits) : cfg.confirm_hits);
@@ -378,6 +385,8 @@ void Track::markMissed()
 bool Track::expired(const TrackerConfig& cfg) const
 {
   int limit = state_ == kTrackTentative ? cfg.tentative_max_misses : cfg.max_misses;
+  if (state_ == kTrackTentative && cfg.map_tentative_max_misses > 0 && on_map_car_ && isStill(cfg))
+    limit = std::max(limit, cfg.map_tentative_max_misses);
   if (state_ != kTrackTentative && cfg.still_max_misses > 0 && isStill(cfg))
     limit = std::max(limit, cfg.still_max_misses);
   return static_cast<int>(misses_) >= std::max(limit, 1);

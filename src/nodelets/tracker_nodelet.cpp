@@ -55,6 +55,10 @@ private:
     pnh.param("map_alone_min_points", cfg.map_alone_min_points, cfg.map_alone_min_points);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
+    pnh.param("map_tentative_max_misses", cfg.map_tentative_max_misses, cfg.map_tentative_max_misses);
+    pnh.param("still_merged_views", cfg.still_merged_views, cfg.still_merged_views);
+    pnh.param("map_van_max_length", cfg.map_van_max_length, cfg.map_van_max_length);
+    pnh.param("map_van_length_tolerance", cfg.map_van_length_tolerance, cfg.map_van_length_tolerance);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
     pnh.param("still_speed", cfg.still_speed, cfg.still_speed);
     pnh.param("stationary_max_travel", cfg.stationary_max_travel, cfg.stationary_max_travel);
@@ -98,10 +102,10 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || cfg.map_tentative_max_misses < 0 || !(cfg.map_van_max_length >= 0) || !(cfg.map_van_length_tolerance >= 0) || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin and map_alone_min_points >= 0, max_misses >= 0, tentative_max_misses >= 1, gate_chi2 and "
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin and map_alone_min_points >= 0, max_misses >= 0, tentative_max_misses >= 1, map_tentative_max_misses, map_van_max_length and map_van_length_tolerance >= 0, gate_chi2 and "
                     "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();
@@ -179,6 +183,10 @@ private:
     next.map_alone_min_points = c.map_alone_min_points;
     next.max_misses = c.max_misses;
     next.tentative_max_misses = c.tentative_max_misses;
+    next.map_tentative_max_misses = c.map_tentative_max_misses;
+    next.map_van_max_length = c.map_van_max_length;
+    next.map_van_length_tolerance = c.map_van_length_tolerance;
+    next.still_merged_views = c.still_merged_views;
     next.still_max_misses = c.still_max_misses;
     next.still_speed = c.still_speed;
     next.stationary_max_travel = c.stationary_max_travel;

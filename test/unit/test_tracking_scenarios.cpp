@@ -155,6 +155,164 @@ TEST(TrackerScenario, ACarAloneOnTheDrivableAreaIsConfirmedAtItsSecondHit)
   EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0)), { onMap(car(38, 2, 0)) }), 2);
 }
 
+TEST(TrackerScenario, AStillTentativeCarOnTheDrivableAreaSurvivesScatteredMisses)
+{
+  // A far parked car on the drivable area is a car box in scattered sweeps, a face or a sliver
+  // between them. Its tentative track lives through map_tentative_max_misses - 1 (2) misses in a
+  // row and is confirmed at its 3rd hit (map_confirm_hits; map_alone_hits off here); at the 3rd
+  // miss in a row it goes. Off the map, or with the rule off, it goes at its first miss
+  // (tentative_max_misses) and the next box starts a new track.
+  enum Seen { kHit, kMiss };
+  const auto run = [](const std::vector<Seen>& seq, bool on_map, int rule, std::set<uint32_t>* ids) {
+    TrackerConfig cfg;
+    cfg.map_alone_hits = 0;
+    cfg.map_tentative_max_misses = rule;
+    cfg.publish_tentative = true;
+    MultiObjectTracker trk(cfg);
+    int confirmed_at = -1;
+    for (std::size_t k = 0; k < seq.size(); ++k)
+    {
+      Detection d = car(40, 3, 0);
+      d.on_drivable_area = on_map;
+      std::vector<Detection> dets;
+      if (seq[k] == kHit)
+        dets.push_back(d);
+      for (const TrackOutput& o : trk.update(static_cast<double>(k) * kDt, dets))
+      {
+        ids->insert(o.id);
+        if (o.state != kTrackTentative && confirmed_at < 0)
+          confirmed_at = static_cast<int>(k);
+      }
+    }
+    return confirmed_at;
+  };
+  const std::vector<Seen> scattered = { kHit, kMiss, kMiss, kHit, kMiss, kHit, kHit };
+  std::set<uint32_t> ids;
+  EXPECT_EQ(run(scattered, true, 3, &ids), 5);  // the 3rd hit
+  EXPECT_EQ(ids.size(), 1u);
+  ids.clear();
+  EXPECT_EQ(run(scattered, true, 0, &ids), -1);  // off: every box a new track, none reaches 3 hits
+  EXPECT_EQ(ids.size(), 3u);
+  ids.clear();
+  EXPECT_EQ(run(scattered, false, 3, &ids), -1);  // no map
+  ids.clear();
+  EXPECT_EQ(run({ kHit, kHit, kMiss, kMiss, kMiss, kHit }, true, 3, &ids), -1);  // 3 misses in a row
+  EXPECT_EQ(ids.size(), 2u);
+  EXPECT_EQ(TrackerConfig().map_tentative_max_misses, 3);  // the default
+
+  // A second car box on a confirmed parked car, 1.5 m off (too far for a still track's gate),
+  // centred inside the car's box: its tentative track goes at its first miss, as any
+  // tentative track does.
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  MultiObjectTracker trk;
+  int k = 0;
+  for (; k < 10; ++k)
+  {
+    Detection d = car(20, 0, 0);
+    d.on_drivable_area = true;
+    trk.update(k * kDt, { d }, sensor);
+  }
+  ASSERT_EQ(trk.numTracks(), 1u);
+  Detection shifted = car(21.5, 0.4, 0);
+  shifted.on_drivable_area = true;
+  trk.update(k++ * kDt, { shifted }, sensor);
+  ASSERT_EQ(trk.numTracks(), 2u);  // the car's track coasts, the box starts a tentative one
+  Detection whole = car(20, 0, 0);
+  whole.on_drivable_area = true;
+  trk.update(k++ * kDt, { whole }, sensor);
+  EXPECT_EQ(trk.numTracks(), 1u);
+}
+
+TEST(TrackerScenario, AParkedVanIsConfirmedAtMapConfirmHits)
+{
+  // A parked van is a truck by size (5.5 x 2.0 x 2.2 m). A still truck track on the drivable
+  // area whose boxes keep one length (within map_van_length_tolerance, 0.3 m, of the first) and
+  // are at most map_van_max_length (6.5 m) long is confirmed at map_confirm_hits (3); two parked
+  // cars seen as one box, whose length changes with the view, or a longer box, or the rule off,
+  // or off the map, wait for confirm_hits (6).
+  const auto hitsToConfirm = [](const std::vector<double>& lengths, bool on_map, double max_length = 6.5) {
+    TrackerConfig cfg;
+    cfg.map_van_max_length = max_length;
+    MultiObjectTracker trk(cfg);
+    for (std::size_t k = 0; k < lengths.size(); ++k)
+    {
+      Detection d = car(25, -4, 0, lengths[k], 2.0);
+      d.dimensions.z() = 2.2;
+      d.label = kClassTruck;
+      d.on_drivable_area = on_map;
+      const auto out = trk.update(static_cast<double>(k) * kDt, { d });
+      if (!out.empty())
+        return static_cast<int>(out[0].hits);
+    }
+    return -1;
+  };
+  const std::vector<double> steady(10, 5.5);
+  EXPECT_EQ(hitsToConfirm(steady, true), 3);
+  EXPECT_EQ(hitsToConfirm({ 5.5, 5.7, 5.3, 5.5, 5.5, 5.5, 5.5 }, true), 3);
+  EXPECT_EQ(hitsToConfirm({ 5.5, 5.5, 6.2, 5.5, 5.5, 5.5, 5.5 }, true), 6);  // its length jumped
+  EXPECT_EQ(hitsToConfirm(std::vector<double>(10, 6.8), true), 6);           // too long for a van
+  EXPECT_EQ(hitsToConfirm(steady, false), 6);                               // no map
+  EXPECT_EQ(hitsToConfirm(steady, true, 0.0), 6);                           // off
+  EXPECT_DOUBLE_EQ(TrackerConfig().map_van_max_length, 6.5);                // the default
+}
+
+TEST(TrackerScenario, AStillCarTakesItsBoxMergedWithAPole)
+{
+  // A parked car's track (4.5 x 1.8 m, 30 m ahead and 5 m beside the sensor); then, for ten
+  // sweeps, the car's cluster joined with a pole beside its near corner: a 5.3 x 2.4 m
+  // truck-sized box reaching 0.75 m nearer and 0.6 m farther out, too far off for a still
+  // track's gate. With still_merged_views the box, larger than the car's and holding its centre
+  // and no other track's, is a view of the car: its track keeps its id and position and is the
+  // only one. Without it the car's track coasts and the box starts a second, truck track.
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  const auto run = [&](bool rule, uint32_t* id, Eigen::Vector2d* position) {
+    TrackerConfig cfg;
+    cfg.still_merged_views = rule;
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 10; ++k)
+      trk.update(k * kDt, { car(30, 5, 0) }, sensor);
+    *id = trk.tracks()[0].id();
+    std::size_t most = 0;
+    for (int g = 0; g < 10; ++g, ++k)
+    {
+      Detection merged = car(29.625, 4.7, 0, 5.25, 2.4);
+      merged.dimensions.z() = 2.4;
+      merged.label = kClassTruck;
+      most = std::max(most, trk.update(k * kDt, { merged }, sensor).size());
+    }
+    *position = trk.tracks()[0].filter().position();
+    EXPECT_EQ(trk.tracks()[0].id(), *id);
+    return std::max(most, trk.numTracks());
+  };
+  uint32_t id = 0;
+  Eigen::Vector2d p;
+  EXPECT_EQ(run(true, &id, &p), 1u);
+  EXPECT_LT((p - Eigen::Vector2d(30, 5)).norm(), 0.1);
+  EXPECT_EQ(run(false, &id, &p), 2u);
+  EXPECT_TRUE(TrackerConfig().still_merged_views);  // the default
+
+  // A box holding two parked cars' centres (the pair seen as one, off both gates) is neither's
+  // view: both cars' tracks coast, and the box starts a tentative track of its own.
+  for (const bool rule : { true, false })
+  {
+    TrackerConfig cfg;
+    cfg.still_merged_views = rule;
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 10; ++k)
+      trk.update(k * kDt, { car(30, 5, 0), car(35.5, 5, 0) }, sensor);
+    ASSERT_EQ(trk.numTracks(), 2u);
+    Detection pair = car(32.4, 4.6, 0, 10.0, 2.4);
+    pair.label = kClassTruck;
+    trk.update(k * kDt, { pair }, sensor);
+    EXPECT_EQ(trk.numTracks(), 3u) << rule;
+    for (const Track& t : trk.tracks())
+      if (t.state() != kTrackTentative)
+        EXPECT_EQ(t.state(), kTrackCoasting) << rule;
+  }
+}
+
 TEST(TrackerScenario, MovingTruckOnTheDrivableAreaIsConfirmedSooner)
 {
   // A truck on the drivable area is confirmed at map_confirm_hits only once it has moved

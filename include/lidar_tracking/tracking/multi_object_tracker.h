@@ -116,6 +116,13 @@ private:
   };
   std::vector<LostTrack> lost_;
   void reviveLost(const std::vector<Detection>& detections, std::vector<int>& unmatched, const Eigen::Vector3d* sensor);
+  /// Unmatched still vehicle tracks take the unmatched vehicle detection whose box holds their
+  /// centre and no other non-tentative track's (TrackerConfig::still_merged_views).
+  void takeMergedViews(const std::vector<Detection>& detections, const Eigen::Vector3d* sensor);
+  /// @p t is tentative and alive only by TrackerConfig::map_tentative_max_misses.
+  bool keptOnlyAsMapTentative(const Track& t) const;
+  /// Another, non-tentative track's box holds @p t's centre, or @p t's box holds its centre.
+  bool nearConfirmedTrack(const Track& t) const;
   /// Confirms the tentative map cars that have map_alone_hits and no other track, live or lost,
   /// within map_alone_margin of their box (TrackerConfig::map_alone_hits).
   void confirmAloneMapCars();

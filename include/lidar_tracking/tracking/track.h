@@ -74,6 +74,8 @@ public:
 
   uint32_t id() const { return id_; }
   uint32_t hits() const { return hits_; }
+  /// Consecutive sweeps without a detection.
+  uint32_t misses() const { return misses_; }
   /// Farthest distance (m) the track has been seen from where it was born.
   double maxTravel() const { return max_travel_; }
   uint8_t label() const;
@@ -145,6 +147,8 @@ private:
   bool on_map_car_ = false;  ///< every detection so far a car on the drivable area
   uint32_t fewest_points_ = 0;  ///< the fewest points of any of its detections
   bool on_map_truck_ = false;  ///< every detection so far a truck or bus on the drivable area
+  bool map_van_ = false;       ///< every detection so far a van-sized truck of one length (map_van_max_length)
+  double first_length_ = 0.0;  ///< the first detection's box length (m)
   double max_travel_ = 0.0;  ///< farthest distance from birth_position_ after an update (m)
   /// The sensor-nearest corner of the birth box, and the farthest any later box's moved from it
   /// (m): a box that grows as more of a still object comes into view keeps its near corner,

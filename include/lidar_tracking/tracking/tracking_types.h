@@ -118,6 +118,20 @@ struct TrackerConfig
   /// Tentative tracks are deleted at this many consecutive misses (1: at the first miss, which
   /// keeps clutter from ever reaching confirm_hits).
   int tentative_max_misses = 1;
+  /// A still tentative track whose every detection was a car centred on the drivable area
+  /// (map_confirm_hits) is deleted only at this many consecutive misses, unless a confirmed
+  /// track's box holds its centre or its box a confirmed track's (0 = tentative_max_misses): a
+  /// far parked car seen as a car in scattered sweeps, a face or a sliver between them.
+  int map_tentative_max_misses = 3;
+  /// A still track whose every detection was a truck (not a bus) centred on the drivable area,
+  /// at most this long (m) and within map_van_length_tolerance of its first box's length, is
+  /// confirmed at map_confirm_hits (a parked van; 0 = off: such a track waits for confirm_hits).
+  double map_van_max_length = 6.5;
+  double map_van_length_tolerance = 0.3;
+  /// A still confirmed vehicle track that no detection took takes an unmatched vehicle
+  /// detection whose box holds its centre and no other confirmed track's, as a view (a hit that
+  /// leaves its state alone): the car merged with a pole beside it, a box too large to gate.
+  bool still_merged_views = true;
   double gate_chi2 = 9.21;         ///< Mahalanobis gate on BEV position (2 dof, 99 %)
   double max_gate_distance = 4.0;  ///< and a hard distance gate (m)
   /// A compatible detection whose centre is within this distance (m) of a moving track passes

@@ -136,7 +136,8 @@ void MultiObjectTracker::confirmAloneMapCars()
   for (Track& t : tracks_)
   {
     if (t.state() != kTrackTentative || !t.onMapCar() || t.hits() < needed ||
-        t.fewestPoints() < static_cast<uint32_t>(std::max(0, cfg_.map_alone_min_points)))
+        t.fewestPoints() < static_cast<uint32_t>(std::max(0, cfg_.map_alone_min_points)) ||
+        (cfg_.map_alone_max_speed > 0 && t.filter().velocity().norm() >= cfg_.map_alone_max_speed))
       continue;
     const bool alone =
         std::none_of(tracks_.begin(), tracks_.end(), [&](const Track& o) { return &o != &t && near(t, o); }) &&

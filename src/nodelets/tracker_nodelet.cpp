@@ -53,6 +53,7 @@ private:
     pnh.param("map_alone_hits", cfg.map_alone_hits, cfg.map_alone_hits);
     pnh.param("map_alone_margin", cfg.map_alone_margin, cfg.map_alone_margin);
     pnh.param("map_alone_min_points", cfg.map_alone_min_points, cfg.map_alone_min_points);
+    pnh.param("map_alone_max_speed", cfg.map_alone_max_speed, cfg.map_alone_max_speed);
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("map_tentative_max_misses", cfg.map_tentative_max_misses, cfg.map_tentative_max_misses);
@@ -102,10 +103,10 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || cfg.map_tentative_max_misses < 0 || !(cfg.map_van_max_length >= 0) || !(cfg.map_van_length_tolerance >= 0) || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || !(cfg.map_alone_max_speed >= 0) || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || cfg.map_tentative_max_misses < 0 || !(cfg.map_van_max_length >= 0) || !(cfg.map_van_length_tolerance >= 0) || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin and map_alone_min_points >= 0, max_misses >= 0, tentative_max_misses >= 1, map_tentative_max_misses, map_van_max_length and map_van_length_tolerance >= 0, gate_chi2 and "
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin, map_alone_min_points and map_alone_max_speed >= 0, max_misses >= 0, tentative_max_misses >= 1, map_tentative_max_misses, map_van_max_length and map_van_length_tolerance >= 0, gate_chi2 and "
                     "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();
@@ -181,6 +182,7 @@ private:
     next.map_alone_hits = c.map_alone_hits;
     next.map_alone_margin = c.map_alone_margin;
     next.map_alone_min_points = c.map_alone_min_points;
+    next.map_alone_max_speed = c.map_alone_max_speed;
     next.max_misses = c.max_misses;
     next.tentative_max_misses = c.tentative_max_misses;
     next.map_tentative_max_misses = c.map_tentative_max_misses;

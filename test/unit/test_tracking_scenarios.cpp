@@ -153,6 +153,26 @@ TEST(TrackerScenario, ACarAloneOnTheDrivableAreaIsConfirmedAtItsSecondHit)
   // half diagonals (2.42 m each) plus map_alone_margin (1 m) reach that far; 8 m away they do not.
   EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0)), { onMap(car(35.5, 2, 0)) }), 3);
   EXPECT_EQ(hitsToConfirm(onMap(car(30, 2, 0)), { onMap(car(38, 2, 0)) }), 2);
+  // A car alone whose two boxes lie 1.4 m apart: 14 m/s by them, too fast for map_alone_max_speed
+  // (3 m/s): it waits for map_confirm_hits. (Driving on at that speed it is confirmed then.)
+  const auto hitsWhileMoving = [](double step, double max_speed) {
+    TrackerConfig cfg;
+    cfg.map_alone_max_speed = max_speed;
+    MultiObjectTracker trk(cfg);
+    for (int k = 0; k < 10; ++k)
+    {
+      Detection d = car(30 + step * k, 2, 0);
+      d.on_drivable_area = true;
+      const auto out = trk.update(k * kDt, { d });
+      if (!out.empty())
+        return static_cast<int>(out[0].hits);
+    }
+    return -1;
+  };
+  EXPECT_DOUBLE_EQ(defaults.map_alone_max_speed, 3.0);
+  EXPECT_EQ(hitsWhileMoving(1.4, 3.0), 3);
+  EXPECT_EQ(hitsWhileMoving(1.4, 0.0), 2);   // off
+  EXPECT_EQ(hitsWhileMoving(0.05, 3.0), 2);  // a still car's boxes
 }
 
 TEST(TrackerScenario, AStillTentativeCarOnTheDrivableAreaSurvivesScatteredMisses)

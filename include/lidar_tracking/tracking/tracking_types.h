@@ -101,6 +101,10 @@ struct TrackerConfig
   /// ... and when each of its detections had at least this many points: three people crossing
   /// 45 m out were one car box of fewer than 20 points for two sweeps.
   int map_alone_min_points = 20;
+  /// and its filter's speed is below this (m/s; 0 = any speed): two boxes of a parked car 1.4 m
+  /// apart (its face taken for its near end, then for its far end) read 12.7 m/s; a moving car
+  /// waits for map_confirm_hits, a box more to settle its velocity.
+  double map_alone_max_speed = 3.0;
   /// A track whose every detection was a truck or bus on the drivable area is confirmed at
   /// map_confirm_hits too once it has been this far (m) from where it was born (0 = off): a
   /// truck driving past needed confirm_hits, and a still one may be two parked cars seen as one.

@@ -100,6 +100,26 @@ void MultiObjectTracker::takeMergedViews(const std::vector<Detection>& detection
              rows.end());
 }
 
+void MultiObjectTracker::dropStillDuplicates(std::vector<char>& dropped) const
+{
+  const auto candidate = [&](std::size_t i) {
+    const Track& t = tracks_[i];
+    return !dropped[i] && t.state() != kTrackTentative && isVehicleClass(t.label()) && t.isStill(cfg_);
+  };
+  const auto holds = [](const Track& a, const Track& b) {  // a's box holds b's centre
+    return insideBox(b.filter().position(), a.filter().position(), a.filter().yaw(), a.dimensions().x(),
+                     a.dimensions().y());
+  };
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    for (std::size_t j = i + 1; j < tracks_.size() && candidate(i); ++j)
+    {
+      if (!candidate(j) || !holds(tracks_[i], tracks_[j]) || !holds(tracks_[j], tracks_[i]))
+        continue;
+      // The one seen less often goes (the younger one when even: tracks_ is sorted by id).
+      dropped[tracks_[j].hits() > tracks_[i].hits() ? i : j] = 1;
+    }
+}
+
 bool MultiObjectTracker::keptOnlyAsMapTentative(const Track& t) const
 {
   return t.state() == kTrackTentative && cfg_.map_tentative_max_misses > 0 &&
@@ -276,6 +296,9 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
         return isVehicleClass(d.label) && insideBox(p, d.center.head<2>(), d.yaw, d.dimensions.x(), d.dimensions.y());
       });
     }
+
+  if (cfg_.merge_still_duplicates)
+    dropStillDuplicates(dropped);
 
   // Expired tracks go, except confirmed vehicle ones, which are kept as lost for a while.
   std::vector<Track> live;

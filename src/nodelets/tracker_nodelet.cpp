@@ -58,6 +58,7 @@ private:
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("map_tentative_max_misses", cfg.map_tentative_max_misses, cfg.map_tentative_max_misses);
     pnh.param("still_merged_views", cfg.still_merged_views, cfg.still_merged_views);
+    pnh.param("merge_still_duplicates", cfg.merge_still_duplicates, cfg.merge_still_duplicates);
     pnh.param("map_van_max_length", cfg.map_van_max_length, cfg.map_van_max_length);
     pnh.param("map_van_length_tolerance", cfg.map_van_length_tolerance, cfg.map_van_length_tolerance);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
@@ -189,6 +190,7 @@ private:
     next.map_van_max_length = c.map_van_max_length;
     next.map_van_length_tolerance = c.map_van_length_tolerance;
     next.still_merged_views = c.still_merged_views;
+    next.merge_still_duplicates = c.merge_still_duplicates;
     next.still_max_misses = c.still_max_misses;
     next.still_speed = c.still_speed;
     next.stationary_max_travel = c.stationary_max_travel;

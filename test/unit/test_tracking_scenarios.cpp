@@ -32,6 +32,16 @@ Detection car(double x, double y, double yaw, double l = 4.5, double w = 1.8)
   return d;
 }
 
+/// A tracker with @p cfg that has seen a car parked 30 m ahead and 5 m beside @p sensor for
+/// @p sweeps sweeps; @p k is then the next sweep's index.
+MultiObjectTracker trackParkedCar(const TrackerConfig& cfg, int sweeps, const Eigen::Vector3d& sensor, int& k)
+{
+  MultiObjectTracker trk(cfg);
+  for (k = 0; k < sweeps; ++k)
+    trk.update(k * kDt, { car(30, 5, 0) }, sensor);
+  return trk;
+}
+
 /// Two cars crossing; returns true when both keep one id each from confirmation to the end.
 void runCrossing(double angle_b, double lateral_offset, unsigned seed)
 {
@@ -288,10 +298,8 @@ TEST(TrackerScenario, AStillCarTakesItsBoxMergedWithAPole)
   const auto run = [&](bool rule, uint32_t* id, Eigen::Vector2d* position) {
     TrackerConfig cfg;
     cfg.still_merged_views = rule;
-    MultiObjectTracker trk(cfg);
     int k = 0;
-    for (; k < 10; ++k)
-      trk.update(k * kDt, { car(30, 5, 0) }, sensor);
+    MultiObjectTracker trk = trackParkedCar(cfg, 10, sensor, k);
     *id = trk.tracks()[0].id();
     std::size_t most = 0;
     for (int g = 0; g < 10; ++g, ++k)
@@ -331,6 +339,36 @@ TEST(TrackerScenario, AStillCarTakesItsBoxMergedWithAPole)
       if (t.state() != kTrackTentative)
         EXPECT_EQ(t.state(), kTrackCoasting) << rule;
   }
+}
+
+TEST(TrackerScenario, TwoStillTracksOnOneCarBecomeOne)
+{
+  // One parked car tracked twice: a second track born on a box 1.2 m off the first (outside a
+  // still track's gate), both confirmed, then both fed boxes of the same car. Their boxes hold
+  // each other's centre, which two parked cars' boxes cannot: the track seen less often goes.
+  // Two cars parked nose to tail 5 m apart keep both tracks; so do two tracks with the rule off.
+  const auto run = [](double second_x, bool rule) {
+    TrackerConfig cfg;
+    cfg.merge_still_duplicates = rule;
+    cfg.still_merged_views = false;
+    MultiObjectTracker trk(cfg);
+    int k = 0;
+    for (; k < 12; ++k)
+      trk.update(k * kDt, { car(30, 5, 0) });
+    for (int g = 0; g < 8; ++g, ++k)  // the second track, confirmed on its own boxes
+      trk.update(k * kDt, { car(30, 5, 0), car(second_x, 5, 0) });
+    std::set<uint32_t> ids;
+    for (int g = 0; g < 3; ++g, ++k)
+      for (const TrackOutput& o : trk.update(k * kDt, { car(30, 5, 0), car(second_x, 5, 0) }))
+        ids.insert(o.id);
+    return ids;
+  };
+  const auto merged = run(31.2, true);
+  ASSERT_EQ(merged.size(), 1u);
+  EXPECT_EQ(*merged.begin(), 1u);  // the first, seen more often, keeps its id
+  EXPECT_EQ(run(31.2, false).size(), 2u);
+  EXPECT_EQ(run(35.0, true).size(), 2u);
+  EXPECT_TRUE(TrackerConfig().merge_still_duplicates);  // the default
 }
 
 TEST(TrackerScenario, MovingTruckOnTheDrivableAreaIsConfirmedSooner)
@@ -863,10 +901,8 @@ TEST(TrackerScenario, AStillCarIgnoresBoxesFittedAskewButNotANewHeading)
   const auto run = [&](double misaligned_deg, bool agreeing) {
     TrackerConfig cfg;
     cfg.misaligned_view_deg = misaligned_deg;
-    MultiObjectTracker trk(cfg);
     int k = 0;
-    for (; k < 30; ++k)
-      trk.update(k * kDt, { car(30, 5, 0) }, sensor);
+    MultiObjectTracker trk = trackParkedCar(cfg, 30, sensor, k);
     for (int g = 0; g < 10; ++g, ++k)
     {
       const bool odd = g % 2;

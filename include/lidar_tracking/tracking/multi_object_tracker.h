@@ -119,6 +119,9 @@ private:
   /// Unmatched still vehicle tracks take the unmatched vehicle detection whose box holds their
   /// centre and no other non-tentative track's (TrackerConfig::still_merged_views).
   void takeMergedViews(const std::vector<Detection>& detections, const Eigen::Vector3d* sensor);
+  /// Marks in @p dropped the one seen less often of two still confirmed vehicle tracks whose
+  /// boxes hold each other's centre (TrackerConfig::merge_still_duplicates).
+  void dropStillDuplicates(std::vector<char>& dropped) const;
   /// @p t is tentative and alive only by TrackerConfig::map_tentative_max_misses.
   bool keptOnlyAsMapTentative(const Track& t) const;
   /// Another, non-tentative track's box holds @p t's centre, or @p t's box holds its centre.

@@ -136,6 +136,9 @@ struct TrackerConfig
   /// detection whose box holds its centre and no other confirmed track's, as a view (a hit that
   /// leaves its state alone): the car merged with a pole beside it, a box too large to gate.
   bool still_merged_views = true;
+  /// Of two still confirmed vehicle tracks whose boxes hold each other's centre, the one seen
+  /// less often is deleted: two parked cars' boxes cannot overlap so; it is one car tracked twice.
+  bool merge_still_duplicates = true;
   double gate_chi2 = 9.21;         ///< Mahalanobis gate on BEV position (2 dof, 99 %)
   double max_gate_distance = 4.0;  ///< and a hard distance gate (m)
   /// A compatible detection whose centre is within this distance (m) of a moving track passes

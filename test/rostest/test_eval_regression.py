@@ -98,14 +98,16 @@ from lidar_tracking_eval.runner import built_tool  # noqa: E402  (standard libra
 # Then (tenth to thirteenth sessions) the off-road check, early confirmation on the map, the
 # 80 m grazing sides, the ground fallback and the truck rules: scenario vehicle MOTA / HOTA
 # 0.771 / 0.785 -> 0.907 / 0.853, pedestrian MOTA / HOTA 0.461 / 0.476 -> 0.556 / 0.496.
-# Those four thresholds raised, with room for a few tracks' worth of change.
+# Those four thresholds raised, with room for a few tracks' worth of change. Twenty-fourth
+# session: vehicle MOTA / HOTA 0.921 / 0.866, vehicle speed RMSE 0.246 -> 0.196 m/s (the lone
+# cars' speed test); the MOTA floor is issue 7's 0.90, the speed ceiling 0.25 -> 0.22.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
-                "tracking.vehicle.MOTA": 0.88, "tracking.vehicle.HOTA": 0.83, "tracking.cyclist.HOTA": 0.40,
+                "tracking.vehicle.MOTA": 0.90, "tracking.vehicle.HOTA": 0.83, "tracking.cyclist.HOTA": 0.40,
                 "tracking.pedestrian.HOTA": 0.47, "tracking.pedestrian.MOTA": 0.50,
                 "detection_targets.road_user_recall_30pts": 0.97}
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
-                "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.25, "state.vehicle_yaw_rate_rmse": 0.08,
+                "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.22, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
                 "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.06}
 # hilly_street with its hedges (fourteenth session): hedge split rate 0.381 without the line
@@ -118,9 +120,12 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
 # (map_alone_hits) and the ground's continuity along a climb; floors raised to 0.85 / 0.79.
 # Twenty-second session: 0.890 / 0.828 with the truck faces, the far end faces and the pole
 # split; floors raised to 0.87 / 0.81.
-HILLY_MIN = {"tracking.vehicle.MOTA": 0.87, "tracking.vehicle.HOTA": 0.81}
+# Twenty-fourth session: 0.903 / 0.845 / 2 IDS of 41 GT tracks, speed RMSE 0.220, with the
+# tentative map cars' misses, the parked vans, the merged views, the lone cars' speed test and
+# the still duplicates; the floors are issue 7's targets now: MOTA 0.90, IDS <= 1 per 10 GT tracks.
+HILLY_MIN = {"tracking.vehicle.MOTA": 0.90, "tracking.vehicle.HOTA": 0.83}
 HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "state.vehicle_speed_rmse": 0.30,
-             "state.parked_vehicle_speed_p95": 0.1}
+             "state.parked_vehicle_speed_p95": 0.1, "tracking.vehicle.IDS": 4}
 # multi_lane and crowded_pedestrian (nineteenth session). multi_lane's 20 s bag: vehicle MOTA /
 # HOTA / IDS 0.977 / 0.902 / 0, vehicle speed RMSE 0.281 m/s (issue 7's ceiling, 0.3), yaw-rate
 # RMSE 0.016 rad/s. crowded_pedestrian's only vehicle, a bus, comes within 50 m at 19.1 s: on

@@ -223,6 +223,15 @@ Track::Measurement Track::measureAs(const Detection& det, const Eigen::Vector3d*
   // The vehicle size floor needs the sensor: it says which way the unseen part extends.
   if (sensor && labelGroup(label()) == 1)
     L1 = std::max(L1, cfg.vehicle_min_length), W1 = std::max(W1, cfg.vehicle_min_width);
+  // A car's box is no larger than a car: a box of two parked cars seen as one does not stretch
+  // the track over both (the measured centre is anchored on the visible corner, as a view's).
+  if (label() == kClassCar)
+  {
+    if (cfg.car_max_length > 0)
+      L1 = std::min(L1, std::max(cfg.car_max_length, L0));
+    if (cfg.car_max_width > 0)
+      W1 = std::min(W1, std::max(cfg.car_max_width, W0));
+  }
   m.dims = Eigen::Vector3d(L1, W1, smoothSize(dims_.z(), det.dimensions.z(), cfg));
 
   // Side of the visible corner along u and n (+1: toward +u / +n).

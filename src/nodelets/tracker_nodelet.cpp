@@ -59,6 +59,8 @@ private:
     pnh.param("map_tentative_max_misses", cfg.map_tentative_max_misses, cfg.map_tentative_max_misses);
     pnh.param("still_merged_views", cfg.still_merged_views, cfg.still_merged_views);
     pnh.param("merge_still_duplicates", cfg.merge_still_duplicates, cfg.merge_still_duplicates);
+    pnh.param("car_max_length", cfg.car_max_length, cfg.car_max_length);
+    pnh.param("car_max_width", cfg.car_max_width, cfg.car_max_width);
     pnh.param("map_van_max_length", cfg.map_van_max_length, cfg.map_van_max_length);
     pnh.param("map_van_length_tolerance", cfg.map_van_length_tolerance, cfg.map_van_length_tolerance);
     pnh.param("still_max_misses", cfg.still_max_misses, cfg.still_max_misses);
@@ -204,6 +206,8 @@ private:
     next.moving_unknown_min_track_length = c.moving_unknown_min_track_length;
     next.vehicle_min_length = c.vehicle_min_length;
     next.vehicle_min_width = c.vehicle_min_width;
+    next.car_max_length = c.car_max_length;
+    next.car_max_width = c.car_max_width;
     next.gate_chi2 = c.gate_chi2;
     next.max_gate_distance = c.max_gate_distance;
     next.min_gate_distance = c.min_gate_distance;

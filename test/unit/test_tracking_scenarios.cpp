@@ -371,6 +371,35 @@ TEST(TrackerScenario, TwoStillTracksOnOneCarBecomeOne)
   EXPECT_TRUE(TrackerConfig().merge_still_duplicates);  // the default
 }
 
+TEST(TrackerScenario, ACarTrackDoesNotStretchOverTwoParkedCars)
+{
+  // A parked car 30 m ahead, 5 m beside the sensor; then its box joins the car parked behind it
+  // into one 8.8 m box that shares the car's near end. The car's track stays a car's size
+  // (car_max_length 6 m) and its centre within a metre of the car's; with no limit the box
+  // stretches over both cars and its centre moves 2 m back.
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  const auto run = [&](double max_length) {
+    TrackerConfig cfg;
+    cfg.car_max_length = max_length;
+    cfg.still_merged_views = false;
+    int k = 0;
+    MultiObjectTracker trk = trackParkedCar(cfg, 10, sensor, k);
+    for (int g = 0; g < 10; ++g, ++k)
+      trk.update(k * kDt, { car(27.75 + 4.4, 5, 0, 8.8, 1.8) }, sensor);
+    EXPECT_EQ(trk.numTracks(), 1u);
+    const Track& t = trk.tracks()[0];
+    EXPECT_EQ(t.label(), kClassCar);
+    return std::make_pair(t.dimensions().x(), (t.filter().position() - Eigen::Vector2d(30, 5)).norm());
+  };
+  const auto capped = run(6.0), free = run(0.0);
+  EXPECT_LE(capped.first, 6.0 + 1e-9);
+  EXPECT_LT(capped.second, 1.0);
+  EXPECT_GT(free.first, 8.0);
+  EXPECT_GT(free.second, 1.8);
+  EXPECT_DOUBLE_EQ(TrackerConfig().car_max_length, 6.0);  // the default
+  EXPECT_DOUBLE_EQ(TrackerConfig().car_max_width, 2.6);
+}
+
 TEST(TrackerScenario, MovingTruckOnTheDrivableAreaIsConfirmedSooner)
 {
   // A truck on the drivable area is confirmed at map_confirm_hits only once it has moved

@@ -139,6 +139,11 @@ struct TrackerConfig
   /// Of two still confirmed vehicle tracks whose boxes hold each other's centre, the one seen
   /// less often is deleted: two parked cars' boxes cannot overlap so; it is one car tracked twice.
   bool merge_still_duplicates = true;
+  /// A car track's box grows no longer or wider than this (m; 0 = no limit; the clustering's
+  /// car_bounds maxima): a box of two parked cars seen as one stretched the car's track over
+  /// both, its centre 2 m off the car's.
+  double car_max_length = 6.0;
+  double car_max_width = 2.6;
   double gate_chi2 = 9.21;         ///< Mahalanobis gate on BEV position (2 dof, 99 %)
   double max_gate_distance = 4.0;  ///< and a hard distance gate (m)
   /// A compatible detection whose centre is within this distance (m) of a moving track passes

@@ -106,10 +106,10 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || !(cfg.map_alone_max_speed >= 0) || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || cfg.map_tentative_max_misses < 0 || !(cfg.map_van_max_length >= 0) || !(cfg.map_van_length_tolerance >= 0) || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || !(cfg.map_alone_max_speed >= 0) || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || cfg.map_tentative_max_misses < 0 || !(cfg.map_van_max_length >= 0) || !(cfg.map_van_length_tolerance >= 0) || !(cfg.car_max_length >= 0) || !(cfg.car_max_width >= 0) || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin, map_alone_min_points and map_alone_max_speed >= 0, max_misses >= 0, tentative_max_misses >= 1, map_tentative_max_misses, map_van_max_length and map_van_length_tolerance >= 0, gate_chi2 and "
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin, map_alone_min_points and map_alone_max_speed >= 0, max_misses >= 0, tentative_max_misses >= 1, map_tentative_max_misses, map_van_max_length, map_van_length_tolerance, car_max_length and car_max_width >= 0, gate_chi2 and "
                     "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();

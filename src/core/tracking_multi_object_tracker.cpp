@@ -106,14 +106,11 @@ void MultiObjectTracker::dropStillDuplicates(std::vector<char>& dropped) const
     const Track& t = tracks_[i];
     return !dropped[i] && t.state() != kTrackTentative && isVehicleClass(t.label()) && t.isStill(cfg_);
   };
-  const auto holds = [](const Track& a, const Track& b) {  // a's box holds b's centre
-    return insideBox(b.filter().position(), a.filter().position(), a.filter().yaw(), a.dimensions().x(),
-                     a.dimensions().y());
-  };
   for (std::size_t i = 0; i < tracks_.size(); ++i)
     for (std::size_t j = i + 1; j < tracks_.size() && candidate(i); ++j)
     {
-      if (!candidate(j) || !holds(tracks_[i], tracks_[j]) || !holds(tracks_[j], tracks_[i]))
+      if (!candidate(j) || !tracks_[i].boxHolds(tracks_[j].filter().position()) ||
+          !tracks_[j].boxHolds(tracks_[i].filter().position()))
         continue;
       // The one seen less often goes (the younger one when even: tracks_ is sorted by id).
       dropped[tracks_[j].hits() > tracks_[i].hits() ? i : j] = 1;
@@ -128,19 +125,11 @@ bool MultiObjectTracker::keptOnlyAsMapTentative(const Track& t) const
 
 bool MultiObjectTracker::nearConfirmedTrack(const Track& t) const
 {
-  const Eigen::Vector2d p = t.filter().position();
-  const Eigen::Vector3d& dt = t.dimensions();
-  for (const Track& o : tracks_)
-  {
-    if (&o == &t || o.state() == kTrackTentative)
-      continue;
-    const Eigen::Vector2d q = o.filter().position();
-    const Eigen::Vector3d& dq = o.dimensions();
-    if (insideBox(p, q, o.filter().yaw(), dq.x(), dq.y(), cfg_.partial_view_margin) ||
-        insideBox(q, p, t.filter().yaw(), dt.x(), dt.y(), cfg_.partial_view_margin))
-      return true;
-  }
-  return false;
+  const double m = cfg_.partial_view_margin;
+  return std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& o) {
+    return &o != &t && o.state() != kTrackTentative &&
+           (o.boxHolds(t.filter().position(), m) || t.boxHolds(o.filter().position(), m));
+  });
 }
 
 void MultiObjectTracker::confirmAloneMapCars()

@@ -111,7 +111,12 @@ bool Track::covers(const Detection& det, double m) const
   const double reach = 0.5 * std::hypot(dims_.x(), dims_.y()) + std::sqrt(2.0) * m;
   if (d.squaredNorm() > reach * reach)
     return false;
-  return insideBox(det.center.head<2>(), filter_.position(), filter_.yaw(), dims_.x(), dims_.y(), m);
+  return boxHolds(det.center.head<2>(), m);
+}
+
+bool Track::boxHolds(const Eigen::Vector2d& p, double margin) const
+{
+  return insideBox(p, filter_.position(), filter_.yaw(), dims_.x(), dims_.y(), margin);
 }
 
 double Track::yawCost(const Detection& det, const TrackerConfig& cfg) const

@@ -66,6 +66,8 @@ public:
   /// @p det is no larger than this track's box (plus @p margin) and its centre lies inside the
   /// box (plus @p margin): a view of this object, whatever its class.
   bool covers(const Detection& det, double margin) const;
+  /// @p p lies inside this track's box, grown by @p margin on every side.
+  bool boxHolds(const Eigen::Vector2d& p, double margin = 0.0) const;
   /// Slower than cfg.still_speed: coasts for still_max_misses, takes unknown fragments as views.
   bool isStill(const TrackerConfig& cfg) const;
 

@@ -132,6 +132,16 @@ bool MultiObjectTracker::nearConfirmedTrack(const Track& t) const
   });
 }
 
+bool MultiObjectTracker::overlapsConfirmedVehicle(const Detection& d, std::size_t n) const
+{
+  const double depth = cfg_.map_birth_overlap_depth;
+  return std::any_of(tracks_.begin(), tracks_.begin() + static_cast<std::ptrdiff_t>(n), [&](const Track& t) {
+    return t.state() != kTrackTentative && isVehicleClass(t.label()) &&
+           boxesOverlap(t.filter().position(), t.filter().yaw(), t.dimensions().x(), t.dimensions().y(),
+                        d.center.head<2>(), d.yaw, d.dimensions.x(), d.dimensions.y(), depth);
+  });
+}
+
 void MultiObjectTracker::confirmAloneMapCars()
 {
   if (cfg_.map_alone_hits <= 0 || cfg_.map_confirm_hits <= 0)
@@ -321,9 +331,14 @@ std::vector<TrackOutput> MultiObjectTracker::step(double stamp,
   confirmAloneMapCars();
   std::vector<int> unmatched = last_assignment_.unmatched_cols;
   reviveLost(detections, unmatched, sensor);
+  const std::size_t live_tracks = tracks_.size();
   for (int j : unmatched)
     if (detections[j].label != kClassUnknown || cfg_.track_unknown)
+    {
       tracks_.emplace_back(next_id_++, stamp, detections[j], cfg_, sensor);
+      if (cfg_.map_birth_overlap_depth >= 0 && overlapsConfirmedVehicle(detections[j], live_tracks))
+        tracks_.back().leaveMap();
+    }
   std::sort(tracks_.begin(), tracks_.end(), [](const Track& a, const Track& b) { return a.id() < b.id(); });
 
   std::vector<TrackOutput> out;

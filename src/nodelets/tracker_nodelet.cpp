@@ -59,6 +59,7 @@ private:
     pnh.param("map_tentative_max_misses", cfg.map_tentative_max_misses, cfg.map_tentative_max_misses);
     pnh.param("still_merged_views", cfg.still_merged_views, cfg.still_merged_views);
     pnh.param("merge_still_duplicates", cfg.merge_still_duplicates, cfg.merge_still_duplicates);
+    pnh.param("map_birth_overlap_depth", cfg.map_birth_overlap_depth, cfg.map_birth_overlap_depth);
     pnh.param("car_max_length", cfg.car_max_length, cfg.car_max_length);
     pnh.param("car_max_width", cfg.car_max_width, cfg.car_max_width);
     pnh.param("map_van_max_length", cfg.map_van_max_length, cfg.map_van_max_length);
@@ -193,6 +194,7 @@ private:
     next.map_van_length_tolerance = c.map_van_length_tolerance;
     next.still_merged_views = c.still_merged_views;
     next.merge_still_duplicates = c.merge_still_duplicates;
+    next.map_birth_overlap_depth = c.map_birth_overlap_depth;
     next.still_max_misses = c.still_max_misses;
     next.still_speed = c.still_speed;
     next.stationary_max_travel = c.stationary_max_travel;

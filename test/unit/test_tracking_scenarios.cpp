@@ -253,6 +253,68 @@ TEST(TrackerScenario, AStillTentativeCarOnTheDrivableAreaSurvivesScatteredMisses
   EXPECT_EQ(trk.numTracks(), 1u);
 }
 
+TEST(TrackerScenario, ACarBoxOverlappingATrackedCarGetsNoMapRules)
+{
+  // A car drives at 10 m/s on the drivable area, tracked. For three sweeps its rear is joined
+  // with a parked van's face beside it into one crosswise car box (4.6 x 1.0 m across the lane),
+  // centred 1.8 m behind and 2 m beside the car's centre, overlapping the car's box, and stays
+  // there (the van's face); the car's own box is missing. The crosswise box's track would be confirmed at map_confirm_hits (3);
+  // born on a box overlapping a confirmed vehicle's by more than map_birth_overlap_depth it waits
+  // for confirm_hits (6) and dies at its first miss. Off (negative), it is confirmed at its 3rd hit.
+  const auto crosswiseState = [](double depth, bool* alive) {
+    TrackerConfig cfg;
+    cfg.map_birth_overlap_depth = depth;
+    cfg.publish_tentative = true;
+    MultiObjectTracker trk(cfg);
+    const auto onMap = [](Detection d) {
+      d.on_drivable_area = true;
+      return d;
+    };
+    int k = 0;
+    for (; k < 10; ++k)
+      trk.update(k * kDt, { onMap(car(10.0 * k * kDt, 0, 0)) });
+    int state = -1;
+    uint32_t cross_id = 0;
+    const Detection cross = onMap(car(10.0 * k * kDt - 1.8, -2.0, M_PI_2, 4.6, 1.0));
+    for (int n = 0; n < 3; ++n, ++k)
+    {
+      const auto out = trk.update(k * kDt, { cross });
+      EXPECT_EQ(out.size(), 2u);  // the car's track coasts; the box has its own
+      for (const TrackOutput& o : out)
+        if (std::abs(o.center.y() + 2.0) < 0.5)
+          state = o.state, cross_id = o.id;
+    }
+    const auto out = trk.update(k * kDt, { onMap(car(10.0 * k * kDt, 0, 0)) });
+    *alive = std::any_of(out.begin(), out.end(), [&](const TrackOutput& o) { return o.id == cross_id; });
+    return state;
+  };
+  EXPECT_DOUBLE_EQ(TrackerConfig().map_birth_overlap_depth, 0.3);
+  bool alive = true;
+  EXPECT_EQ(crosswiseState(0.3, &alive), kTrackTentative);
+  EXPECT_FALSE(alive);
+  EXPECT_EQ(crosswiseState(-1.0, &alive), kTrackConfirmed);
+  EXPECT_TRUE(alive);
+  // Overlap by more than 1.5 m along every axis: not this box (0.95 m along the car's length).
+  EXPECT_EQ(crosswiseState(1.5, &alive), kTrackConfirmed);
+}
+
+TEST(TrackingTypes, BoxesOverlapBySeparatingAxes)
+{
+  const Eigen::Vector2d o(0, 0);
+  // Two 4 x 2 boxes side by side: 1.9 m apart centre to centre overlap by 0.1 m, 2.1 m do not.
+  EXPECT_TRUE(boxesOverlap(o, 0, 4, 2, Eigen::Vector2d(0, 1.9), 0, 4, 2));
+  EXPECT_FALSE(boxesOverlap(o, 0, 4, 2, Eigen::Vector2d(0, 2.1), 0, 4, 2));
+  EXPECT_FALSE(boxesOverlap(o, 0, 4, 2, Eigen::Vector2d(0, 1.9), 0, 4, 2, 0.2));  // by less than 0.2
+  // A 2 x 2 box turned 45 deg, a corner pointing at the first box's end (x = 2): the corner
+  // reaches 1.414 m from its centre, so centred at x = 3.5 it stops short, at 3.3 it reaches in.
+  EXPECT_FALSE(boxesOverlap(o, 0, 4, 2, Eigen::Vector2d(3.5, 0), M_PI_4, 2, 2));
+  EXPECT_TRUE(boxesOverlap(o, 0, 4, 2, Eigen::Vector2d(3.3, 0), M_PI_4, 2, 2));
+  // Crossing boxes (a plus sign) overlap; the test is symmetric.
+  EXPECT_TRUE(boxesOverlap(o, 0, 6, 1, o, M_PI_2, 6, 1, 0.5));
+  EXPECT_EQ(boxesOverlap(o, 0.3, 4, 2, Eigen::Vector2d(2.5, 1.5), -0.4, 3, 1),
+            boxesOverlap(Eigen::Vector2d(2.5, 1.5), -0.4, 3, 1, o, 0.3, 4, 2));
+}
+
 TEST(TrackerScenario, AParkedVanIsConfirmedAtMapConfirmHits)
 {
   // A parked van is a truck by size (5.5 x 2.0 x 2.2 m). A still truck track on the drivable
@@ -337,7 +399,9 @@ TEST(TrackerScenario, AStillCarTakesItsBoxMergedWithAPole)
     EXPECT_EQ(trk.numTracks(), 3u) << rule;
     for (const Track& t : trk.tracks())
       if (t.state() != kTrackTentative)
+      {
         EXPECT_EQ(t.state(), kTrackCoasting) << rule;
+      }
   }
 }
 

@@ -126,6 +126,9 @@ private:
   bool keptOnlyAsMapTentative(const Track& t) const;
   /// Another, non-tentative track's box holds @p t's centre, or @p t's box holds its centre.
   bool nearConfirmedTrack(const Track& t) const;
+  /// @p d's box overlaps the box of one of the first @p n tracks that is a confirmed vehicle, by
+  /// more than TrackerConfig::map_birth_overlap_depth.
+  bool overlapsConfirmedVehicle(const Detection& d, std::size_t n) const;
   /// Confirms the tentative map cars that have map_alone_hits and no other track, live or lost,
   /// within map_alone_margin of their box (TrackerConfig::map_alone_hits).
   void confirmAloneMapCars();

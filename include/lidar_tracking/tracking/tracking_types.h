@@ -66,6 +66,25 @@ inline bool insideBox(const Eigen::Vector2d& p, const Eigen::Vector2d& centre, d
          std::fabs(-s * d.x() + c * d.y()) <= 0.5 * width + margin;
 }
 
+/// @brief Whether two x-y boxes (centre, heading, length x width) overlap by more than @p depth
+/// (m) along every axis of both: the separating-axis test for two rectangles.
+inline bool boxesOverlap(const Eigen::Vector2d& ca, double yaw_a, double la, double wa, const Eigen::Vector2d& cb,
+                         double yaw_b, double lb, double wb, double depth = 0.0)
+{
+  const Eigen::Vector2d d = cb - ca;
+  const Eigen::Vector2d ua(std::cos(yaw_a), std::sin(yaw_a)), ub(std::cos(yaw_b), std::sin(yaw_b));
+  const Eigen::Vector2d axes[4] = { ua, Eigen::Vector2d(-ua.y(), ua.x()), ub, Eigen::Vector2d(-ub.y(), ub.x()) };
+  for (const auto& n : axes)
+  {
+    // Half extents of both boxes along n.
+    const double ra = 0.5 * (la * std::fabs(n.dot(ua)) + wa * std::fabs(n.x() * -ua.y() + n.y() * ua.x()));
+    const double rb = 0.5 * (lb * std::fabs(n.dot(ub)) + wb * std::fabs(n.x() * -ub.y() + n.y() * ub.x()));
+    if (std::fabs(n.dot(d)) > ra + rb - depth)
+      return false;
+  }
+  return true;
+}
+
 /// @brief Motion model of every track's Kalman filter.
 enum class MotionModel
 {
@@ -139,6 +158,12 @@ struct TrackerConfig
   /// Of two still confirmed vehicle tracks whose boxes hold each other's centre, the one seen
   /// less often is deleted: two parked cars' boxes cannot overlap so; it is one car tracked twice.
   bool merge_still_duplicates = true;
+  /// A track born on a car or truck box that overlaps a confirmed vehicle track's box by more
+  /// than map_birth_overlap_depth (m) gets none of the map rules (map_confirm_hits,
+  /// map_alone_hits, map_tentative_max_misses, the van rule): it waits for confirm_hits. Such a
+  /// box holds part of the tracked vehicle (a passing car's rear joined with a parked van's face
+  /// into one crosswise car). Negative = off.
+  double map_birth_overlap_depth = 0.3;
   /// A car track's box grows no longer or wider than this (m; 0 = no limit; the clustering's
   /// car_bounds maxima): a box of two parked cars seen as one stretched the car's track over
   /// both, its centre 2 m off the car's.

@@ -1034,26 +1034,36 @@ void classifyCutByTheView(const Cloud& cloud, const Clusters& clusters, const Cl
   constexpr int kMinSupport = 100, kMinSectors = 4, kSectors = 72;
   if (!(cfg.person_fov_margin_deg > 0.0f))
     return;
-  // Unknown boxes that are cars but for their height (ClassifierConfig::top_cut_as_car).
-  const auto carButForHeight = [&](ClassifiedBox& b) {
-    if (!cfg.top_cut_as_car || b.label != kClassUnknown || !(b.box.dimensions.z() < cfg.car.min_height) ||
-        b.box.num_points < static_cast<uint32_t>(std::max(0, cfg.top_cut_min_points)))
-      return false;
-    // Classified at the car's min height, its points' own height unchanged; then put back.
-    const float z = b.box.dimensions.z(), lowest = b.box.lowest_z, raise = cfg.car.min_height - z;
-    b.box.dimensions.z() = cfg.car.min_height;
-    b.box.lowest_z += raise;
-    float confidence;
-    const bool car = classify(b.box, cfg, confidence) == kClassCar;
-    b.box.dimensions.z() = z;
-    b.box.lowest_z = lowest;
-    return car;
+  // Unknown boxes that are cars (or buses) but for their height (ClassifierConfig::top_cut_as_car,
+  // top_cut_as_bus): the vehicle class it would be.
+  const auto vehicleButForHeight = [&](const ClassifiedBox& b) -> uint8_t {
+    if (b.label != kClassUnknown || b.box.num_points < static_cast<uint32_t>(std::max(0, cfg.top_cut_min_points)))
+      return kClassUnknown;
+    const std::pair<uint8_t, float> classes[2] = { { kClassCar, cfg.top_cut_as_car ? cfg.car.min_height : 0.0f },
+                                                   { kClassBus, cfg.top_cut_as_bus ? cfg.bus.min_height : 0.0f } };
+    for (const auto& c : classes)
+    {
+      if (!(b.box.dimensions.z() < c.second))
+        continue;
+      // Classified at the class's min height, its points' own height unchanged.
+      FittedBox raised = b.box;
+      const float raise = c.second - raised.dimensions.z();
+      raised.dimensions.z() = c.second;
+      raised.lowest_z += raise;
+      float confidence;
+      if (classify(raised, cfg, confidence) == c.first)
+        return c.first;
+    }
+    return kClassUnknown;
   };
+  std::vector<uint8_t> cut_class(out.size(), kClassUnknown);
   std::vector<uint8_t> candidate(out.size(), 0);
   bool any = false;
   for (std::size_t i = 0; i < out.size(); ++i)
   {
-    candidate[i] = out[i].label == kClassPedestrian || carButForHeight(out[i]);
+    if (out[i].label != kClassPedestrian)
+      cut_class[i] = vehicleButForHeight(out[i]);
+    candidate[i] = out[i].label == kClassPedestrian || cut_class[i] != kClassUnknown;
     any = any || candidate[i];
   }
   if (!any)
@@ -1097,7 +1107,7 @@ void classifyCutByTheView(const Cloud& cloud, const Clusters& clusters, const Cl
         std::any_of(clusters[i].begin(), clusters[i].end(), [&](int k) { return onTopBeam(cloud.points[k]); }))
     {
       const bool person = out[i].label == kClassPedestrian;
-      out[i].label = person ? kClassUnknown : kClassCar;
+      out[i].label = person ? static_cast<uint8_t>(kClassUnknown) : cut_class[i];
       out[i].confidence = person ? 0.0f : 0.5f;
     }
 }

@@ -78,6 +78,7 @@ private:
     classifier_.person_group_min_dip = paramFloat(pnh, "person_group_min_dip", classifier_.person_group_min_dip);
     classifier_.person_fov_margin_deg = paramFloat(pnh, "person_fov_margin_deg", classifier_.person_fov_margin_deg);
     pnh.param("top_cut_as_car", classifier_.top_cut_as_car, classifier_.top_cut_as_car);
+    pnh.param("top_cut_as_bus", classifier_.top_cut_as_bus, classifier_.top_cut_as_bus);
     pnh.param("top_cut_min_points", classifier_.top_cut_min_points, classifier_.top_cut_min_points);
     pnh.param("end_face_as_car", classifier_.end_face_as_car, classifier_.end_face_as_car);
     classifier_.end_face_max_depth = paramFloat(pnh, "end_face_max_depth", classifier_.end_face_max_depth);
@@ -246,6 +247,7 @@ private:
     classifier_.person_group_min_dip = static_cast<float>(c.person_group_min_dip);
     classifier_.person_fov_margin_deg = static_cast<float>(c.person_fov_margin_deg);
     classifier_.top_cut_as_car = c.top_cut_as_car;
+    classifier_.top_cut_as_bus = c.top_cut_as_bus;
     classifier_.top_cut_min_points = c.top_cut_min_points;
     classifier_.end_face_as_car = c.end_face_as_car;
     classifier_.end_face_max_depth = static_cast<float>(c.end_face_max_depth);

@@ -1186,6 +1186,39 @@ TEST(DetectObjects, ACarUpToTheTopBeamIsACarThoughLow)
   EXPECT_EQ(labelNear(joinedBoxes(c, few), 0.0f), kClassUnknown);
 }
 
+TEST(DetectObjects, ABusUpToTheTopBeamIsABusThoughLow)
+{
+  // Sensor frame, 1.73 m over the ground, the top beam at +2 deg. A bus 12.5 x 2.55 m passes
+  // 3 m beside the sensor, 10 m ahead: its rear and its near side, an L from the ground up to
+  // the top beam (0.36 m above the sensor at the rear), 2.0 m of its 3.1 m. Too long for a truck
+  // (at most 12 m), too low for a bus (at least 2.5 m): unknown but for top_cut_as_bus.
+  Cloud c;
+  addSlab(c, 10.0f, 10.0f, 3.0f, 5.5f, -1.64f, 0.36f, 0.1f);
+  addSlab(c, 10.1f, 22.5f, 3.0f, 3.0f, -1.64f, 0.36f, 0.1f);
+  const float top = std::tan(2.0f * static_cast<float>(M_PI) / 180.0f);
+  for (int a = 0; a < 360; ++a)  // the top beam on walls all around, 30 m out
+  {
+    const float az = a * static_cast<float>(M_PI) / 180.0f;
+    c.points.push_back(pt(30.0f * std::cos(az), 30.0f * std::sin(az), 30.0f * top));
+    c.points.back().ring = kRingUnknown;
+  }
+  const auto busLabel = [&](const ClassifierConfig& cfg) {
+    for (const auto& b : joinedBoxes(c, cfg))
+      if (b.box.dimensions.x() > 12.0f)
+        return static_cast<int>(b.label);
+    return -1;
+  };
+  ClassifierConfig cfg;
+  EXPECT_EQ(busLabel(cfg), kClassBus);
+  ClassifierConfig off = cfg;
+  off.top_cut_as_bus = false;
+  EXPECT_EQ(busLabel(off), kClassUnknown);
+  // Without the walls the sweep's highest elevation is the bus's own top, which says nothing
+  // of the field of view: unknown.
+  c.points.resize(c.points.size() - 360);
+  EXPECT_EQ(busLabel(cfg), kClassUnknown);
+}
+
 namespace
 {
 /// The box of every point of @p c, standing on the ground (z = 0) and @p height tall.

@@ -179,6 +179,12 @@ struct ClassifierConfig
   /// min_height tall becomes a car (its box keeps the height it has: the real one is unknown).
   /// Off too when person_fov_margin_deg is 0 (no top-beam test).
   bool top_cut_as_car = true;
+  /// The same for a bus: an unknown box whose points reach the top beam and that would be a bus
+  /// at the bus's min height becomes one. A bus passing 16 m from a sensor 1.7 m up shows 2.4 of
+  /// its 3.1 m (the top beam 2 deg up): 12.5 m long, it was too long for a truck and too low for
+  /// a bus, unknown for 14 sweeps. (Not for trucks: a row of parked cars uphill, 6-11 m long and
+  /// 1-1.7 m tall, would be a truck at the truck's min height.)
+  bool top_cut_as_bus = true;
   int top_cut_min_points = 200;  ///< top_cut_as_car: the box has at least this many points
   /// A vehicle seen end-on shows only its rear or front: a box as wide as a car (1.4 m up to the
   /// car's max width) but at most end_face_max_depth deep, no taller than end_face_max_height,

@@ -1219,6 +1219,16 @@ TEST(TrackerScenario, LostStillVehicleIsRevivedWithItsId)
   EXPECT_EQ(run(2.0, 40, 0.0), 0u);   // lost for longer than lost_max_age
   // A moving car's lost track is predicted onwards, so it is not revived where it was last seen.
   EXPECT_EQ(run(10.0, 30, 8.0), 0u);
+  // A far parked car seen again as a box 1.8 m off its last one (a face extended along the ray):
+  // within lost_gate (2 m) it is revived; with the gate at 1 m it is a new track.
+  const auto shifted = [](double gate) {
+    TrackerConfig cfg;
+    cfg.lost_gate = gate;
+    return idAfterGap(cfg, 20, 0.0, 5.0, 30, 21.8, 20 + cfg.still_max_misses);
+  };
+  EXPECT_DOUBLE_EQ(TrackerConfig().lost_gate, 2.0);
+  EXPECT_EQ(shifted(2.0), 1u);
+  EXPECT_EQ(shifted(1.0), 0u);
 }
 
 // A car driving at 8 m/s hidden for 1.5 s (longer than max_misses): its track leaves the output,

@@ -198,7 +198,7 @@ struct TrackerConfig
   /// for a few seconds behind a passing bus, or seen only as unclassifiable fragments, keeps
   /// its id instead of coming back as a new track after confirm_hits sweeps.
   double lost_max_age = 10.0;
-  double lost_gate = 1.0;
+  double lost_gate = 2.0;
   /// "Still" for lost_max_age: slower than still_speed, or never seen farther than this (m)
   /// from where it was born (a parked car's speed estimate can be noisy while it is fed views).
   double lost_max_travel = 2.0;

@@ -43,29 +43,33 @@ struct GroundReference
 {
   float height[kAngularCells];
   float range[kAngularCells];
+  float grade[kAngularCells];  // the ground's rise per metre of range there (negative: falling away)
 
   explicit GroundReference(float sensor_height)
   {
     std::fill(height, height + kAngularCells, -sensor_height);
     std::fill(range, range + kAngularCells, 0.0f);
+    std::fill(grade, grade + kAngularCells, 0.0f);
   }
 
-  /// Mean height and range over the cells in [a0, a1).
-  void lookup(float a0, float a1, float& h, float& r) const
+  /// Mean height, range and grade over the cells in [a0, a1).
+  void lookup(float a0, float a1, float& h, float& r, float& g) const
   {
     int c0 = static_cast<int>(a0 * kAngularCells / kTwoPi), c1 = static_cast<int>(std::ceil(a1 * kAngularCells / kTwoPi));
     c1 = std::max(c1, c0 + 1);
-    float sh = 0, sr = 0;
+    float sh = 0, sr = 0, sg = 0;
     for (int c = c0; c < c1; ++c)
     {
       sh += height[c % kAngularCells];
       sr += range[c % kAngularCells];
+      sg += grade[c % kAngularCells];
     }
     h = sh / static_cast<float>(c1 - c0);
     r = sr / static_cast<float>(c1 - c0);
+    g = sg / static_cast<float>(c1 - c0);
   }
 
-  void store(float a0, float a1, float h, float r)
+  void store(float a0, float a1, float h, float r, float g)
   {
     int c0 = static_cast<int>(a0 * kAngularCells / kTwoPi), c1 = static_cast<int>(std::ceil(a1 * kAngularCells / kTwoPi));
     c1 = std::max(c1, c0 + 1);
@@ -73,6 +77,7 @@ struct GroundReference
     {
       height[c % kAngularCells] = h;
       range[c % kAngularCells] = r;
+      grade[c % kAngularCells] = g;
     }
   }
 };
@@ -500,8 +505,20 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
         const int bin_n = count[b + 1] - count[b];
         const BinSpan bin{ bx + count[b], by + count[b], bz + count[b], order + count[b], bin_n };
         const float a0 = s * sector_w, a1 = (s + 1) * sector_w;
-        float ref_h, ref_r;
-        reference.lookup(a0, a1, ref_h, ref_r);
+        float ref_h, ref_r, ref_g;
+        reference.lookup(a0, a1, ref_h, ref_r, ref_g);
+        // Where no plane of this bin can be trusted, its ground continues the nearer ground: at
+        // that ground's height, or (follow_descent) falling on at its grade, no steeper than
+        // max_slope, where the road falls away (a parked car 34 m out on a 14 % descent stood
+        // wholly below the height of the last ground found, 10 m nearer, and was all ground).
+        const bool falling = ref_g <= -0.05f && ref_h < -cfg.sensor_height - 0.3f;
+        const float descent = cfg.follow_descent && falling ? std::max(-cfg.max_slope, ref_g) : 0.0f;
+        const auto nearGround = [&](int k) {
+          float top = ref_h + cfg.plane_distance;
+          if (descent < 0.0f)
+            top += descent * std::max(0.0f, std::sqrt(bin.x[k] * bin.x[k] + bin.y[k] * bin.y[k]) - ref_r);
+          return bin.z[k] < top;
+        };
         const float allowance = cfg.max_step + cfg.max_slope * std::max(0.0f, r_mid - ref_r - ring_w);
         if (bin_n == 0)
           continue;
@@ -509,7 +526,7 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
         {
           // Too few points for a plane: judge them by the ground nearby.
           for (int k = 0; k < bin_n; ++k)
-            if (bin.z[k] < ref_h + cfg.plane_distance)
+            if (nearGround(k))
               is_ground[bin.idx[k]] = 1;
           continue;
         }
@@ -560,14 +577,16 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
               if (below[j])
                 is_ground[bin.idx[k + j]] = 1;
           }
-          reference.store(a0, a1, h_centre, r_mid);
+          // The plane's rise per metre along the bin's middle direction.
+          const float grade = -(fit.normal.x() * cos_am + fit.normal.y() * sin_am) / std::max(fit.normal.z(), 1e-3f);
+          reference.store(a0, a1, h_centre, r_mid, grade);
         }
         else if (r_mid - ref_r < 3.0f * ring_w + cfg.max_step / std::max(cfg.max_slope, 1e-3f))
         {
           // No ground plane here (a wall, a car filling the bin): the ground under it continues
           // the ground found just before, so only points at that height are ground.
           for (int k = 0; k < bin_n; ++k)
-            if (bin.z[k] < ref_h + cfg.plane_distance)
+            if (nearGround(k))
               is_ground[bin.idx[k]] = 1;
         }
       }

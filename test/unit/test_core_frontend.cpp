@@ -658,6 +658,39 @@ TEST(GroundZonePca, SteepHillBeyondAZoneEdge)
   EXPECT_GE(s.object_high_kept, s.object_points_high * 99 / 100);
 }
 
+TEST(GroundZonePca, ACarDownASlopeIsNotGround)
+{
+  // The road falls away at 20 % from x = 10 m; beyond 26 m, around the car's bearing, the car
+  // hides the ground (no ground returns there). The car, 1.4 m tall, stands 35 m out, wholly
+  // below the height of the last ground found (at 22-26.6 m), its bottom farther below it than
+  // a step and the grade allow. Its bins have no plane of their own: with follow_descent their
+  // ground continues down the grade, and the car's points above it are kept; without, every
+  // point under the nearer ground's height is ground, the car too.
+  const auto h = [](float x, float) { return -1.73f - (x > 10.0f ? 0.2f * (x - 10.0f) : 0.0f); };
+  Cloud c;
+  addTerrain(c, h, 45.0f);
+  c.points.erase(std::remove_if(c.points.begin(), c.points.end(),
+                                [](const PointXYZIRL& p) { return p.x > 26.0f && std::fabs(p.y) < 6.0f; }),
+                 c.points.end());
+  addObject(c, 35, 0, h(35, 0), 1.4f, 1001);
+  const auto carKept = [&](bool follow) {
+    GroundConfig cfg;
+    cfg.follow_descent = follow;
+    std::vector<uint8_t> mask;
+    segmentGround(c, cfg, mask);
+    std::size_t car_high = 0, kept = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (c.points[i].label == 1001 && c.points[i].z > h(c.points[i].x, c.points[i].y) + 0.3f)
+        ++car_high, kept += !mask[i];
+    EXPECT_GT(car_high, 100u);
+    return static_cast<double>(kept) / std::max<std::size_t>(car_high, 1);
+  };
+  EXPECT_TRUE(GroundConfig().follow_descent);
+  EXPECT_GT(carKept(true), 0.95);
+  EXPECT_LT(carKept(false), 0.05);
+  // On flat ground the rule changes nothing (the ground does not fall away): FlatGround above.
+}
+
 TEST(EuclideanGridClustering, RangeAdaptiveThresholdJoinsSparseFarPoints)
 {
   // Two pairs 0.7 m apart: one 5 m from the sensor, one 100 m away. With range_factor 0.01 the

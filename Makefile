@@ -94,6 +94,15 @@ camera-check: build
 	$(ENV) python3 scripts/camera_check.py --bag "$$bag" $${kitti:+--kitti "$$kitti" --seq $(SEQ)}
 # --- end camera check ---
 
+# --- the tracker's targets on several seeds of every preset (issue 7) ---
+# make eval-seeds [EVAL_SEEDS=1,2,3] [EVAL_DURATION=20]   one table, the worst bag for every target
+EVAL_SEEDS ?= 1,2,3
+EVAL_DURATION ?= 20
+.PHONY: eval-seeds
+eval-seeds: build eval-venv
+	@$(ENV) $(EVAL_PY) scripts/eval_seeds.py --out "$(OUT)/eval_seeds" --seeds $(EVAL_SEEDS) --duration $(EVAL_DURATION)
+# --- end eval-seeds ---
+
 # --- ground segmentation per preset (issue 5) ---
 # make ground-eval [GROUND_DURATION=20] [GROUND_SEED=1]   both ground methods on every preset, one table
 GROUND_DURATION ?= 20

@@ -35,9 +35,10 @@ for _ in $(seq 150); do
 done
 [ "$ready" = 1 ] || echo "demo: WARN the pipeline did not come up within 30 s; playing anyway"
 echo "demo: playing $BAG"
-# -d 1: a second after advertising each topic before its first message (rosbag's default 0.2 s
-# was too short for the nodelet manager to connect to /points: the first sweep was lost).
-rosbag play --clock --quiet -d 1 "$BAG" > "$OUT/rosbag_play.log" 2>&1
+# -d 3: three seconds after advertising the bag's topics before the first message, for every
+# subscriber to connect. rosbag's default 0.2 s lost the first sweep; 1 s still lost it on a
+# loaded machine (a test run saw 49 of 50 sweeps at the monitor and 48 tracks messages).
+rosbag play --clock --quiet -d 3 "$BAG" > "$OUT/rosbag_play.log" 2>&1
 sleep 3  # let the last sweeps drain through the pipeline
 kill -INT $launch 2>/dev/null || true
 wait $launch 2>/dev/null || true

@@ -15,11 +15,10 @@ very last line one JSON object. Run with the evaluation venv's python, workspace
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
 
-from lidar_tracking_eval.runner import built_tool
+from lidar_tracking_eval.runner import make_scenario_exe
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PRESETS = ("urban_intersection", "multi_lane", "hilly_street", "crowded_pedestrian")
@@ -71,13 +70,6 @@ def worst(rows):
     return out
 
 
-def make_scenario_exe():
-    exe = shutil.which("make_scenario") or built_tool("make_scenario")
-    if exe:
-        return exe
-    sys.exit("eval_seeds: make_scenario not found: source the workspace (devel/setup.bash)")
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=os.path.join(HERE, "..", "output", "eval_seeds"))
@@ -103,8 +95,8 @@ def main(argv=None):
             name = "%s-%d" % (preset, seed)
             bag = os.path.join(out, "%s-%gs.bag" % (name, a.duration))
             if not os.path.exists(bag):
-                subprocess.check_call([make_scenario_exe(), "--preset", preset, "--seed", str(seed), "--duration",
-                                       str(a.duration), "--no-camera", "--out", bag])
+                subprocess.check_call([make_scenario_exe("eval_seeds"), "--preset", preset, "--seed", str(seed),
+                                       "--duration", str(a.duration), "--no-camera", "--out", bag])
             run_dir = os.path.join(out, name)
             cmd = [sys.executable, os.path.join(HERE, "evaluate.py"), "--bag", bag, "--out", run_dir]
             for arg in a.launch_arg:

@@ -12,22 +12,14 @@ line, one JSON object. Run with the evaluation venv's python, workspace sourced.
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
 
-from lidar_tracking_eval.runner import built_tool
+from lidar_tracking_eval.runner import make_scenario_exe
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PRESETS = ("urban_intersection", "multi_lane", "hilly_street", "crowded_pedestrian")
 METHODS = ("zone_pca", "plane_ransac")
-
-
-def make_scenario_exe():
-    exe = shutil.which("make_scenario") or built_tool("make_scenario")
-    if exe:
-        return exe
-    sys.exit("ground_eval: make_scenario not found: source the workspace (devel/setup.bash)")
 
 
 def main(argv=None):
@@ -44,8 +36,8 @@ def main(argv=None):
     for preset in a.presets.split(","):
         bag = os.path.join(out, "%s-%d-%gs.bag" % (preset, a.seed, a.duration))
         if not os.path.exists(bag):
-            subprocess.check_call([make_scenario_exe(), "--preset", preset, "--seed", str(a.seed), "--duration",
-                                   str(a.duration), "--no-camera", "--out", bag])
+            subprocess.check_call([make_scenario_exe("ground_eval"), "--preset", preset, "--seed", str(a.seed),
+                                   "--duration", str(a.duration), "--no-camera", "--out", bag])
         for method in a.methods.split(","):
             run_dir = os.path.join(out, "%s_%s" % (preset, method))
             p = subprocess.run([sys.executable, os.path.join(HERE, "evaluate.py"), "--bag", bag, "--out", run_dir,

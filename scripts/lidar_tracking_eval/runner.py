@@ -2,6 +2,7 @@
 the lockstep player. Every process started here is stopped here, by its own pid."""
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -42,6 +43,15 @@ def built_tool(name):
         if prefix and os.access(exe, os.X_OK):
             return exe
     return None
+
+
+def make_scenario_exe(caller):
+    """The make_scenario executable (PATH first, then the sourced workspace); exits with a
+    message naming @p caller when there is none."""
+    exe = shutil.which("make_scenario") or built_tool("make_scenario")
+    if exe:
+        return exe
+    sys.exit("%s: make_scenario not found: source the workspace (devel/setup.bash)" % caller)
 
 
 class PipelineError(RuntimeError):

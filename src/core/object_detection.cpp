@@ -1036,35 +1036,44 @@ void classifyCutByTheView(const Cloud& cloud, const Clusters& clusters, const Cl
     return;
   // Unknown boxes that are cars (or buses) but for their height (ClassifierConfig::top_cut_as_car,
   // top_cut_as_bus): the vehicle class it would be.
-  const auto vehicleButForHeight = [&](const ClassifiedBox& b) -> uint8_t {
-    if (b.label != kClassUnknown || b.box.num_points < static_cast<uint32_t>(std::max(0, cfg.top_cut_min_points)))
+  const auto vehicleButForHeight = [&](FittedBox& box) -> uint8_t {
+    if (box.num_points < static_cast<uint32_t>(std::max(0, cfg.top_cut_min_points)))
       return kClassUnknown;
     const std::pair<uint8_t, float> classes[2] = { { kClassCar, cfg.top_cut_as_car ? cfg.car.min_height : 0.0f },
                                                    { kClassBus, cfg.top_cut_as_bus ? cfg.bus.min_height : 0.0f } };
     for (const auto& c : classes)
     {
-      if (!(b.box.dimensions.z() < c.second))
+      if (!(box.dimensions.z() < c.second))
         continue;
-      // Classified at the class's min height, its points' own height unchanged.
-      FittedBox raised = b.box;
-      const float raise = c.second - raised.dimensions.z();
-      raised.dimensions.z() = c.second;
-      raised.lowest_z += raise;
+      // Classified at the class's min height, its points' own height unchanged; then put back.
+      const float z = box.dimensions.z(), lowest = box.lowest_z;
+      box.dimensions.z() = c.second;
+      box.lowest_z += c.second - z;
       float confidence;
-      if (classify(raised, cfg, confidence) == c.first)
+      const bool fits = classify(box, cfg, confidence) == c.first;
+      box.dimensions.z() = z;
+      box.lowest_z = lowest;
+      if (fits)
         return c.first;
     }
     return kClassUnknown;
   };
-  std::vector<uint8_t> cut_class(out.size(), kClassUnknown);
-  std::vector<uint8_t> candidate(out.size(), 0);
+  // The label each box takes when its points reach the top beam: a pedestrian becomes unknown, an
+  // unknown box the vehicle it would be; kKeep for the rest.
+  constexpr uint8_t kKeep = 0xff;
+  std::vector<uint8_t> cut_label(out.size(), kKeep);
   bool any = false;
   for (std::size_t i = 0; i < out.size(); ++i)
   {
-    if (out[i].label != kClassPedestrian)
-      cut_class[i] = vehicleButForHeight(out[i]);
-    candidate[i] = out[i].label == kClassPedestrian || cut_class[i] != kClassUnknown;
-    any = any || candidate[i];
+    if (out[i].label == kClassPedestrian)
+      cut_label[i] = kClassUnknown;
+    else if (out[i].label == kClassUnknown)
+    {
+      const uint8_t vehicle = vehicleButForHeight(out[i].box);
+      if (vehicle != kClassUnknown)
+        cut_label[i] = vehicle;
+    }
+    any = any || cut_label[i] != kKeep;
   }
   if (!any)
     return;
@@ -1103,12 +1112,11 @@ void classifyCutByTheView(const Cloud& cloud, const Clusters& clusters, const Cl
   if (support < kMinSupport || sectors < kMinSectors)
     return;
   for (std::size_t i = 0; i < out.size(); ++i)
-    if (candidate[i] &&
+    if (cut_label[i] != kKeep &&
         std::any_of(clusters[i].begin(), clusters[i].end(), [&](int k) { return onTopBeam(cloud.points[k]); }))
     {
-      const bool person = out[i].label == kClassPedestrian;
-      out[i].label = person ? static_cast<uint8_t>(kClassUnknown) : cut_class[i];
-      out[i].confidence = person ? 0.0f : 0.5f;
+      out[i].label = cut_label[i];
+      out[i].confidence = cut_label[i] == kClassUnknown ? 0.0f : 0.5f;
     }
 }
 }  // namespace

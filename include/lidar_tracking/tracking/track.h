@@ -85,7 +85,7 @@ public:
   /// Every detection so far a car centred on the drivable area (TrackerConfig::map_confirm_hits).
   bool onMapCar() const { return on_map_car_; }
   /// Its map rules (map_confirm_hits, map_alone_hits, map_tentative_max_misses, the van rule) no
-  /// longer apply: it waits for confirm_hits like a track off the map (TrackerConfig::map_birth_clear).
+  /// longer apply: it waits for confirm_hits like a track off the map (TrackerConfig::map_birth_overlap_depth).
   void leaveMap() { on_map_car_ = on_map_truck_ = map_van_ = false; }
   /// The fewest points of any of its detections.
   uint32_t fewestPoints() const { return fewest_points_; }

@@ -73,12 +73,13 @@ inline bool boxesOverlap(const Eigen::Vector2d& ca, double yaw_a, double la, dou
 {
   const Eigen::Vector2d d = cb - ca;
   const Eigen::Vector2d ua(std::cos(yaw_a), std::sin(yaw_a)), ub(std::cos(yaw_b), std::sin(yaw_b));
-  const Eigen::Vector2d axes[4] = { ua, Eigen::Vector2d(-ua.y(), ua.x()), ub, Eigen::Vector2d(-ub.y(), ub.x()) };
+  const Eigen::Vector2d va(-ua.y(), ua.x()), vb(-ub.y(), ub.x());  // the boxes' width axes
+  const Eigen::Vector2d axes[4] = { ua, va, ub, vb };
   for (const auto& n : axes)
   {
     // Half extents of both boxes along n.
-    const double ra = 0.5 * (la * std::fabs(n.dot(ua)) + wa * std::fabs(n.x() * -ua.y() + n.y() * ua.x()));
-    const double rb = 0.5 * (lb * std::fabs(n.dot(ub)) + wb * std::fabs(n.x() * -ub.y() + n.y() * ub.x()));
+    const double ra = 0.5 * (la * std::fabs(n.dot(ua)) + wa * std::fabs(n.dot(va)));
+    const double rb = 0.5 * (lb * std::fabs(n.dot(ub)) + wb * std::fabs(n.dot(vb)));
     if (std::fabs(n.dot(d)) > ra + rb - depth)
       return false;
   }

@@ -22,6 +22,7 @@ int stateSize(MotionModel m)
     case MotionModel::ConstantVelocity: return 5;
     case MotionModel::ConstantAcceleration: return 7;
     case MotionModel::CTRV: return 5;
+    case MotionModel::CTRA: return 6;
     case MotionModel::IMM: return 5;  // a MotionFilter is never IMM; TrackFilter handles it
   }
   return 5;
@@ -35,6 +36,7 @@ int yawIndexOf(MotionModel m)
     case MotionModel::ConstantVelocity: return 4;
     case MotionModel::ConstantAcceleration: return 6;
     case MotionModel::CTRV: return 3;
+    case MotionModel::CTRA: return 3;
     case MotionModel::IMM: return 3;
   }
   return 4;
@@ -84,9 +86,12 @@ void MotionFilter::init(MotionModel model_in, const Eigen::Vector2d& position,
       P_(4, 4) = P_(5, 5) = cfg.init_accel_std * cfg.init_accel_std;
       break;
     case MotionModel::CTRV:
+    case MotionModel::CTRA:
     case MotionModel::IMM:
       P_(2, 2) = sv2;
       P_(4, 4) = cfg.init_yaw_rate_std * cfg.init_yaw_rate_std;
+      if (model == MotionModel::CTRA)
+        P_(5, 5) = cfg.init_accel_std * cfg.init_accel_std;
       break;
   }
 }
@@ -106,7 +111,7 @@ void MotionFilter::convert(MotionModel model_in, const TrackerConfig& cfg)
     x_.segment<2>(2) = v;
     P_.block<2, 2>(2, 2) = vc + Eigen::Matrix2d::Identity() * 0.25;
   }
-  else if (model == MotionModel::CTRV)
+  else if (model == MotionModel::CTRV || model == MotionModel::CTRA)
   {
     const double speed = v.norm();
     if (speed > 1e-3)
@@ -123,7 +128,7 @@ void MotionFilter::predict(double dt, const TrackerConfig& cfg, double accel_sca
 {
   if (!(dt > 0))
     return;
-  if (model_ == MotionModel::CTRV)
+  if (turning())
   {
     predictCtrv(dt, cfg, accel_scale);
     return;
@@ -166,6 +171,7 @@ void MotionFilter::predict(double dt, const TrackerConfig& cfg, double accel_sca
       break;
     }
     case MotionModel::CTRV:
+    case MotionModel::CTRA:
     case MotionModel::IMM: break;
   }
   Q(yaw_index_, yaw_index_) = yaw_q;
@@ -178,9 +184,14 @@ void MotionFilter::predict(double dt, const TrackerConfig& cfg, double accel_sca
 
 void MotionFilter::predictCtrv(double dt, const TrackerConfig& cfg, double accel_scale)
 {
-  const double v = x_(2), psi = x_(3), w = x_(4);
+  // CTRA: the position moves with the step's mean speed v + a dt / 2 (exact for a straight
+  // line), the speed by a dt, and the acceleration decays with ctra_accel_time.
+  const bool accel = model_ == MotionModel::CTRA;
+  const int n = accel ? 6 : 5;
+  const double a = accel ? x_(5) : 0.0;
+  const double v = x_(2) + 0.5 * a * dt, psi = x_(3), w = x_(4);
   const double s0 = std::sin(psi), c0 = std::cos(psi);
-  Mat F = Mat::Identity(5, 5);
+  Mat F = Mat::Identity(n, n);
   if (std::abs(w) > 1e-4)
   {
     const double psi1 = psi + w * dt;
@@ -209,18 +220,34 @@ void MotionFilter::predictCtrv(double dt, const TrackerConfig& cfg, double accel
   }
   x_(3) = wrapAngle(psi + w * dt);
   F(3, 4) = dt;
+  if (accel)
+  {
+    // d(position)/da = d(position)/dv * dt / 2 (v above is the step's mean speed).
+    F(0, 5) = 0.5 * dt * F(0, 2);
+    F(1, 5) = 0.5 * dt * F(1, 2);
+    const double decay = cfg.ctra_accel_time > 0 ? std::exp(-dt / cfg.ctra_accel_time) : 1.0;
+    x_(2) += a * dt;
+    F(2, 5) = dt;
+    x_(5) = a * decay;
+    F(5, 5) = decay;
+  }
 
   // Longitudinal acceleration and yaw acceleration noise, mapped through their effect on the
   // state over one step.
-  Eigen::Matrix<double, 5, 2> G = Eigen::Matrix<double, 5, 2>::Zero();
+  // CTRA adds a white jerk on the acceleration.
+  Eigen::Matrix<double, 6, 3> G = Eigen::Matrix<double, 6, 3>::Zero();
   G(0, 0) = 0.5 * dt * dt * c0;
   G(1, 0) = 0.5 * dt * dt * s0;
   G(2, 0) = dt;
   G(3, 1) = 0.5 * dt * dt;
   G(4, 1) = dt;
-  const double accel_std = cfg.accel_std * accel_scale;
-  const Eigen::Vector2d q(accel_std * accel_std, cfg.yaw_accel_std * cfg.yaw_accel_std);
-  Mat Q = (G * q.asDiagonal() * G.transpose()).eval();
+  G(0, 2) = dt * dt * dt / 6.0 * c0;
+  G(1, 2) = dt * dt * dt / 6.0 * s0;
+  G(2, 2) = 0.5 * dt * dt;
+  G(5, 2) = dt;
+  const double accel_std = cfg.accel_std * accel_scale, jerk_std = accel ? cfg.ctra_jerk_std * accel_scale : 0.0;
+  const Eigen::Vector3d q(accel_std * accel_std, cfg.yaw_accel_std * cfg.yaw_accel_std, jerk_std * jerk_std);
+  Mat Q = (G.topRows(n) * q.asDiagonal() * G.topRows(n).transpose()).eval();
   // A small heading walk covers the detector's heading that is not exactly the motion direction.
   Q(3, 3) += 0.01 * cfg.yaw_walk_std * cfg.yaw_walk_std * dt;
   const Mat FP = F.lazyProduct(P_);
@@ -234,7 +261,7 @@ Eigen::Matrix2d MotionFilter::innovationCovariance(const Eigen::Matrix2d& R) con
 }
 
 double MotionFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R,
-                            bool use_yaw, double yaw, double yaw_var)
+                            bool use_yaw, double yaw, double yaw_var, bool hold_acceleration)
 {
   // Position-only likelihood: comparable between models whatever their heading handling.
   const Eigen::Matrix2d S_pos = P_.topLeftCorner<2, 2>() + R;
@@ -277,7 +304,10 @@ double MotionFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix
     S_inv = Eigen::Matrix2d(S).inverse();
   else
     S_inv = Eigen::Matrix3d(S).inverse();
-  const Gain K = PHt.lazyProduct(S_inv);
+  Gain K = PHt.lazyProduct(S_inv);
+  // A sub-optimal gain (the acceleration's row zeroed): the Joseph form below stays exact.
+  if (hold_acceleration && model_ == MotionModel::CTRA)
+    K.row(5).setZero();
   x_ += K.lazyProduct(innov);
   x_(yaw_index_) = wrapAngle(x_(yaw_index_));
   // Joseph form keeps P positive definite despite rounding: P = (I-KH) P (I-KH)^T + K R K^T.
@@ -304,11 +334,22 @@ void MotionFilter::setState(const Vec& x, const Mat& P)
 
 void MotionFilter::shiftPosition(const Eigen::Vector2d& delta) { x_.head<2>() += delta; }
 
+void MotionFilter::zeroAcceleration()
+{
+  if (model_ != MotionModel::CTRA)
+    return;
+  x_(5) = 0.0;
+  const double var = P_(5, 5);
+  P_.row(5).setZero();
+  P_.col(5).setZero();
+  P_(5, 5) = var;
+}
+
 bool MotionFilter::resolveHeading(const TrackerConfig& cfg)
 {
   if (model_ == MotionModel::Static)
     return false;
-  if (model_ == MotionModel::CTRV)
+  if (turning())
   {
     const double sigma = std::sqrt(std::max(P_(2, 2), 0.0));
     if (x_(2) >= -std::max(cfg.heading_flip_min_speed, 3.0 * sigma))
@@ -334,14 +375,20 @@ bool MotionFilter::resolveHeading(const TrackerConfig& cfg)
 
 void MotionFilter::flipHeading()
 {
-  if (model_ == MotionModel::CTRV)
+  if (turning())
   {
     // v -> -v, yaw -> yaw + pi describes the same motion; the Jacobian diag(1,1,-1,1,1) only
-    // flips the sign of v's cross-covariances.
+    // flips the sign of v's cross-covariances (CTRA: and of a's).
     x_(2) = -x_(2);
     x_(3) = wrapAngle(x_(3) + M_PI);
     P_.row(2) *= -1.0;
     P_.col(2) *= -1.0;
+    if (model_ == MotionModel::CTRA)
+    {
+      x_(5) = -x_(5);
+      P_.row(5) *= -1.0;
+      P_.col(5) *= -1.0;
+    }
     return;
   }
   x_(yaw_index_) = wrapAngle(x_(yaw_index_) + M_PI);
@@ -353,6 +400,7 @@ Eigen::Vector2d MotionFilter::velocity() const
   {
     case MotionModel::Static: return Eigen::Vector2d::Zero();
     case MotionModel::CTRV:
+    case MotionModel::CTRA:
     case MotionModel::IMM: return x_(2) * Eigen::Vector2d(std::cos(x_(3)), std::sin(x_(3)));
     default: return x_.segment<2>(2);
   }
@@ -365,6 +413,7 @@ Eigen::Matrix2d MotionFilter::velocityCovariance() const
     case MotionModel::Static:
       return Eigen::Matrix2d::Zero();
     case MotionModel::CTRV:
+    case MotionModel::CTRA:
     case MotionModel::IMM:
     {
       // First-order propagation of (v, yaw) to (vx, vy).
@@ -377,11 +426,13 @@ Eigen::Matrix2d MotionFilter::velocityCovariance() const
   }
 }
 
-double MotionFilter::yawRate() const { return model_ == MotionModel::CTRV ? x_(4) : 0.0; }
-double MotionFilter::yawRateVariance() const { return model_ == MotionModel::CTRV ? P_(4, 4) : 0.0; }
+double MotionFilter::yawRate() const { return turning() ? x_(4) : 0.0; }
+double MotionFilter::yawRateVariance() const { return turning() ? P_(4, 4) : 0.0; }
 
 Eigen::Vector2d MotionFilter::acceleration() const
 {
+  if (model_ == MotionModel::CTRA)
+    return x_(5) * Eigen::Vector2d(std::cos(x_(3)), std::sin(x_(3)));
   return model_ == MotionModel::ConstantAcceleration ? Eigen::Vector2d(x_.segment<2>(4))
                                                      : Eigen::Vector2d::Zero();
 }

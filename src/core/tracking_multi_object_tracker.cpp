@@ -119,7 +119,7 @@ void MultiObjectTracker::dropStillDuplicates(std::vector<char>& dropped) const
 
 bool MultiObjectTracker::keptOnlyAsMapTentative(const Track& t) const
 {
-  return t.state() == kTrackTentative && cfg_.map_tentative_max_misses > 0 &&
+  return t.state() == kTrackTentative && (cfg_.map_tentative_max_misses > 0 || cfg_.map_moving_tentative_max_misses > 0) &&
          static_cast<int>(t.misses()) >= std::max(cfg_.tentative_max_misses, 1);
 }
 

@@ -179,6 +179,10 @@ void Track::predict(double dt, const TrackerConfig& cfg)
   // acceleration noise until they settle.
   const bool manoeuvre = !isStill(cfg) && ((cfg.maneuver_nis > 0 && nis_ema_ > cfg.maneuver_nis) ||
                                            (cfg.maneuver_cusum > 0 && std::max(cusum_ahead_, cusum_behind_) > cfg.maneuver_cusum));
+  // A track that was missed coasts at its speed: an acceleration held over sweeps without a
+  // detection turns a parked car's small spurious one into a speed that makes it "moving".
+  if (misses_ > 0 && cfg.ctra_coast_constant_speed)
+    filter_.zeroAcceleration();
   filter_.predict(dt, cfg, manoeuvre ? cfg.maneuver_accel_scale : 1.0);
 }
 
@@ -215,6 +219,7 @@ Track::Measurement Track::measureAs(const Detection& det, const Eigen::Vector3d*
     m.R += anchor_var * (u * u.transpose() + n * n.transpose());
     m.yaw_var = cfg.meas_yaw_std * cfg.meas_yaw_std;
     m.use_yaw = false;
+    m.partial = true;
     return m;
   }
   // Box frame: the detection's heading, taken modulo pi nearest the track's, so that length
@@ -270,7 +275,8 @@ Track::Measurement Track::measureAs(const Detection& det, const Eigen::Vector3d*
 
   // (3) partial views are noisier than the anchoring assumes.
   m.R = baseMeasurementNoise(cfg);
-  if (l * w < cfg.partial_view_area_ratio * L1 * W1)
+  m.partial = l * w < cfg.partial_view_area_ratio * L1 * W1;
+  if (m.partial)
     m.R *= cfg.partial_view_noise_scale * cfg.partial_view_noise_scale;
   const double anchor_var = 0.25 * cfg.meas_size_std * cfg.meas_size_std;
   m.R += anchor_var * (sx * sx * u * u.transpose() + sy * sy * n * n.transpose());
@@ -345,7 +351,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
       cusum_behind_ = std::max(0.0, cusum_behind_ - e - cfg.maneuver_cusum_drift);
     }
     filter_.shiftPosition(m.shift);
-    filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var);
+    filter_.update(m.z, m.R, m.use_yaw, m.yaw, m.yaw_var, (m.partial || partial) && cfg.ctra_partial_hold_accel);
     filter_.resolveHeading(cfg);
     if (!partial)
       dims_ = m.dims;
@@ -381,8 +387,7 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
   // are a truck by size, on the drivable area, and still.
   // A parked van: a truck's box of one steady length, still. Two parked cars seen as one box,
   // or a car merged with a tree, change their box's length as the view changes.
-  const bool early = on_map_car_ || (map_van_ && isStill(cfg)) || (on_map_truck_ && cfg.map_confirm_moving_travel > 0 &&
-                                     std::max(max_travel_, near_travel_) >= cfg.map_confirm_moving_travel);
+  const bool early = on_map_car_ || (map_van_ && isStill(cfg)) || movedOnMapAsTruck(cfg);
   const uint32_t needed = static_cast<uint32_t>(
       early && cfg.map_confirm_hits > 0 ? std::min(cfg.map_confirm_hits, cfg.confirm_hits) : cfg.confirm_hits);
   if (state_ == kTrackCoasting || (state_ == kTrackTentative && hits_ >= needed))
@@ -396,11 +401,20 @@ void Track::markMissed()
     state_ = kTrackCoasting;
 }
 
+bool Track::movedOnMapAsTruck(const TrackerConfig& cfg) const
+{
+  return on_map_truck_ && cfg.map_confirm_moving_travel > 0 &&
+         std::max(max_travel_, near_travel_) >= cfg.map_confirm_moving_travel;
+}
+
 bool Track::expired(const TrackerConfig& cfg) const
 {
   int limit = state_ == kTrackTentative ? cfg.tentative_max_misses : cfg.max_misses;
   if (state_ == kTrackTentative && cfg.map_tentative_max_misses > 0 && on_map_car_ && isStill(cfg))
     limit = std::max(limit, cfg.map_tentative_max_misses);
+  if (state_ == kTrackTentative && cfg.map_moving_tentative_max_misses > 0 && on_map_truck_ &&
+      (movedOnMapAsTruck(cfg) || !isStill(cfg)))
+    limit = std::max(limit, cfg.map_moving_tentative_max_misses);
   if (state_ != kTrackTentative && cfg.still_max_misses > 0 && isStill(cfg))
     limit = std::max(limit, cfg.still_max_misses);
   return static_cast<int>(misses_) >= std::max(limit, 1);

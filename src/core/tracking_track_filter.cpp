@@ -17,7 +17,13 @@ using Mat = MotionFilter::Mat;
 /// Index of CTRV state entries that the Static state [x y yaw] shares.
 constexpr int kCtrvOfStatic[3] = {0, 1, 3};
 
-/// CTRV -> Static coordinates; heading modulo pi nearest the Static heading.
+/// The IMM's moving model: CTRV, or CTRA with imm_accel_state.
+MotionModel movingModel(const TrackerConfig& cfg)
+{
+  return cfg.imm_accel_state ? MotionModel::CTRA : MotionModel::CTRV;
+}
+
+/// CTRV (or CTRA) -> Static coordinates; heading modulo pi nearest the Static heading.
 void ctrvToStatic(const MotionFilter& c, double ref_yaw, Vec& x, Mat& P)
 {
   x = Vec::Zero(3);
@@ -40,7 +46,7 @@ void TrackFilter::init(MotionModel model, const Eigen::Vector2d& position,
   if (isImm())
   {
     f_[0].init(MotionModel::Static, position, position_cov, yaw, yaw_var, cfg);
-    f_[1].init(MotionModel::CTRV, position, position_cov, yaw, yaw_var, cfg);
+    f_[1].init(movingModel(cfg), position, position_cov, yaw, yaw_var, cfg);
     mu_ = {cfg.imm_initial_static_prob, 1.0 - cfg.imm_initial_static_prob};
     startAgile(cfg);
   }
@@ -74,7 +80,7 @@ void TrackFilter::setModel(MotionModel model, const TrackerConfig& cfg)
   else if (model == MotionModel::IMM)
   {
     MotionFilter moving = f_[0];
-    moving.convert(MotionModel::CTRV, cfg);
+    moving.convert(movingModel(cfg), cfg);
     f_[0].init(MotionModel::Static, moving.position(), moving.positionCovariance(), moving.yaw(),
                moving.yawVariance(), cfg);
     f_[1] = moving;
@@ -166,6 +172,12 @@ void TrackFilter::predict(double dt, const TrackerConfig& cfg, double accel_scal
   cfg_log_lr_cap_ = cfg.imm_max_log_likelihood_ratio;
   if (isImm())
   {
+    const MotionModel moving = movingModel(cfg);
+    if (f_[1].model() != moving)  // imm_accel_state reconfigured
+    {
+      f_[1].convert(moving, cfg);
+      f_[2].convert(moving, cfg);
+    }
     mix(dt, cfg);
     if (agile_)
       mixMoving(dt, cfg);
@@ -180,19 +192,19 @@ void TrackFilter::predict(double dt, const TrackerConfig& cfg, double accel_scal
 }
 
 void TrackFilter::update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw,
-                         double yaw, double yaw_var)
+                         double yaw, double yaw_var, bool hold_acceleration)
 {
   if (!isImm())
   {
-    f_[0].update(position, R, use_yaw, yaw, yaw_var);
+    f_[0].update(position, R, use_yaw, yaw, yaw_var, hold_acceleration);
     return;
   }
   const double l0 = f_[0].update(position, R, use_yaw, yaw, yaw_var);
-  double l1 = f_[1].update(position, R, use_yaw, yaw, yaw_var);
+  double l1 = f_[1].update(position, R, use_yaw, yaw, yaw_var, hold_acceleration);
   if (agile_)
   {
     // The moving hypothesis' likelihood is the mixture's; within it, Bayes on the two filters.
-    const double l2 = f_[2].update(position, R, use_yaw, yaw, yaw_var);
+    const double l2 = f_[2].update(position, R, use_yaw, yaw, yaw_var, hold_acceleration);
     const double m = std::max(l1, l2);
     const double a1 = nu_[0] * std::exp(l1 - m), a2 = nu_[1] * std::exp(l2 - m);
     const double q1 = std::clamp(a1 / (a1 + a2), 1e-3, 1.0 - 1e-3);
@@ -221,6 +233,17 @@ void TrackFilter::shiftPosition(const Eigen::Vector2d& delta)
     f_[1].shiftPosition(delta);
     f_[2].shiftPosition(delta);
   }
+}
+
+void TrackFilter::zeroAcceleration()
+{
+  if (!isImm())
+  {
+    f_[0].zeroAcceleration();
+    return;
+  }
+  f_[1].zeroAcceleration();
+  f_[2].zeroAcceleration();
 }
 
 bool TrackFilter::resolveHeading(const TrackerConfig& cfg)

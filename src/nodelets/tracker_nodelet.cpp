@@ -57,6 +57,7 @@ private:
     pnh.param("max_misses", cfg.max_misses, cfg.max_misses);
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("map_tentative_max_misses", cfg.map_tentative_max_misses, cfg.map_tentative_max_misses);
+    pnh.param("map_moving_tentative_max_misses", cfg.map_moving_tentative_max_misses, cfg.map_moving_tentative_max_misses);
     pnh.param("still_merged_views", cfg.still_merged_views, cfg.still_merged_views);
     pnh.param("merge_still_duplicates", cfg.merge_still_duplicates, cfg.merge_still_duplicates);
     pnh.param("map_birth_overlap_depth", cfg.map_birth_overlap_depth, cfg.map_birth_overlap_depth);
@@ -107,10 +108,15 @@ private:
     pnh.param("yaw_accel_std", cfg.yaw_accel_std, cfg.yaw_accel_std);
     pnh.param("imm_agile_accel_scale", cfg.imm_agile_accel_scale, cfg.imm_agile_accel_scale);
     pnh.param("imm_agile_switch_time", cfg.imm_agile_switch_time, cfg.imm_agile_switch_time);
-    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || !(cfg.map_alone_max_speed >= 0) || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || cfg.map_tentative_max_misses < 0 || !(cfg.map_van_max_length >= 0) || !(cfg.map_van_length_tolerance >= 0) || !(cfg.car_max_length >= 0) || !(cfg.car_max_width >= 0) || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
+    pnh.param("imm_accel_state", cfg.imm_accel_state, cfg.imm_accel_state);
+    pnh.param("ctra_jerk_std", cfg.ctra_jerk_std, cfg.ctra_jerk_std);
+    pnh.param("ctra_accel_time", cfg.ctra_accel_time, cfg.ctra_accel_time);
+    pnh.param("ctra_coast_constant_speed", cfg.ctra_coast_constant_speed, cfg.ctra_coast_constant_speed);
+    pnh.param("ctra_partial_hold_accel", cfg.ctra_partial_hold_accel, cfg.ctra_partial_hold_accel);
+    if (cfg.confirm_hits < 1 || cfg.map_confirm_hits < 0 || cfg.map_alone_hits < 0 || !(cfg.map_alone_margin >= 0) || cfg.map_alone_min_points < 0 || !(cfg.map_alone_max_speed >= 0) || cfg.max_misses < 0 || cfg.tentative_max_misses < 1 || cfg.map_tentative_max_misses < 0 || cfg.map_moving_tentative_max_misses < 0 || !(cfg.map_van_max_length >= 0) || !(cfg.map_van_length_tolerance >= 0) || !(cfg.car_max_length >= 0) || !(cfg.car_max_width >= 0) || !(cfg.gate_chi2 > 0) || !(cfg.max_gate_distance > 0) ||
         !(cfg.min_gate_distance >= 0) || !(cfg.maneuver_cusum >= 0) || !(cfg.maneuver_cusum_drift >= 0))
     {
-      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin, map_alone_min_points and map_alone_max_speed >= 0, max_misses >= 0, tentative_max_misses >= 1, map_tentative_max_misses, map_van_max_length, map_van_length_tolerance, car_max_length and car_max_width >= 0, gate_chi2 and "
+      NODELET_ERROR("invalid tracker parameters (confirm_hits >= 1, map_confirm_hits, map_alone_hits, map_alone_margin, map_alone_min_points and map_alone_max_speed >= 0, max_misses >= 0, tentative_max_misses >= 1, map_tentative_max_misses, map_moving_tentative_max_misses, map_van_max_length, map_van_length_tolerance, car_max_length and car_max_width >= 0, gate_chi2 and "
                     "max_gate_distance > 0, min_gate_distance, maneuver_cusum and maneuver_cusum_drift >= 0); "
                     "using defaults");
       cfg = TrackerConfig();
@@ -190,6 +196,7 @@ private:
     next.max_misses = c.max_misses;
     next.tentative_max_misses = c.tentative_max_misses;
     next.map_tentative_max_misses = c.map_tentative_max_misses;
+    next.map_moving_tentative_max_misses = c.map_moving_tentative_max_misses;
     next.map_van_max_length = c.map_van_max_length;
     next.map_van_length_tolerance = c.map_van_length_tolerance;
     next.still_merged_views = c.still_merged_views;
@@ -227,6 +234,11 @@ private:
     next.maneuver_accel_scale = c.maneuver_accel_scale;
     next.maneuver_cusum = c.maneuver_cusum;
     next.maneuver_cusum_drift = c.maneuver_cusum_drift;
+    next.imm_accel_state = c.imm_accel_state;
+    next.ctra_jerk_std = c.ctra_jerk_std;
+    next.ctra_accel_time = c.ctra_accel_time;
+    next.ctra_coast_constant_speed = c.ctra_coast_constant_speed;
+    next.ctra_partial_hold_accel = c.ctra_partial_hold_accel;
     next.track_unknown = c.track_unknown;
     next.road_boxes_as_cars = c.road_boxes_as_cars;
     next.drop_people_in_vehicles = c.drop_people_in_vehicles;
@@ -243,6 +255,8 @@ private:
       out = MotionModel::ConstantAcceleration;
     else if (name == "ctrv")
       out = MotionModel::CTRV;
+    else if (name == "ctra")
+      out = MotionModel::CTRA;
     else if (name == "imm")
       out = MotionModel::IMM;
     else

@@ -80,9 +80,9 @@ struct Errors
 };
 
 /// Runs one filter along a motion; errors are taken after a 3 s settling time.
-Errors run(MotionModel model, Motion motion, double pos_std, double yaw_std, unsigned seed)
+Errors run(MotionModel model, Motion motion, double pos_std, double yaw_std, unsigned seed,
+           const TrackerConfig& cfg = TrackerConfig())
 {
-  TrackerConfig cfg;
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   std::bernoulli_distribution flip(0.5);
@@ -129,13 +129,14 @@ Errors run(MotionModel model, Motion motion, double pos_std, double yaw_std, uns
 }
 
 /// Mean of the errors over several noise seeds.
-Errors runSeeds(MotionModel model, Motion motion, double pos_std, double yaw_std)
+Errors runSeeds(MotionModel model, Motion motion, double pos_std, double yaw_std,
+               const TrackerConfig& cfg = TrackerConfig())
 {
   Errors sum;
   const int seeds = 10;
   for (int s = 0; s < seeds; ++s)
   {
-    const Errors e = run(model, motion, pos_std, yaw_std, 100 + s);
+    const Errors e = run(model, motion, pos_std, yaw_std, 100 + s, cfg);
     sum.pos_rmse += e.pos_rmse / seeds;
     sum.speed_rmse += e.speed_rmse / seeds;
     sum.vel_rmse += e.vel_rmse / seeds;
@@ -154,6 +155,7 @@ const char* name(MotionModel m)
     case MotionModel::ConstantAcceleration: return "CA";
     case MotionModel::CTRV: return "CTRV";
     case MotionModel::IMM: return "IMM";
+    case MotionModel::CTRA: return "CTRA";
   }
   return "?";
 }
@@ -211,6 +213,64 @@ TEST(MotionFilter, CtrvNoiselessCircle)
   EXPECT_LT(e.heading_err_max, 0.01);
 }
 
+TEST(MotionFilter, CtraNoiselessAcceleratingAndCircle)
+{
+  // Without the acceleration's decay CTRA holds a steady acceleration exactly; it still turns.
+  TrackerConfig cfg;
+  cfg.ctra_accel_time = 0.0;
+  const Errors a = run(MotionModel::CTRA, Motion::Accelerating, 0, 0, 1, cfg);
+  EXPECT_LT(a.pos_rmse, 0.01);
+  EXPECT_LT(a.speed_rmse, 0.02);
+  EXPECT_LT(a.heading_err_max, 0.01);
+  const Errors c = run(MotionModel::CTRA, Motion::Circle, 0, 0, 1, cfg);
+  EXPECT_LT(c.speed_rmse, 0.02);
+  EXPECT_LT(c.yaw_rate_rmse, 0.005);
+  // CTRV lags the same acceleration.
+  EXPECT_GT(run(MotionModel::CTRV, Motion::Accelerating, 0, 0, 1, cfg).speed_rmse, 5 * a.speed_rmse);
+}
+
+TEST(MotionFilter, CtraZeroAccelerationKeepsTheSpeed)
+{
+  TrackerConfig cfg;
+  cfg.ctra_accel_time = 0.0;
+  MotionFilter f;
+  const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * 0.01;
+  f.init(MotionModel::CTRA, {0, 0}, R, 0.0, 0.01, cfg);
+  for (int k = 1; k <= 40; ++k)
+  {
+    const double t = 0.1 * k;
+    f.predict(0.1, cfg);
+    f.update({5 * t + t * t, 0.0}, R, true, 0.0, 0.01);
+  }
+  EXPECT_NEAR(f.acceleration().x(), 2.0, 0.1);
+  const double v = f.velocity().x();
+  f.zeroAcceleration();
+  EXPECT_EQ(f.acceleration().norm(), 0.0);
+  EXPECT_EQ(f.velocity().x(), v);
+  f.predict(0.5, cfg);
+  EXPECT_NEAR(f.velocity().x(), v, 1e-9);
+  MotionFilter ctrv;  // nothing to zero
+  ctrv.init(MotionModel::CTRV, {0, 0}, R, 0.0, 0.01, cfg);
+  ctrv.zeroAcceleration();
+  EXPECT_EQ(ctrv.state().size(), 5);
+}
+
+TEST(MotionFilter, ImmWithAccelerationStateOnNoisyMotion)
+{
+  // imm_accel_state (the IMM's moving hypothesis CTRA, default jerk and decay): an
+  // accelerating car's speed with less error than the CTRV IMM's, a still one still.
+  TrackerConfig ctra, ctrv;
+  ctra.imm_accel_state = true;
+  ctrv.imm_accel_state = false;
+  const Errors base = runSeeds(MotionModel::IMM, Motion::Accelerating, 0.15, 0.1, ctrv);
+  const Errors acc = runSeeds(MotionModel::IMM, Motion::Accelerating, 0.15, 0.1, ctra);
+  std::printf("accelerating 1.5 m/s^2: IMM speed RMSE %.3f, with CTRA %.3f m/s\n", base.speed_rmse,
+              acc.speed_rmse);
+  EXPECT_LT(acc.speed_rmse, base.speed_rmse);
+  EXPECT_LT(runSeeds(MotionModel::IMM, Motion::Still, 0.15, 0.1, ctra).speed_rmse, 0.2);
+  EXPECT_LT(runSeeds(MotionModel::IMM, Motion::Straight, 0.15, 0.1, ctra).speed_rmse, 0.3);
+}
+
 TEST(MotionFilter, NoisyConvergenceOfEachModelOnItsMotion)
 {
   // 0.15 m centre noise and 0.1 rad heading noise (with random pi flips), 10 seeds.
@@ -238,7 +298,7 @@ TEST(MotionFilter, ModelComparisonTable)
   std::printf("%-7s %-9s %9s %9s %9s %11s %9s\n", "model", "motion", "pos_rmse", "spd_rmse",
               "vel_rmse", "yawrt_rmse", "hdg_max");
   for (MotionModel m : {MotionModel::Static, MotionModel::ConstantVelocity,
-                        MotionModel::ConstantAcceleration, MotionModel::CTRV, MotionModel::IMM})
+                        MotionModel::ConstantAcceleration, MotionModel::CTRV, MotionModel::CTRA, MotionModel::IMM})
     for (Motion mo : {Motion::Still, Motion::Straight, Motion::Accelerating, Motion::Circle})
     {
       const Errors e = runSeeds(m, mo, 0.15, 0.1);

@@ -519,6 +519,52 @@ TEST(TrackerScenario, AnApproachingBusWhoseBoxGrowsIsConfirmedSooner)
   EXPECT_EQ(hitsToConfirm(false), 6);
 }
 
+TEST(TrackerScenario, AMovingBusOnTheMapSurvivesAMissBeforeItIsConfirmed)
+{
+  // A bus 50 m out drives at 6 m/s towards the sensor: a bus box in sweeps 0 and 1, none in
+  // sweep 2 (its side alone, a line of no class), a bus box again from sweep 3. Its tentative
+  // track, already moving, lives through the miss (map_moving_tentative_max_misses 2) and is
+  // confirmed at its 3rd hit (sweep 3, 1.8 m from its birth) under its first id; with the rule
+  // off it dies at the miss and a new track is confirmed two sweeps later. Two parked cars seen
+  // as one still 9 m "truck" get no such extra life.
+  struct Result
+  {
+    int first_confirmed_sweep = -1;
+    uint32_t id = 0;
+  };
+  auto run = [](int max_misses, double speed) {
+    TrackerConfig cfg;
+    cfg.map_moving_tentative_max_misses = max_misses;
+    MultiObjectTracker trk(cfg);
+    const Eigen::Vector3d sensor(0, 0, 1.73);
+    Result r;
+    for (int k = 0; k < 12; ++k)
+    {
+      std::vector<Detection> dets;
+      if (k != 2)
+      {
+        Detection d = car(56.0 - speed * k * kDt, 1.75, 0, speed > 0 ? 12.0 : 9.0, 2.5);
+        d.dimensions.z() = 3.2;
+        d.label = speed > 0 ? kClassBus : kClassTruck;
+        d.on_drivable_area = true;
+        dets.push_back(d);
+      }
+      const auto out = trk.update(k * kDt, dets, sensor);
+      if (!out.empty() && r.first_confirmed_sweep < 0)
+        r = Result{ k, out[0].id };
+    }
+    return r;
+  };
+  const Result on = run(2, 6.0), off = run(0, 6.0), still = run(2, 0.0);
+  EXPECT_EQ(on.first_confirmed_sweep, 3);
+  EXPECT_EQ(on.id, 1u);
+  EXPECT_EQ(off.first_confirmed_sweep, 5);
+  EXPECT_EQ(off.id, 2u);
+  EXPECT_EQ(still.first_confirmed_sweep, 8);
+  EXPECT_EQ(still.id, 2u);
+  EXPECT_EQ(TrackerConfig().map_moving_tentative_max_misses, 2);  // the default
+}
+
 // A parked car whose box centre wanders 0.15 m back and forth along its axis (its views change):
 // the filter reports up to a few tenths of a m/s. With stationary_max_travel 2 m the still track,
 // never 2 m from where it was born, reports zero velocity; a car driving at 5 m/s still
@@ -1365,10 +1411,12 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
   {
     double worst = 0, rms = 0, last = 1e9;
   };
-  auto run = [](double maneuver_nis, double maneuver_cusum) {
+  // The manoeuvre adaptation of the CTRV filter (imm_accel_state off); the CTRA one at the end.
+  auto run = [](double maneuver_nis, double maneuver_cusum, bool accel_state = false) {
     TrackerConfig cfg;
     cfg.maneuver_nis = maneuver_nis;
     cfg.maneuver_cusum = maneuver_cusum;
+    cfg.imm_accel_state = accel_state;
     MultiObjectTracker trk(cfg);
     const Eigen::Vector3d sensor(0, 0, 1.7);
     double x = 10, v = 13, sum2 = 0;
@@ -1402,6 +1450,11 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
   // The CUSUM of the along-heading innovation sees the braking sooner than the NIS.
   EXPECT_LT(both.rms, 0.9 * nis.rms);
   EXPECT_LT(both.worst, nis.worst);
+  // The default, CTRA with both: less lag again.
+  const Lag ctra = run(3.0, 4.0, true);
+  std::printf("braking 4 m/s^2 with CTRA (imm_accel_state), NIS + CUSUM: %.2f / %.2f\n", ctra.rms, ctra.worst);
+  EXPECT_LT(ctra.rms, both.rms);
+  EXPECT_LT(ctra.worst, both.worst);
 }
 
 // The CUSUM must not take detection noise for a manoeuvre: a steady car at 13 m/s with 0.1 m
@@ -1443,8 +1496,10 @@ TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
   // The CUSUM manoeuvre detection alone follows this braking soon enough to keep the id, and so
   // does moving_boxes_ungated (the detection stays inside the lagging track's box); both are off
   // here so that the gate's effect shows (the defaults, all on, keep one id too).
-  auto ids = [](double min_gate, double maneuver_cusum = 0.0, bool boxes_ungated = false) {
+  // The CTRV filter (imm_accel_state off) unless @p accel_state.
+  auto ids = [](double min_gate, double maneuver_cusum = 0.0, bool boxes_ungated = false, bool accel_state = false) {
     TrackerConfig cfg;
+    cfg.imm_accel_state = accel_state;
     cfg.min_gate_distance = min_gate;
     cfg.maneuver_cusum = maneuver_cusum;
     cfg.moving_boxes_ungated = boxes_ungated;
@@ -1468,7 +1523,10 @@ TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
   EXPECT_EQ(ids(1.0), 1u);
   EXPECT_EQ(ids(0.0, 0.0, true), 1u);
   const TrackerConfig defaults;
-  EXPECT_EQ(ids(defaults.min_gate_distance, defaults.maneuver_cusum, defaults.moving_boxes_ungated), 1u);
+  EXPECT_EQ(ids(defaults.min_gate_distance, defaults.maneuver_cusum, defaults.moving_boxes_ungated,
+                defaults.imm_accel_state), 1u);
+  EXPECT_TRUE(defaults.imm_accel_state);
+  EXPECT_EQ(ids(0.0, 0.0, false, true), 1u);  // CTRA alone follows the braking within the gate
 
   // A still track keeps the chi-square gate: a parked car's track does not take a detection
   // 0.9 m beside it, whatever min_gate_distance.
@@ -1495,6 +1553,7 @@ TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
   const Eigen::Vector3d sensor(0, 0, 1.7);
   auto braking = [&](double agile_scale) {
     TrackerConfig cfg;
+    cfg.imm_accel_state = false;  // a pair of CTRV filters
     cfg.maneuver_nis = 0.0;
     cfg.maneuver_cusum = 0.0;
     cfg.imm_agile_accel_scale = agile_scale;
@@ -1518,6 +1577,7 @@ TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
   };
   auto steady = [&](double agile_scale, double speed) {
     TrackerConfig cfg;
+    cfg.imm_accel_state = false;
     cfg.maneuver_nis = 0.0;
     cfg.maneuver_cusum = 0.0;
     cfg.imm_agile_accel_scale = agile_scale;
@@ -1723,4 +1783,114 @@ TEST(TrackClass, UnknownDetectionsAreNotTrackedByDefault)
     ASSERT_EQ(out.size(), track_unknown ? 2u : 1u) << "track_unknown " << track_unknown;
     EXPECT_EQ(out[0].label, kClassCar);
   }
+}
+
+namespace
+{
+/// Speed error RMS (m/s) after sweep 20 of a car that drives at 6 m/s and from 3 s on
+/// accelerates at 1.5 m/s^2 to 13 m/s, with the default tracker (manoeuvre detection on) and
+/// imm_accel_state as given.
+struct SpeedError
+{
+  double rms = 1e9, worst = 1e9;
+};
+
+SpeedError acceleratingSpeedError(bool accel_state)
+{
+  TrackerConfig cfg;
+  cfg.imm_accel_state = accel_state;
+  MultiObjectTracker trk(cfg);
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  double x = 10, v = 6, sum2 = 0, worst = 0;
+  int n = 0;
+  for (int k = 0; k < 100; ++k)
+  {
+    const double t = k * kDt;
+    const auto out = trk.update(t, { car(x, 3.5, 0) }, sensor);
+    if (k > 20 && out.size() == 1)
+    {
+      const double e = out[0].velocity.x() - v;
+      sum2 += e * e;
+      worst = std::max(worst, std::abs(e));
+      ++n;
+    }
+    const double a = (t >= 3.0 && v < 13.0) ? 1.5 : 0.0;
+    x += v * kDt + 0.5 * a * kDt * kDt;
+    v = std::min(13.0, v + a * kDt);
+  }
+  return n ? SpeedError{ std::sqrt(sum2 / n), worst } : SpeedError{};
+}
+
+/// Speed error RMS of a car at @p speed with 0.1 m detection noise, after sweep 30.
+double steadySpeedRms(bool accel_state, double speed)
+{
+  TrackerConfig cfg;
+  cfg.imm_accel_state = accel_state;
+  MultiObjectTracker trk(cfg);
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  double sum2 = 0;
+  int n = 0;
+  for (int k = 0; k < 100; ++k)
+  {
+    const auto out = trk.update(k * kDt, { car(10 + speed * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
+    if (k > 30 && out.size() == 1)
+    {
+      sum2 += std::pow(out[0].velocity.norm() - speed, 2);
+      ++n;
+    }
+  }
+  return n ? std::sqrt(sum2 / n) : 1e9;
+}
+}  // namespace
+
+TEST(TrackerScenario, ImmWithAccelerationStateFollowsAnAcceleratingCarAndKeepsSteadyCarsSteady)
+{
+  // The CTRV filter lags a steady acceleration until its manoeuvre detection fires, again and
+  // again (a saw tooth); CTRA's acceleration state, decaying with ctra_accel_time, lags less.
+  const SpeedError ctrv = acceleratingSpeedError(false), ctra = acceleratingSpeedError(true);
+  std::printf("accelerating 1.5 m/s^2, speed error RMS / worst: %.2f / %.2f m/s with CTRV, %.2f / %.2f with CTRA "
+              "(imm_accel_state)\n", ctrv.rms, ctrv.worst, ctra.rms, ctra.worst);
+  EXPECT_LT(ctra.rms, ctrv.rms);
+  EXPECT_LT(ctra.worst, 0.85 * ctrv.worst);
+  const double steady_ctrv = steadySpeedRms(false, 13.0), steady_ctra = steadySpeedRms(true, 13.0);
+  std::printf("13 m/s with 0.1 m noise, speed error RMS: %.3f / %.3f m/s\n", steady_ctrv, steady_ctra);
+  EXPECT_LT(steady_ctra, 0.3);
+  EXPECT_LT(steadySpeedRms(true, 0.0), 0.2);  // parked
+}
+
+TEST(TrackerScenario, AMissedAcceleratingCarCoastsAtItsSpeed)
+{
+  // A car accelerating at 2 m/s^2 (CTRA) is missed for three sweeps: with
+  // ctra_coast_constant_speed its coasting speed stays what it was at the last detection; without,
+  // the acceleration goes on raising it.
+  auto speedGain = [](bool coast) {
+    TrackerConfig cfg;
+    cfg.imm_accel_state = true;
+    cfg.ctra_coast_constant_speed = coast;
+    MultiObjectTracker trk(cfg);
+    const Eigen::Vector3d sensor(0, 0, 1.7);
+    double before = 0, after = 0;
+    for (int k = 0; k < 44; ++k)
+    {
+      const double t = k * kDt;
+      std::vector<Detection> dets;
+      if (k < 40)
+        dets.push_back(car(10 + 5 * t + t * t, 3.5, 0));
+      const auto out = trk.update(t, dets, sensor);
+      if (k < 30)
+        continue;
+      EXPECT_EQ(out.size(), 1u);
+      if (out.empty())
+        return 1e9;
+      (k == 39 ? before : after) = out[0].velocity.norm();
+    }
+    return after - before;
+  };
+  const double on = speedGain(true), off = speedGain(false);
+  std::printf("3 missed sweeps at 2 m/s^2: coasting speed gain %.3f m/s with the rule, %.3f without\n", on, off);
+  EXPECT_LT(std::abs(on), 0.1);
+  EXPECT_GT(off, 0.15);
+  EXPECT_LT(std::abs(on), 0.5 * off);
 }

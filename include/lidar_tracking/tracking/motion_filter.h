@@ -20,6 +20,7 @@ namespace lidar_tracking
  *  - ConstantVelocity:     [x y vx vy yaw]
  *  - ConstantAcceleration: [x y vx vy ax ay yaw]
  *  - CTRV:                 [x y v yaw yaw_rate]   (v signed along yaw)
+ *  - CTRA:                 [x y v yaw yaw_rate a] (a: dv/dt, along yaw like v)
  *
  * The measurement is always linear (x, y and optionally yaw), only the CTRV prediction is
  * non-linear (EKF with the analytic Jacobian, with the straight-line limit for |yaw_rate|
@@ -51,16 +52,22 @@ public:
   /**
    * @brief Measurement update with a position and, when use_yaw, a heading that is only known
    *        modulo pi (the candidate nearest the current heading is used).
+   *        With @p hold_acceleration a CTRA filter's acceleration takes no gain (a partial
+   *        view's centre is biased: its steps are no sign of braking).
    * @return log-likelihood of the position innovation (for model probabilities of an IMM)
    */
   double update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw,
-              double yaw, double yaw_var);
+              double yaw, double yaw_var, bool hold_acceleration = false);
 
   /// @brief Overwrites state and covariance (IMM mixing); sizes must match the model.
   void setState(const Vec& x, const Mat& P);
 
   /// @brief Moves the position without touching velocity or covariance (re-anchoring).
   void shiftPosition(const Eigen::Vector2d& delta);
+
+  /// @brief CTRA: the acceleration to zero, its variance kept and its correlations dropped
+  ///        (a missed sweep; other models: nothing).
+  void zeroAcceleration();
 
   /**
    * @brief Turns the heading by pi when the object clearly moves against it (speed above
@@ -82,10 +89,13 @@ public:
   double yawVariance() const { return P_(yaw_index_, yaw_index_); }
   Eigen::Vector2d velocity() const;
   Eigen::Matrix2d velocityCovariance() const;
-  bool hasYawRate() const { return model_ == MotionModel::CTRV; }
+  bool hasYawRate() const { return turning(); }
   double yawRate() const;
   double yawRateVariance() const;
-  bool hasAcceleration() const { return model_ == MotionModel::ConstantAcceleration; }
+  bool hasAcceleration() const
+  {
+    return model_ == MotionModel::ConstantAcceleration || model_ == MotionModel::CTRA;
+  }
   Eigen::Vector2d acceleration() const;
 
   /// @brief Wraps an angle to (-pi, pi].
@@ -94,6 +104,8 @@ public:
   static double nearestModuloPi(double measured, double reference);
 
 private:
+  /// CTRV or CTRA: the speed along the heading, a yaw rate, the EKF prediction.
+  bool turning() const { return model_ == MotionModel::CTRV || model_ == MotionModel::CTRA; }
   void predictCtrv(double dt, const TrackerConfig& cfg, double accel_scale);
   void symmetrize();
 

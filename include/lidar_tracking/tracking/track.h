@@ -53,6 +53,8 @@ public:
 
   /// @brief True when the track has been missed too often for its state.
   bool expired(const TrackerConfig& cfg) const;
+  /// Every detection a truck or bus on the drivable area, and moved by map_confirm_moving_travel.
+  bool movedOnMapAsTruck(const TrackerConfig& cfg) const;
 
   /// Whether @p det may update this track although their classes differ: see
   /// TrackerConfig::vehicle_partial_views.
@@ -115,6 +117,7 @@ private:
     double yaw, yaw_var;    ///< heading, modulo pi nearest the track's
     bool use_yaw;           ///< heading observable and not an outlier
     Eigen::Vector3d dims;   ///< smoothed size after this detection
+    bool partial = false;   ///< a view of part of the object (its centre noise inflated)
   };
   Measurement measure(const Detection& det, const Eigen::Vector3d* sensor,
                       const TrackerConfig& cfg) const;

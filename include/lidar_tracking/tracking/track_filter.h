@@ -43,8 +43,10 @@ public:
   void predict(double dt, const TrackerConfig& cfg, double accel_scale = 1.0);
   Eigen::Matrix2d innovationCovariance(const Eigen::Matrix2d& R) const;
   void update(const Eigen::Vector2d& position, const Eigen::Matrix2d& R, bool use_yaw, double yaw,
-              double yaw_var);
+              double yaw_var, bool hold_acceleration = false);
   void shiftPosition(const Eigen::Vector2d& delta);
+  /// @brief MotionFilter::zeroAcceleration() of every moving filter.
+  void zeroAcceleration();
   bool resolveHeading(const TrackerConfig& cfg);
 
   MotionModel model() const { return model_; }

@@ -93,7 +93,8 @@ enum class MotionModel
   ConstantVelocity,      ///< linear KF, [x y vx vy yaw]
   ConstantAcceleration,  ///< linear KF, [x y vx vy ax ay yaw]
   CTRV,                  ///< EKF, [x y v yaw yaw_rate]: constant turn rate and velocity
-  IMM                    ///< interacting multiple model of Static and CTRV (TrackFilter)
+  IMM,                   ///< interacting multiple model of Static and CTRV (TrackFilter)
+  CTRA                   ///< EKF, [x y v yaw yaw_rate a]: CTRV with a longitudinal acceleration
 };
 
 /**
@@ -147,6 +148,11 @@ struct TrackerConfig
   /// track's box holds its centre or its box a confirmed track's (0 = tentative_max_misses): a
   /// far parked car seen as a car in scattered sweeps, a face or a sliver between them.
   int map_tentative_max_misses = 3;
+  /// A tentative track of trucks or buses on the drivable area that moves (faster than
+  /// still_speed, or moved by map_confirm_moving_travel) is deleted only at this many
+  /// consecutive misses (0 = tentative_max_misses): a bus coming into view 50 m out is a bus box
+  /// in most sweeps, but in some its side alone (a line of no class).
+  int map_moving_tentative_max_misses = 2;
   /// A still track whose every detection was a truck (not a bus) centred on the drivable area,
   /// at most this long (m) and within map_van_length_tolerance of its first box's length, is
   /// confirmed at map_confirm_hits (a parked van; 0 = off: such a track waits for confirm_hits).
@@ -321,6 +327,18 @@ struct TrackerConfig
   /// filter within a few sweeps, a steady one stays on the smooth filter. <= 1 = off (one CTRV).
   double imm_agile_accel_scale = 0.0;
   double imm_agile_switch_time = 2.0;
+  /// The IMM's moving hypothesis is CTRA instead of CTRV: its speed follows a braking or
+  /// accelerating car without the lag a constant-velocity model has under steady acceleration.
+  bool imm_accel_state = true;
+  /// CTRA: white jerk (m/s^3) driving the acceleration, and the acceleration's decay time (s;
+  /// 0 = none): a car brakes or accelerates for a few seconds, then drives on steadily.
+  double ctra_jerk_std = 2.0;
+  double ctra_accel_time = 1.0;
+  /// CTRA: a track missed in the last sweep is predicted with its acceleration set to zero.
+  bool ctra_coast_constant_speed = true;
+  /// CTRA: a partial view (a face, a slice, a box smaller than partial_view_area_ratio of the
+  /// track's) updates position, speed and heading but not the acceleration.
+  bool ctra_partial_hold_accel = true;
 
   // --- initial uncertainty of a new track -------------------------------------------------
   double init_speed_std = 8.0;     ///< (m/s) per axis; covers urban speeds within ~2 sigma

@@ -140,6 +140,9 @@ bool faceToBoxAlongRay(ClassifiedBox& b, uint8_t label, float min_length)
 
 /// A car seen end-on (ClassifierConfig::end_face_as_car): turns the box into a car along the
 /// viewing ray. True when it did.
+/// An end face (endFaceToCar) is at least this wide (m): a car's rear or front.
+constexpr float kEndFaceMinWidth = 1.4f;
+
 bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
 {
   if (!cfg.end_face_as_car || isVehicleClass(b.label))
@@ -149,7 +152,7 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   const bool far = cfg.end_face_far_range > 0.0f && b.box.center.head<2>().norm() >= cfg.end_face_far_range;
   const float min_points_height = far ? cfg.end_face_far_min_points_height : cfg.car.min_height;
   const float min_base = far ? cfg.end_face_far_min_base_fraction : cfg.vehicle_min_base_fraction;
-  if (d.x() < 1.4f || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
+  if (d.x() < kEndFaceMinWidth || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
       b.box.pointsHeight() < min_points_height || d.z() > cfg.end_face_max_height || b.box.base_fraction < min_base)
     return false;
   return faceToBoxAlongRay(b, kClassCar, cfg.end_face_length);
@@ -412,22 +415,44 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
   lidar_tracking::cluster(sub, fixed, sub_clusters);
   if (sub_clusters.size() < 2)
     return parts;
-  part_boxes.clear();
+  // A part whose points' bounding rectangle has a diagonal shorter than the shortest vehicle
+  // box (a car, a truck's face, an end face, a grazing side) cannot be one: the fitted box's
+  // sides are extents of the same points along other axes, never longer than that diagonal.
+  // Such parts' boxes are fitted only once a split is kept (most tries keep none).
+  const float shortest = std::min({ kEndFaceMinWidth, cfg.car.min_length, cfg.truck.min_width, cfg.grazing_side_min_length });
+  part_boxes.assign(sub_clusters.size(), ClassifiedBox());
+  std::vector<char> fitted(sub_clusters.size(), 0);
   bool vehicle = false;
-  for (auto& sc : sub_clusters)
+  for (std::size_t p = 0; p < sub_clusters.size(); ++p)
   {
+    const auto& sc = sub_clusters[p];
     std::vector<int> part(sc.size());
+    float x0 = std::numeric_limits<float>::max(), y0 = x0, x1 = -x0, y1 = -x0;
     for (std::size_t k = 0; k < sc.size(); ++k)
+    {
       part[k] = cluster[static_cast<std::size_t>(sc[k])];
-    ClassifiedBox pb = classified(fitBox(cloud, part, angle_step_deg));
-    ClassifiedBox view = pb;
-    vehicle = vehicle || isVehicleClass(pb.label) || endFaceToCar(view, cfg) || grazingSideToCar(view, cfg) ||
-              endFaceToTruck(view, cloud, part, cfg);
-    part_boxes.push_back(std::move(pb));
+      const auto& q = cloud.points[part[k]];
+      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+    }
+    if (!vehicle && (x1 - x0) * (x1 - x0) + (y1 - y0) * (y1 - y0) >= shortest * shortest)
+    {
+      ClassifiedBox pb = classified(fitBox(cloud, part, angle_step_deg));
+      ClassifiedBox view = pb;
+      vehicle = isVehicleClass(pb.label) || endFaceToCar(view, cfg) || grazingSideToCar(view, cfg) ||
+                endFaceToTruck(view, cloud, part, cfg);
+      part_boxes[p] = std::move(pb);
+      fitted[p] = 1;
+    }
     parts.push_back(std::move(part));
   }
   if (!vehicle)
+  {
     parts.clear();
+    return parts;
+  }
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    if (!fitted[p])
+      part_boxes[p] = classified(fitBox(cloud, parts[p], angle_step_deg));
   return parts;
 }
 

@@ -63,7 +63,7 @@ const char* kUsage =
     "  --tracker-objects N   objects per sweep in the tracker micro-benchmark (default 100)\n"
     "  --retain-freed-memory 0|1  keep freed heap memory in the process, as the nodelets do by\n"
     "                        default (retain_freed_memory; default 1)\n"
-    "  --split-merged-vehicles 0|1  the clustering nodelet's split_merged_vehicles (default 0, as there)\n"
+    "  --split-merged-vehicles 0|1  the clustering nodelet's split_merged_vehicles (default 1, as there)\n"
     "\n"
     "Exit codes: 0 ok, 2 bad arguments or unreadable data.\n";
 
@@ -78,7 +78,7 @@ struct Options
   std::string cluster_method = "euclidean_grid";
   int repeat = 3, pcl_every = 10, export_count = 3, max_sweeps = -1, scaling_sweeps = 3, tracker_objects = 100;
   int retain_freed_memory = 1;
-  int split_merged_vehicles = 0;
+  int split_merged_vehicles = 1;
   std::vector<std::size_t> scaling_sizes{ 10000, 20000, 50000, 100000, 200000, 500000, 1000000 };
   std::size_t pcl_scaling_max = 200000;
 };

@@ -928,6 +928,12 @@ TEST(DetectObjects, ACarBesideAHedgeFarOutIsSplitFromIt)
   EXPECT_NEAR(car_box->box.center.x(), 36.1f, 0.1f);
   EXPECT_NEAR(car_box->box.center.y(), 1.9f, 0.1f);
   EXPECT_NEAR(car_box->box.dimensions.x(), 4.2f, 0.1f);
+  // The hedge, the part after the car's, gets its box once the car has made the split a keeper.
+  const auto hedge_box = std::find_if(split.begin(), split.end(), [](const ClassifiedBox& b) { return b.label != kClassCar; });
+  ASSERT_NE(hedge_box, split.end());
+  EXPECT_NEAR(hedge_box->box.dimensions.x(), 14.0f, 0.1f);
+  EXPECT_NEAR(hedge_box->box.center.y(), 0.35f, 0.05f);
+  EXPECT_GT(hedge_box->box.num_points, 0u);
   const auto merged = detect(scene, false, 1);
   ASSERT_EQ(merged.size(), 1u);
   EXPECT_EQ(merged[0].label, kClassUnknown);

@@ -163,7 +163,7 @@ struct ClassifierConfig
   /// when one part is a car, truck or bus by its own box. The clustering nodelet copies its own
   /// ClusterConfig into split_clustering. Off by default: on KITTI it changes no vehicle
   /// figure but HOTA (+0.003) and costs about 0.8 ms a sweep (README).
-  bool split_merged_vehicles = false;
+  bool split_merged_vehicles = true;
   int split_min_points = 40, split_max_points = 3000;
   ClusterConfig split_clustering;
   /// A pedestrian box whose highest points lie within this angle (deg) of the sweep's highest

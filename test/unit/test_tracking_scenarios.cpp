@@ -1548,6 +1548,30 @@ TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
 // The IMM's optional agile CTRV filter (imm_agile_accel_scale): with the manoeuvre adaptation
 // off, a car braking at 4 m/s^2 is followed with less lag, a car at a steady speed reads as
 // steadily as without it, and a parked car still reads as parked.
+namespace
+{
+/// Speed error RMS of a car at @p speed with 0.1 m detection noise, after sweep 30.
+double steadySpeedRms(const TrackerConfig& cfg, double speed)
+{
+  MultiObjectTracker trk(cfg);
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  double sum2 = 0;
+  int n = 0;
+  for (int k = 0; k < 100; ++k)
+  {
+    const auto out = trk.update(k * kDt, { car(10 + speed * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
+    if (k > 30 && out.size() == 1)
+    {
+      sum2 += std::pow(out[0].velocity.norm() - speed, 2);
+      ++n;
+    }
+  }
+  return n ? std::sqrt(sum2 / n) : 1e9;
+}
+}  // namespace
+
 TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
 {
   const Eigen::Vector3d sensor(0, 0, 1.7);
@@ -1581,21 +1605,7 @@ TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
     cfg.maneuver_nis = 0.0;
     cfg.maneuver_cusum = 0.0;
     cfg.imm_agile_accel_scale = agile_scale;
-    MultiObjectTracker trk(cfg);
-    std::mt19937 rng(7);
-    std::normal_distribution<double> noise(0.0, 0.1);
-    double sum2 = 0;
-    int n = 0;
-    for (int k = 0; k < 100; ++k)
-    {
-      const auto out = trk.update(k * kDt, { car(10 + speed * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
-      if (k > 30 && out.size() == 1)
-      {
-        sum2 += std::pow(out[0].velocity.norm() - speed, 2);
-        ++n;
-      }
-    }
-    return n ? std::sqrt(sum2 / n) : 1e9;
+    return steadySpeedRms(cfg, speed);
   };
   const double plain = braking(0.0), agile = braking(4.0);
   std::printf("braking 4 m/s^2, speed error RMS: %.2f m/s one CTRV, %.2f with the agile one\n", plain, agile);
@@ -1821,27 +1831,12 @@ SpeedError acceleratingSpeedError(bool accel_state)
   return n ? SpeedError{ std::sqrt(sum2 / n), worst } : SpeedError{};
 }
 
-/// Speed error RMS of a car at @p speed with 0.1 m detection noise, after sweep 30.
+/// steadySpeedRms() with the default tracker but for imm_accel_state.
 double steadySpeedRms(bool accel_state, double speed)
 {
   TrackerConfig cfg;
   cfg.imm_accel_state = accel_state;
-  MultiObjectTracker trk(cfg);
-  const Eigen::Vector3d sensor(0, 0, 1.7);
-  std::mt19937 rng(7);
-  std::normal_distribution<double> noise(0.0, 0.1);
-  double sum2 = 0;
-  int n = 0;
-  for (int k = 0; k < 100; ++k)
-  {
-    const auto out = trk.update(k * kDt, { car(10 + speed * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
-    if (k > 30 && out.size() == 1)
-    {
-      sum2 += std::pow(out[0].velocity.norm() - speed, 2);
-      ++n;
-    }
-  }
-  return n ? std::sqrt(sum2 / n) : 1e9;
+  return steadySpeedRms(cfg, speed);
 }
 }  // namespace
 

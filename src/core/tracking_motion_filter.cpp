@@ -334,6 +334,14 @@ void MotionFilter::setState(const Vec& x, const Mat& P)
 
 void MotionFilter::shiftPosition(const Eigen::Vector2d& delta) { x_.head<2>() += delta; }
 
+void MotionFilter::limitYawRate(double max_curvature)
+{
+  if (!turning() || !(max_curvature > 0))
+    return;
+  const double limit = max_curvature * std::abs(x_(2));
+  x_(4) = std::clamp(x_(4), -limit, limit);
+}
+
 void MotionFilter::zeroAcceleration()
 {
   if (model_ != MotionModel::CTRA)

@@ -70,7 +70,13 @@ bool Track::agreesWithMisfits(const Detection& det, const TrackerConfig& cfg) co
 
 bool Track::isMisfitView(const Detection& det, const TrackerConfig& cfg) const
 {
-  return headingMisfit(det, cfg) && !(misfit_run_ >= 2 && agreesWithMisfits(det, cfg));
+  return headingMisfit(det, cfg) && !(misfit_run_ >= 2 && agreesWithMisfits(det, cfg) && !smallMisfit(det, cfg));
+}
+
+bool Track::smallMisfit(const Detection& det, const TrackerConfig& cfg) const
+{
+  return cfg.small_views_keep_heading &&
+         det.dimensions.x() * det.dimensions.y() < cfg.partial_view_area_ratio * dims_.x() * dims_.y();
 }
 
 bool Track::isStill(const TrackerConfig& cfg) const
@@ -183,6 +189,9 @@ void Track::predict(double dt, const TrackerConfig& cfg)
   // detection turns a parked car's small spurious one into a speed that makes it "moving".
   if (misses_ > 0 && cfg.ctra_coast_constant_speed)
     filter_.zeroAcceleration();
+  // A vehicle turns only as it moves: a still one's yaw rate, unobservable, spun its heading.
+  if (labelGroup(label()) == 1)
+    filter_.limitYawRate(cfg.vehicle_max_curvature);
   filter_.predict(dt, cfg, manoeuvre ? cfg.maneuver_accel_scale : 1.0);
 }
 
@@ -365,7 +374,11 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
       votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
   }
 
-  if (heading_misfit)
+  if (heading_misfit && smallMisfit(det, cfg))
+  {
+    // A part of the vehicle, fitted across it, says nothing of its heading: the run is left as is.
+  }
+  else if (heading_misfit)
   {
     misfit_run_ = agreesWithMisfits(det, cfg) ? misfit_run_ + 1 : 1;
     misfit_yaw_ = det.yaw;

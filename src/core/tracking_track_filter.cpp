@@ -235,6 +235,17 @@ void TrackFilter::shiftPosition(const Eigen::Vector2d& delta)
   }
 }
 
+void TrackFilter::limitYawRate(double max_curvature)
+{
+  if (!isImm())
+  {
+    f_[0].limitYawRate(max_curvature);
+    return;
+  }
+  f_[1].limitYawRate(max_curvature);
+  f_[2].limitYawRate(max_curvature);
+}
+
 void TrackFilter::zeroAcceleration()
 {
   if (!isImm())

@@ -58,6 +58,8 @@ private:
     pnh.param("tentative_max_misses", cfg.tentative_max_misses, cfg.tentative_max_misses);
     pnh.param("map_tentative_max_misses", cfg.map_tentative_max_misses, cfg.map_tentative_max_misses);
     pnh.param("map_moving_tentative_max_misses", cfg.map_moving_tentative_max_misses, cfg.map_moving_tentative_max_misses);
+    pnh.param("small_views_keep_heading", cfg.small_views_keep_heading, cfg.small_views_keep_heading);
+    pnh.param("vehicle_max_curvature", cfg.vehicle_max_curvature, cfg.vehicle_max_curvature);
     pnh.param("still_merged_views", cfg.still_merged_views, cfg.still_merged_views);
     pnh.param("merge_still_duplicates", cfg.merge_still_duplicates, cfg.merge_still_duplicates);
     pnh.param("map_birth_overlap_depth", cfg.map_birth_overlap_depth, cfg.map_birth_overlap_depth);
@@ -197,6 +199,8 @@ private:
     next.tentative_max_misses = c.tentative_max_misses;
     next.map_tentative_max_misses = c.map_tentative_max_misses;
     next.map_moving_tentative_max_misses = c.map_moving_tentative_max_misses;
+    next.small_views_keep_heading = c.small_views_keep_heading;
+    next.vehicle_max_curvature = c.vehicle_max_curvature;
     next.map_van_max_length = c.map_van_max_length;
     next.map_van_length_tolerance = c.map_van_length_tolerance;
     next.still_merged_views = c.still_merged_views;

@@ -255,6 +255,32 @@ TEST(MotionFilter, CtraZeroAccelerationKeepsTheSpeed)
   EXPECT_EQ(ctrv.state().size(), 5);
 }
 
+TEST(MotionFilter, YawRateLimitedByCurvatureTimesSpeed)
+{
+  // A vehicle turns only as it moves: limitYawRate(k) clamps |yaw rate| to k |speed|.
+  TrackerConfig cfg;
+  for (MotionModel m : {MotionModel::CTRV, MotionModel::CTRA})
+  {
+    MotionFilter f;
+    f.init(m, {0, 0}, Eigen::Matrix2d::Identity() * 0.01, 0.0, 0.01, cfg);
+    MotionFilter::Vec x = f.state();
+    x(2) = 0.0, x(4) = 1.2;  // still, but spinning
+    f.setState(x, f.covariance());
+    f.limitYawRate(0.25);
+    EXPECT_EQ(f.yawRate(), 0.0);
+    x(2) = -4.0, x(4) = -1.2;  // 4 m/s (backwards along its heading): at most 1 rad/s
+    f.setState(x, f.covariance());
+    f.limitYawRate(0.25);
+    EXPECT_NEAR(f.yawRate(), -1.0, 1e-12);
+    x(4) = 0.3;
+    f.setState(x, f.covariance());
+    f.limitYawRate(0.25);
+    EXPECT_NEAR(f.yawRate(), 0.3, 1e-12);  // a turn within the limit is left alone
+    f.limitYawRate(0.0);                    // off
+    EXPECT_NEAR(f.yawRate(), 0.3, 1e-12);
+  }
+}
+
 TEST(MotionFilter, ImmWithAccelerationStateOnNoisyMotion)
 {
   // imm_accel_state (the IMM's moving hypothesis CTRA, default jerk and decay): an

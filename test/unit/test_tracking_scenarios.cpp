@@ -1066,6 +1066,36 @@ TEST(TrackerScenario, AStillCarIgnoresBoxesFittedAskewButNotANewHeading)
   EXPECT_LT(std::abs(MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(turned.filter().yaw(), 0.6) - 0.6)), 0.15);
 }
 
+TEST(TrackerScenario, ASmallBoxFittedAcrossAParkedCarNeverTurnsIt)
+{
+  // A parked car (4.5 x 1.8 m, heading 0) seen whole for 30 sweeps, then only by its rear part,
+  // a 1.9 x 1.5 m car box fitted across it (heading 90 deg), for 40 sweeps. Such agreeing
+  // misfits turn a track whose own whole box is fitted askew (the test above), but a box this
+  // small (under partial_view_area_ratio of the track's footprint) is a part of the car: with
+  // small_views_keep_heading the track keeps its heading and goes on taking the part as a view.
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  auto run = [&](bool keep) {
+    TrackerConfig cfg;
+    cfg.small_views_keep_heading = keep;
+    int k = 0;
+    MultiObjectTracker trk = trackParkedCar(cfg, 30, sensor, k);
+    for (int g = 0; g < 40; ++g, ++k)
+    {
+      Detection part = car(28.6, 5, M_PI_2, 1.9, 1.5);
+      trk.update(k * kDt, { part }, sensor);
+    }
+    EXPECT_GE(trk.numTracks(), 1u);
+    return trk.tracks().empty() ? Track(0, 0, car(0, 0, 0), cfg) : trk.tracks()[0];
+  };
+  const Track kept = run(true), turned = run(false);
+  EXPECT_LT(std::abs(MotionFilter::nearestModuloPi(kept.filter().yaw(), 0.0)), 0.1);
+  EXPECT_GE(kept.hits(), 70u);
+  std::printf("a parked car's track after 40 crosswise part views: heading %.2f rad kept, %.2f without the rule\n",
+              MotionFilter::nearestModuloPi(kept.filter().yaw(), 0.0), MotionFilter::nearestModuloPi(turned.filter().yaw(), 0.0));
+  EXPECT_GT(std::abs(MotionFilter::nearestModuloPi(turned.filter().yaw(), 0.0)), 0.5);
+  EXPECT_TRUE(TrackerConfig().small_views_keep_heading);
+}
+
 TEST(TrackerScenario, ARoadBoxIsACarUnlessATrackHoldsIt)
 {
   // A parked car 40 m out seen past the cars in front of it: only its corner, an unknown
@@ -1457,6 +1487,33 @@ TEST(TrackerScenario, BrakingCarIsFollowedSoonerWithManeuverAdaptation)
   EXPECT_LT(ctra.worst, both.worst);
 }
 
+namespace
+{
+/// Speed error RMS of a car at @p speed with 0.1 m detection noise (seed @p seed) over @p sweeps
+/// sweeps, after sweep 30; @p samples (if given) is the number of sweeps counted.
+double steadySpeedRms(const TrackerConfig& cfg, double speed, unsigned seed = 7, int sweeps = 100, int* samples = nullptr)
+{
+  MultiObjectTracker trk(cfg);
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  double sum2 = 0;
+  int n = 0;
+  for (int k = 0; k < sweeps; ++k)
+  {
+    const auto out = trk.update(k * kDt, { car(10 + speed * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
+    if (k > 30 && out.size() == 1)
+    {
+      sum2 += std::pow(out[0].velocity.norm() - speed, 2);
+      ++n;
+    }
+  }
+  if (samples)
+    *samples = n;
+  return n ? std::sqrt(sum2 / n) : 1e9;
+}
+}  // namespace
+
 // The CUSUM must not take detection noise for a manoeuvre: a steady car at 13 m/s with 0.1 m
 // position noise keeps (nearly) the speed noise it has without it.
 TEST(TrackerScenario, ManeuverCusumKeepsASteadyNoisyCarSteady)
@@ -1464,23 +1521,10 @@ TEST(TrackerScenario, ManeuverCusumKeepsASteadyNoisyCarSteady)
   auto run = [](double maneuver_cusum) {
     TrackerConfig cfg;
     cfg.maneuver_cusum = maneuver_cusum;
-    MultiObjectTracker trk(cfg);
-    const Eigen::Vector3d sensor(0, 0, 1.7);
-    std::mt19937 rng(11);
-    std::normal_distribution<double> noise(0.0, 0.1);
-    double sum2 = 0;
     int n = 0;
-    for (int k = 0; k < 200; ++k)
-    {
-      const auto out = trk.update(k * kDt, { car(10 + 13.0 * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
-      if (k > 30 && out.size() == 1)
-      {
-        sum2 += std::pow(out[0].velocity.norm() - 13.0, 2);
-        ++n;
-      }
-    }
+    const double rms = steadySpeedRms(cfg, 13.0, 11, 200, &n);
     EXPECT_GT(n, 150);
-    return std::sqrt(sum2 / std::max(n, 1));
+    return rms;
   };
   const double off = run(0.0), on = run(4.0);
   std::printf("13 m/s with 0.1 m noise, speed error RMS: %.3f m/s without the CUSUM, %.3f with\n", off, on);
@@ -1548,30 +1592,6 @@ TEST(TrackerScenario, HardBrakingAfterLongSteadyDrivingKeepsItsId)
 // The IMM's optional agile CTRV filter (imm_agile_accel_scale): with the manoeuvre adaptation
 // off, a car braking at 4 m/s^2 is followed with less lag, a car at a steady speed reads as
 // steadily as without it, and a parked car still reads as parked.
-namespace
-{
-/// Speed error RMS of a car at @p speed with 0.1 m detection noise, after sweep 30.
-double steadySpeedRms(const TrackerConfig& cfg, double speed)
-{
-  MultiObjectTracker trk(cfg);
-  const Eigen::Vector3d sensor(0, 0, 1.7);
-  std::mt19937 rng(7);
-  std::normal_distribution<double> noise(0.0, 0.1);
-  double sum2 = 0;
-  int n = 0;
-  for (int k = 0; k < 100; ++k)
-  {
-    const auto out = trk.update(k * kDt, { car(10 + speed * k * kDt + noise(rng), 3.5 + noise(rng), 0) }, sensor);
-    if (k > 30 && out.size() == 1)
-    {
-      sum2 += std::pow(out[0].velocity.norm() - speed, 2);
-      ++n;
-    }
-  }
-  return n ? std::sqrt(sum2 / n) : 1e9;
-}
-}  // namespace
-
 TEST(TrackerScenario, AgileImmFollowsBrakingSoonerAndKeepsSteadyCarsSteady)
 {
   const Eigen::Vector3d sensor(0, 0, 1.7);

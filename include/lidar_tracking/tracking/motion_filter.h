@@ -69,6 +69,10 @@ public:
   ///        (a missed sweep; other models: nothing).
   void zeroAcceleration();
 
+  /// @brief CTRV / CTRA: the yaw rate clamped to max_curvature times the speed (a vehicle turns
+  ///        only as it moves); its covariance is kept. Other models: nothing.
+  void limitYawRate(double max_curvature);
+
   /**
    * @brief Turns the heading by pi when the object clearly moves against it (speed above
    *        cfg.heading_flip_min_speed and 3 sigma). Returns true when it flipped.

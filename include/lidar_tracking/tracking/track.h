@@ -141,6 +141,9 @@ private:
   bool headingMisfit(const Detection& det, const TrackerConfig& cfg) const;
   /// @p det's heading agrees with the run of misfit views before it (misfit_run_ > 0).
   bool agreesWithMisfits(const Detection& det, const TrackerConfig& cfg) const;
+  /// A misfit smaller than partial_view_area_ratio of the track's footprint, with
+  /// small_views_keep_heading: it never turns the track, nor counts towards a run of misfits.
+  bool smallMisfit(const Detection& det, const TrackerConfig& cfg) const;
 
   uint32_t id_;
   double birth_stamp_;

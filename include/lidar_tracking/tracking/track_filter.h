@@ -47,6 +47,8 @@ public:
   void shiftPosition(const Eigen::Vector2d& delta);
   /// @brief MotionFilter::zeroAcceleration() of every moving filter.
   void zeroAcceleration();
+  /// @brief MotionFilter::limitYawRate() of every moving filter.
+  void limitYawRate(double max_curvature);
   bool resolveHeading(const TrackerConfig& cfg);
 
   MotionModel model() const { return model_; }

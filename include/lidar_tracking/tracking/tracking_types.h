@@ -282,6 +282,14 @@ struct TrackerConfig
   /// innovation: the track's own heading is what is off (a still track's drifts while it
   /// coasts). 0 = off.
   double misaligned_view_deg = 20.0;
+  /// Misfit views smaller than partial_view_area_ratio of the track's footprint never turn a
+  /// still track's heading, however many agree (a parked car's rear part fitted across it, sweep
+  /// after sweep, turned its track by 90 deg; the box then no longer held its own views).
+  bool small_views_keep_heading = true;
+  /// A vehicle track's yaw rate is at most this times its speed (1/m: the tightest turn's
+  /// curvature; 0 = no limit). A still car's heading, with no yaw rate to observe, spun at
+  /// 1.4 rad/s after a few boxes fitted across it.
+  double vehicle_max_curvature = 0.4;
 
   // --- measurement noise (standard deviations) ------------------------------------------
   double meas_pos_std = 0.15;  ///< box centre, per axis (m)

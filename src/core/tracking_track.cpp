@@ -374,17 +374,13 @@ void Track::update(const Detection& det, const Eigen::Vector3d* sensor, const Tr
       votes_[det.label < kNumTrackClasses ? det.label : 0] += std::max(det.confidence, 0.1f);
   }
 
-  if (heading_misfit && smallMisfit(det, cfg))
-  {
-    // A part of the vehicle, fitted across it, says nothing of its heading: the run is left as is.
-  }
-  else if (heading_misfit)
+  if (!heading_misfit)
+    misfit_run_ = 0;
+  else if (!smallMisfit(det, cfg))  // a part fitted across the vehicle leaves the run as it is
   {
     misfit_run_ = agreesWithMisfits(det, cfg) ? misfit_run_ + 1 : 1;
     misfit_yaw_ = det.yaw;
   }
-  else
-    misfit_run_ = 0;
   max_travel_ = std::max(max_travel_, (filter_.position() - birth_position_).norm());
   if (sensor && have_birth_near_)
     near_travel_ = std::max(near_travel_, (nearCorner(det, *sensor) - birth_near_).norm());

@@ -1,6 +1,6 @@
 /**
  * @file tracking_track_filter.cpp
- * @brief Single-model pass-through and the Static/CTRV IMM (see track_filter.h).
+ * @brief Single-model pass-through and the Static + CTRA/CTRV IMM (see track_filter.h).
  */
 #include "lidar_tracking/tracking/track_filter.h"
 
@@ -235,26 +235,26 @@ void TrackFilter::shiftPosition(const Eigen::Vector2d& delta)
   }
 }
 
-void TrackFilter::limitYawRate(double max_curvature)
+template <class F>
+void TrackFilter::forEachMoving(F&& f)
 {
   if (!isImm())
   {
-    f_[0].limitYawRate(max_curvature);
+    f(f_[0]);
     return;
   }
-  f_[1].limitYawRate(max_curvature);
-  f_[2].limitYawRate(max_curvature);
+  f(f_[1]);
+  f(f_[2]);
+}
+
+void TrackFilter::limitYawRate(double max_curvature)
+{
+  forEachMoving([&](MotionFilter& m) { m.limitYawRate(max_curvature); });
 }
 
 void TrackFilter::zeroAcceleration()
 {
-  if (!isImm())
-  {
-    f_[0].zeroAcceleration();
-    return;
-  }
-  f_[1].zeroAcceleration();
-  f_[2].zeroAcceleration();
+  forEachMoving([](MotionFilter& m) { m.zeroAcceleration(); });
 }
 
 bool TrackFilter::resolveHeading(const TrackerConfig& cfg)

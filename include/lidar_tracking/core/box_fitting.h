@@ -161,8 +161,8 @@ struct ClassifierConfig
   /// split_max_points points, beyond that range, is clustered again with split_clustering's
   /// fixed tolerance (its range_factor ignored, its scan-line join kept), and the split is kept
   /// when one part is a car, truck or bus by its own box. The clustering nodelet copies its own
-  /// ClusterConfig into split_clustering. Off by default: on KITTI it changes no vehicle
-  /// figure but HOTA (+0.003) and costs about 0.8 ms a sweep (README).
+  /// ClusterConfig into split_clustering. On by default since the twenty-sixth session: vehicle
+  /// MOTA on the simulator's bags up to +0.024, about 0.8 ms a KITTI sweep (README).
   bool split_merged_vehicles = true;
   int split_min_points = 40, split_max_points = 3000;
   ClusterConfig split_clustering;

@@ -1,7 +1,7 @@
 /**
  * @file track_filter.h
  * @brief A track's motion estimator: one MotionFilter, or an interacting multiple model (IMM)
- *        of Static and CTRV filters.
+ *        of a Static and a moving (CTRA, or CTRV) filter.
  */
 #pragma once
 
@@ -74,6 +74,10 @@ private:
   /// The filter that carries heading and motion: CTRV for the IMM (the more probable of the
   /// smooth and the agile one), the only one otherwise.
   const MotionFilter& main() const { return isImm() ? f_[agile_ && nu_[1] > nu_[0] ? 2 : 1] : f_[0]; }
+  /// @p f on every filter with a velocity: the moving pair of the IMM (the agile one kept in
+  /// step even when off), or the only filter.
+  template <class F>
+  void forEachMoving(F&& f);
   void mix(double dt, const TrackerConfig& cfg);
   void mixMoving(double dt, const TrackerConfig& cfg);
   /// The agile filter as a copy of the CTRV one (when imm_agile_accel_scale > 1), even odds.

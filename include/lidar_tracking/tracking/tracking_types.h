@@ -93,7 +93,7 @@ enum class MotionModel
   ConstantVelocity,      ///< linear KF, [x y vx vy yaw]
   ConstantAcceleration,  ///< linear KF, [x y vx vy ax ay yaw]
   CTRV,                  ///< EKF, [x y v yaw yaw_rate]: constant turn rate and velocity
-  IMM,                   ///< interacting multiple model of Static and CTRV (TrackFilter)
+  IMM,                   ///< interacting multiple model of Static and CTRA or CTRV (TrackFilter)
   CTRA                   ///< EKF, [x y v yaw yaw_rate a]: CTRV with a longitudinal acceleration
 };
 
@@ -107,7 +107,8 @@ struct TrackerConfig
 {
   /// IMM (Static + CTRV): on the synthetic sequences it matches CTRV on moving objects (speed
   /// RMSE 0.15 m/s straight and turning, yaw-rate RMSE 0.06 rad/s) and cuts the speed of a
-  /// still object from 0.15 to 0.04 m/s RMS (table in test_tracking_filter, README).
+  /// still object from 0.15 to 0.04 m/s RMS (table in test_tracking_filter, README). Its moving
+  /// model is CTRA since the twenty-sixth session (imm_accel_state).
   MotionModel model = MotionModel::IMM;
   int confirm_hits = 6;  ///< original design: shown after matched in more than 5 frames
   /// A tentative track whose every detection so far was a car on a drivable-area map
@@ -320,7 +321,7 @@ struct TrackerConfig
   double yaw_walk_std = 0.3;    ///< Static / CV / CA: heading random walk (rad/sqrt(s))
   double static_walk_std = 0.05;  ///< Static: position random walk (m/sqrt(s))
 
-  // --- IMM (Static + CTRV) ----------------------------------------------------------------
+  // --- IMM (Static + CTRV or CTRA) --------------------------------------------------------
   double imm_switch_time = 5.0;  ///< mean time (s) between model switches (Markov chain)
   /// Cap of one update's |log likelihood ratio| between the models: with the 5 s switch time a
   /// moving track needs two Static-like sweeps in a row to be reported as stopped.

@@ -606,6 +606,10 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     gap_limit[i] = std::max(merge_gap, merge_gap_range_factor * near_range[i]);
   }
   const bool shadow_joins = cfg.join_unknown_fragments && cfg.merge_gap_shadow > 0.0f;
+  // The shadow gap allowed at each box's range (a pair takes the nearer's, the smaller).
+  std::vector<float> shadow_gap(n);
+  for (std::size_t i = 0; i < n; ++i)
+    shadow_gap[i] = std::max(cfg.merge_gap_shadow, cfg.merge_gap_shadow_range_factor * near_range[i]);
   const auto isUnknown = [&](std::size_t i) { return out[i].label == kClassUnknown; };
   // Sights computed on demand, once per box.
   std::vector<Sight> sights(n);
@@ -634,12 +638,49 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   for (std::size_t i = 0; i < n; ++i)
     order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ext[a].lo.x() < ext[b].lo.x(); });
+  // A person-sized fragment far off, seen wholly behind an unknown fragment (in its shadow, within
+  // merge_gap_shadow): the middle of a far car seen end-on (its windshield, behind its face, over
+  // the hood the beams miss) has a cyclist's size. It joins as an unknown fragment would, and
+  // keeps its class when it joins nothing. (Letting one seen in front of an unknown fragment
+  // join too, into vehicles only, took one more parked car under 5 % split on three bags but
+  // cost hilly_street seed 2's vehicle HOTA 0.861 -> 0.848.)
+  std::vector<std::pair<std::size_t, ClassifiedBox>> shadowed;  // index, its box as classified
+  std::vector<char> relabelled;  // per box: a person made unknown here (no other's shadow)
+  if (shadow_joins && cfg.shadowed_person_min_range > 0.0f)
+    for (std::size_t a = 0; a < n; ++a)
+    {
+      if (!isPersonClass(out[a].label) || near_range[a] < cfg.shadowed_person_min_range)
+        continue;
+      for (std::size_t b = 0; b < n; ++b)
+      {
+        const Extent &ea = ext[a], &eb = ext[b];
+        if (!isUnknown(b) || b == a || (!relabelled.empty() && relabelled[b]))
+          continue;
+        const Eigen::Vector2f d = (ea.lo - eb.hi).cwiseMax(eb.lo - ea.hi).cwiseMax(0.0f);
+        const float gap = std::min(shadow_gap[a], shadow_gap[b]);
+        if (d.norm() > gap || !(sightAt(b).far <= sightAt(a).near) || !inShadow(a, b) ||
+            !footprintsWithin(out[a].box.footprint, out[b].box.footprint, gap))
+          continue;
+        shadowed.emplace_back(a, out[a]);
+        out[a].label = kClassUnknown, out[a].confidence = 0.0f;
+        relabelled.resize(n, 0);
+        relabelled[a] = 1;
+        break;
+      }
+    }
+  std::vector<char> took_part(shadowed.empty() ? 0 : n, 0);
+  // Shadowed persons that joined nothing get their class back.
+  const auto restoreShadowed = [&]() {
+    for (auto& s : shadowed)
+      if (!took_part[s.first])
+        out[s.first] = std::move(s.second);
+  };
   struct Pair
   {
     float gap;
     int a, b;
     float limit;         // the larger gap allowed for the nearer of the two
-    float shadow_limit;  // merge_gap_shadow for two unknowns, one in the other's shadow, else 0
+    float shadow_limit;  // the shadow gap for two unknowns, one in the other's shadow, else 0
   };
   std::vector<Pair> pairs;
   for (std::size_t ia = 0; ia < n; ++ia)
@@ -648,7 +689,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     if (isPersonClass(out[a].label))
       continue;
     // The pair's limit is that of the nearer box, so at most a's own (or the shadow gap).
-    const float reach_a = shadow_joins && isUnknown(a) ? std::max(gap_limit[a], cfg.merge_gap_shadow) : gap_limit[a];
+    const float reach_a = shadow_joins && isUnknown(a) ? std::max(gap_limit[a], shadow_gap[a]) : gap_limit[a];
     for (std::size_t ib = ia + 1; ib < n && ext[order[ib]].lo.x() <= ext[a].hi.x() + reach_a; ++ib)
     {
       const std::size_t b = order[ib];
@@ -658,7 +699,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       // minimum length or height for them (the upper half of a car behind a crest).
       const bool unknown_pair = cfg.join_unknown_fragments && isUnknown(a) && isUnknown(b);
       const float limit = std::min(gap_limit[a], gap_limit[b]);
-      const float reach = unknown_pair && shadow_joins ? std::max(limit, cfg.merge_gap_shadow) : limit;
+      const float reach =
+          unknown_pair && shadow_joins ? std::max(limit, std::min(shadow_gap[a], shadow_gap[b])) : limit;
       const Extent &ea = ext[a], &eb = ext[b];
       if (eb.lo.y() > ea.hi.y() + reach || ea.lo.y() > eb.hi.y() + reach)
         continue;
@@ -679,7 +721,10 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     }
   }
   if (pairs.empty())
+  {
+    restoreShadowed();
     return;
+  }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
     return x.gap < y.gap || (x.gap == y.gap && (x.a < y.a || (x.a == y.a && x.b < y.b)));
   });
@@ -741,8 +786,11 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       continue;
     if (shadow && !withinCar(merged.box.dimensions, cfg))
       continue;
+    if (!took_part.empty())
+      took_part[ra] = took_part[rb] = 1;
     commitJoin(sets, members, out, ra, rb, std::move(joined), std::move(merged));
   }
+  restoreShadowed();
   keepRoots(sets, members, out, clusters);
 }
 }  // namespace

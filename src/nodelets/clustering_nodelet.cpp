@@ -66,6 +66,10 @@ private:
     pnh.param("split_min_points", classifier_.split_min_points, classifier_.split_min_points);
     pnh.param("split_max_points", classifier_.split_max_points, classifier_.split_max_points);
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
+    classifier_.shadowed_person_min_range =
+        paramFloat(pnh, "shadowed_person_min_range", classifier_.shadowed_person_min_range);
+    classifier_.merge_gap_shadow_range_factor =
+        paramFloat(pnh, "merge_gap_shadow_range_factor", classifier_.merge_gap_shadow_range_factor);
     classifier_.fragment_pair_min_length =
         paramFloat(pnh, "fragment_pair_min_length", classifier_.fragment_pair_min_length);
     classifier_.line_join_max_gap = paramFloat(pnh, "line_join_max_gap", classifier_.line_join_max_gap);
@@ -122,6 +126,10 @@ private:
     nonNegative("ground_search_radius", classifier_.ground_search_radius, defaults.ground_search_radius, "");
     nonNegative("ground_fallback_radius", classifier_.ground_fallback_radius, defaults.ground_fallback_radius, " (0 = none)");
     nonNegative("merge_gap_shadow", classifier_.merge_gap_shadow, defaults.merge_gap_shadow, " (0 = off)");
+    nonNegative("shadowed_person_min_range", classifier_.shadowed_person_min_range,
+                defaults.shadowed_person_min_range, " (0 = off)");
+    nonNegative("merge_gap_shadow_range_factor", classifier_.merge_gap_shadow_range_factor,
+                defaults.merge_gap_shadow_range_factor, " (0 = merge_gap_shadow at any range)");
     nonNegative("fragment_pair_min_length", classifier_.fragment_pair_min_length, defaults.fragment_pair_min_length,
                 " (0 = off)");
     nonNegative("line_join_max_gap", classifier_.line_join_max_gap, defaults.line_join_max_gap, " (0 = off)");
@@ -236,6 +244,8 @@ private:
     classifier_.split_min_points = c.split_min_points;
     classifier_.split_max_points = c.split_max_points;
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
+    classifier_.shadowed_person_min_range = static_cast<float>(c.shadowed_person_min_range);
+    classifier_.merge_gap_shadow_range_factor = static_cast<float>(c.merge_gap_shadow_range_factor);
     classifier_.fragment_pair_min_length = static_cast<float>(c.fragment_pair_min_length);
     classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);
     classifier_.line_join_max_width = static_cast<float>(c.line_join_max_width);

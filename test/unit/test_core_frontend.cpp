@@ -1147,6 +1147,73 @@ TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
   EXPECT_EQ(joinedBoxes(side, ClassifierConfig(), 0.06f).size(), 2u);
 }
 
+// The shadow gap grows with range (merge_gap_shadow_range_factor): 40 m ahead, a car's face and,
+// 2.6 m behind it on the same bearings, the slice of its roof that the next ring finds: beyond
+// merge_gap_shadow (2 m) and the range-adaptive gap (0.06 x 40 = 2.4 m), within 0.07 x 40 m.
+TEST(DetectObjects, TheShadowGapGrowsWithRange)
+{
+  const auto ends = [](float x) {
+    Cloud c;
+    addSlab(c, x, x + 0.1f, -0.7f, 0.7f, 0.0f, 0.9f);
+    addSlab(c, x + 2.7f, x + 2.75f, -0.5f, 0.5f, 0.1f, 1.3f);
+    return c;
+  };
+  ClassifierConfig cfg;
+  cfg.merge_gap_shadow_range_factor = 0.07f;
+  const Cloud far = ends(40.0f);
+  ASSERT_EQ(fixedThresholdClusters(far).size(), 2u);
+  std::vector<ClassifiedBox> boxes = joinedBoxes(far, cfg, 0.06f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].box.num_points, far.size());
+  EXPECT_EQ(joinedBoxes(ends(20.0f), cfg, 0.06f).size(), 2u);  // 0.07 x 20 m: 2 m
+  cfg.merge_gap_shadow_range_factor = 0.0f;
+  EXPECT_EQ(joinedBoxes(far, cfg, 0.06f).size(), 2u);
+}
+
+// A car 35 m ahead seen end-on, as the simulator's urban_intersection shows one: its face (1.2 m
+// across, 0.7 m of points), then, 1.25 m farther over the hood the beams miss, its windshield
+// with the column of its side's edge below it (1.2 x 0.4 x 1.15 m: a cyclist's size alone), then
+// 1.3 m farther the top of its roof. Three clusters; the windshield, in the face's shadow, joins
+// as an unknown fragment would (shadowed_person_min_range) and the three are one car.
+TEST(DetectObjects, AFarCarsWindshieldOfACyclistsSizeJoinsItsFaceAndRoof)
+{
+  const auto car = [](float x) {
+    Cloud c;
+    addSlab(c, x, x + 0.05f, -0.6f, 0.6f, 0.3f, 1.0f);
+    addSlab(c, x + 1.3f, x + 1.7f, -0.6f, 0.6f, 0.2f, 1.35f);
+    addSlab(c, x + 3.0f, x + 3.05f, -0.5f, 0.5f, 1.0f, 1.45f);
+    return c;
+  };
+  const Cloud c = car(35.0f);
+  Clusters clusters = fixedThresholdClusters(c);
+  ASSERT_EQ(clusters.size(), 3u);
+  ClassifierConfig cfg;
+  float confidence;
+  ASSERT_EQ(classify(fitBox(c, clusters[1]), cfg, confidence), kClassCyclist);  // the windshield, alone
+  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, 0.06f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassCar);
+  EXPECT_EQ(boxes[0].box.num_points, c.size());
+  cfg.shadowed_person_min_range = 0.0f;  // off: the cyclist stays apart, and so do face and roof
+  boxes = joinedBoxes(c, cfg, 0.06f);
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_EQ(boxes[1].label, kClassCyclist);
+
+  // Nearer than shadowed_person_min_range (25 m) the rule leaves a person-sized box alone.
+  boxes = joinedBoxes(car(20.0f), ClassifierConfig(), 0.06f);
+  EXPECT_TRUE(std::any_of(boxes.begin(), boxes.end(), [](const ClassifiedBox& b) { return b.label == kClassCyclist; }));
+
+  // A cyclist 1.5 m behind a hedge 7 m long, 30 m out: in its shadow, but joined the two would
+  // be larger than any car, so they stay apart and the cyclist keeps its class.
+  Cloud hedge;
+  addSlab(hedge, 30.0f, 30.4f, -3.5f, 3.5f, 0.0f, 0.9f, 0.1f);
+  addSlab(hedge, 31.9f, 32.3f, -0.6f, 0.6f, 0.0f, 1.7f);
+  ASSERT_EQ(fixedThresholdClusters(hedge).size(), 2u);
+  boxes = joinedBoxes(hedge, ClassifierConfig(), 0.06f);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[1].label, kClassCyclist);
+}
+
 TEST(DetectObjects, APersonSizedColumnUpToTheTopBeamIsNoPerson)
 {
   // Sensor frame, the sensor 1.73 m up, its top beam at +2 deg. A tree trunk 5 m ahead is seen

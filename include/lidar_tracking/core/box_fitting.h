@@ -122,6 +122,15 @@ struct ClassifierConfig
   /// one object (a parked car's trunk and, behind its dark rear window, its roof). The joined box
   /// must still be no larger than the largest car. 0 = off.
   float merge_gap_shadow = 2.0f;
+  /// The shadow gap grows with range: at most max(merge_gap_shadow, this times the nearer
+  /// fragment's range), m per m. 0 = merge_gap_shadow at any range.
+  float merge_gap_shadow_range_factor = 0.07f;
+  /// With the shadow join on, a pedestrian- or cyclist-sized fragment at least this far off
+  /// (its nearest corner, m) that lies wholly behind an unknown fragment, within merge_gap_shadow
+  /// and at least half inside its bearings, joins as an unknown fragment would, and keeps its
+  /// class when it joins nothing: a far car seen end-on shows its face, then (over the hood the
+  /// beams miss) its windshield, a cyclist's size alone, then its roof. 0 = off.
+  float shadowed_person_min_range = 25.0f;
   /// A hedge, a fence or a wall seen behind parked cars, trees and poles breaks into pieces along
   /// its line. Two thin pieces (at most line_join_max_width wide, at least twice as long and 1 m;
   /// a person-sized piece only with a line of another class 3 m long) on one line (axes within 8

@@ -1096,6 +1096,26 @@ TEST(TrackerScenario, ASmallBoxFittedAcrossAParkedCarNeverTurnsIt)
   EXPECT_TRUE(TrackerConfig().small_views_keep_heading);
 }
 
+// Whole boxes that agree on a new heading (0.6 rad) still turn a parked car's track when small
+// boxes fitted across its rear part come in between: a small misfit (small_views_keep_heading)
+// leaves the run of agreeing misfits as it is. Were it to end the run, or to start one of its
+// own, the whole boxes would never be three in a row and the track would never turn.
+TEST(TrackerScenario, SmallMisfitsBetweenAgreeingOnesLeaveTheirRunAlone)
+{
+  const Eigen::Vector3d sensor(0, 0, 1.7);
+  TrackerConfig cfg;
+  int k = 0;
+  MultiObjectTracker trk = trackParkedCar(cfg, 30, sensor, k);
+  for (int g = 0; g < 12; ++g, ++k)
+  {
+    const Detection view = g % 2 ? car(28.6, 5, M_PI_2, 1.9, 1.5) : car(30, 5, 0.6);
+    trk.update(k * kDt, { view }, sensor);
+  }
+  ASSERT_EQ(trk.numTracks(), 1u);
+  const double yaw = trk.tracks()[0].filter().yaw();
+  EXPECT_LT(std::abs(MotionFilter::wrapAngle(MotionFilter::nearestModuloPi(yaw, 0.6) - 0.6)), 0.15) << "yaw " << yaw;
+}
+
 TEST(TrackerScenario, ARoadBoxIsACarUnlessATrackHoldsIt)
 {
   // A parked car 40 m out seen past the cars in front of it: only its corner, an unknown

@@ -606,10 +606,16 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     gap_limit[i] = std::max(merge_gap, merge_gap_range_factor * near_range[i]);
   }
   const bool shadow_joins = cfg.join_unknown_fragments && cfg.merge_gap_shadow > 0.0f;
-  // The shadow gap allowed at each box's range (a pair takes the nearer's, the smaller).
+  // The shadow gap allowed at each box's range.
   std::vector<float> shadow_gap(n);
   for (std::size_t i = 0; i < n; ++i)
     shadow_gap[i] = std::max(cfg.merge_gap_shadow, cfg.merge_gap_shadow_range_factor * near_range[i]);
+  // The gap between two boxes' bounding boxes (a lower bound of their footprints' gap), and the
+  // shadow gap of a pair: the nearer's, the smaller.
+  const auto boxGap = [&](std::size_t a, std::size_t b) {
+    return (ext[a].lo - ext[b].hi).cwiseMax(ext[b].lo - ext[a].hi).cwiseMax(0.0f).norm();
+  };
+  const auto pairShadowGap = [&](std::size_t a, std::size_t b) { return std::min(shadow_gap[a], shadow_gap[b]); };
   const auto isUnknown = [&](std::size_t i) { return out[i].label == kClassUnknown; };
   // Sights computed on demand, once per box.
   std::vector<Sight> sights(n);
@@ -639,35 +645,34 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ext[a].lo.x() < ext[b].lo.x(); });
   // A person-sized fragment far off, seen wholly behind an unknown fragment (in its shadow, within
-  // merge_gap_shadow): the middle of a far car seen end-on (its windshield, behind its face, over
+  // the shadow gap): the middle of a far car seen end-on (its windshield, behind its face, over
   // the hood the beams miss) has a cyclist's size. It joins as an unknown fragment would, and
   // keeps its class when it joins nothing. (Letting one seen in front of an unknown fragment
   // join too, into vehicles only, took one more parked car under 5 % split on three bags but
   // cost hilly_street seed 2's vehicle HOTA 0.861 -> 0.848.)
   std::vector<std::pair<std::size_t, ClassifiedBox>> shadowed;  // index, its box as classified
-  std::vector<char> relabelled;  // per box: a person made unknown here (no other's shadow)
   if (shadow_joins && cfg.shadowed_person_min_range > 0.0f)
+  {
+    // Found first, relabelled after: a person is no other person's unknown fragment.
     for (std::size_t a = 0; a < n; ++a)
     {
       if (!isPersonClass(out[a].label) || near_range[a] < cfg.shadowed_person_min_range)
         continue;
       for (std::size_t b = 0; b < n; ++b)
       {
-        const Extent &ea = ext[a], &eb = ext[b];
-        if (!isUnknown(b) || b == a || (!relabelled.empty() && relabelled[b]))
+        if (!isUnknown(b))
           continue;
-        const Eigen::Vector2f d = (ea.lo - eb.hi).cwiseMax(eb.lo - ea.hi).cwiseMax(0.0f);
-        const float gap = std::min(shadow_gap[a], shadow_gap[b]);
-        if (d.norm() > gap || !(sightAt(b).far <= sightAt(a).near) || !inShadow(a, b) ||
+        const float gap = pairShadowGap(a, b);
+        if (boxGap(a, b) > gap || !(sightAt(b).far <= sightAt(a).near) || !inShadow(a, b) ||
             !footprintsWithin(out[a].box.footprint, out[b].box.footprint, gap))
           continue;
         shadowed.emplace_back(a, out[a]);
-        out[a].label = kClassUnknown, out[a].confidence = 0.0f;
-        relabelled.resize(n, 0);
-        relabelled[a] = 1;
         break;
       }
     }
+    for (const auto& s : shadowed)
+      out[s.first].label = kClassUnknown, out[s.first].confidence = 0.0f;
+  }
   std::vector<char> took_part(shadowed.empty() ? 0 : n, 0);
   // Shadowed persons that joined nothing get their class back.
   const auto restoreShadowed = [&]() {
@@ -699,8 +704,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       // minimum length or height for them (the upper half of a car behind a crest).
       const bool unknown_pair = cfg.join_unknown_fragments && isUnknown(a) && isUnknown(b);
       const float limit = std::min(gap_limit[a], gap_limit[b]);
-      const float reach =
-          unknown_pair && shadow_joins ? std::max(limit, std::min(shadow_gap[a], shadow_gap[b])) : limit;
+      const float reach = unknown_pair && shadow_joins ? std::max(limit, pairShadowGap(a, b)) : limit;
       const Extent &ea = ext[a], &eb = ext[b];
       if (eb.lo.y() > ea.hi.y() + reach || ea.lo.y() > eb.hi.y() + reach)
         continue;
@@ -711,13 +715,13 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       if (span.norm() > max_diag || height > max_height ||
           (!unknown_pair && (span.maxCoeff() < min_len * 0.7f || height < min_height)))
         continue;
-      // Ordered by the gap between the bounding boxes (a lower bound of the footprints' gap);
-      // the footprints themselves are checked when the pair comes up.
-      const Eigen::Vector2f d = (ea.lo - eb.hi).cwiseMax(eb.lo - ea.hi).cwiseMax(0.0f);
-      const float shadow_limit = unknown_pair && shadow_joins && d.norm() <= reach && inShadow(a, b) ? reach : 0.0f;
-      if (d.norm() > limit && shadow_limit == 0.0f)
+      // Ordered by the gap between the bounding boxes; the footprints themselves are checked when
+      // the pair comes up.
+      const float gap = boxGap(a, b);
+      const float shadow_limit = unknown_pair && shadow_joins && gap <= reach && inShadow(a, b) ? reach : 0.0f;
+      if (gap > limit && shadow_limit == 0.0f)
         continue;
-      pairs.push_back({ d.norm(), static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)), limit, shadow_limit });
+      pairs.push_back({ gap, static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)), limit, shadow_limit });
     }
   }
   if (pairs.empty())

@@ -126,7 +126,7 @@ struct ClassifierConfig
   /// fragment's range), m per m. 0 = merge_gap_shadow at any range.
   float merge_gap_shadow_range_factor = 0.07f;
   /// With the shadow join on, a pedestrian- or cyclist-sized fragment at least this far off
-  /// (its nearest corner, m) that lies wholly behind an unknown fragment, within merge_gap_shadow
+  /// (its nearest corner, m) that lies wholly behind an unknown fragment, within the shadow gap
   /// and at least half inside its bearings, joins as an unknown fragment would, and keeps its
   /// class when it joins nothing: a far car seen end-on shows its face, then (over the hood the
   /// beams miss) its windshield, a cyclist's size alone, then its roof. 0 = off.
@@ -300,7 +300,9 @@ struct ClassifiedBox
  * grows with range as the clustering threshold does: max(merge_gap, factor * range of the nearer
  * box's nearest corner), since a far car's slabs lie farther apart. Two unknown fragments, one
  * wholly beyond the other and within its bearings (in its shadow), may also join across
- * cfg.merge_gap_shadow when both are still unknown and the result is no larger than a car. Then
+ * cfg.merge_gap_shadow (growing with range by cfg.merge_gap_shadow_range_factor) when both are
+ * still unknown and the result is no larger than a car; a far person-sized fragment behind an
+ * unknown one takes part as an unknown (cfg.shadowed_person_min_range). Then
  * thin pieces of one line (a hedge, fence or wall cut by what stands in front of it) join across
  * a gap hidden from the sensor (cfg.line_join_max_gap). With @p ground (the ground
  * stage's grid of the same sweep, same frame) every box stands on the local ground before it is

@@ -138,12 +138,43 @@ bool faceToBoxAlongRay(ClassifiedBox& b, uint8_t label, float min_length)
   return true;
 }
 
-/// A car seen end-on (ClassifierConfig::end_face_as_car): turns the box into a car along the
-/// viewing ray. True when it did.
 /// An end face (endFaceToCar) is at least this wide (m): a car's rear or front.
 constexpr float kEndFaceMinWidth = 1.4f;
 
-bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
+/// Whether box @p b, taller than end_face_max_height, has a car's flat top
+/// (ClassifierConfig::end_face_flat_top_fraction): the points of @p cluster within 0.25 m of its
+/// top cover that share of its long side, no gap wider than 0.4 m between neighbours counted.
+bool flatTopFace(const Cloud& cloud, const std::vector<int>& cluster, const FittedBox& b, const ClassifierConfig& cfg)
+{
+  constexpr float kTopBand = 0.25f, kMaxGap = 0.4f;
+  if (!(cfg.end_face_flat_top_fraction > 0.0f) || b.dimensions.z() > cfg.car.max_height || !(b.dimensions.x() > 0.0f))
+    return false;
+  const float c = std::cos(b.yaw), s = std::sin(b.yaw), top = b.min_z + b.dimensions.z() - kTopBand;
+  std::vector<float> along;
+  for (int k : cluster)
+  {
+    const auto& p = cloud.points[static_cast<std::size_t>(k)];
+    if (p.z >= top)
+      along.push_back(c * p.x + s * p.y);
+  }
+  std::sort(along.begin(), along.end());
+  float covered = 0.0f;
+  for (std::size_t k = 1; k < along.size(); ++k)
+    if (along[k] - along[k - 1] <= kMaxGap)
+      covered += along[k] - along[k - 1];
+  return covered >= cfg.end_face_flat_top_fraction * b.dimensions.x();
+}
+
+/// Whether box @p b is no taller than an end face may be: end_face_max_height, or up to the
+/// car's max height with a flat top (flatTopFace).
+bool endFaceHeight(const ClassifiedBox& b, const ClassifierConfig& cfg, const Cloud& cloud, const std::vector<int>& cluster)
+{
+  return b.box.dimensions.z() <= cfg.end_face_max_height || flatTopFace(cloud, cluster, b.box, cfg);
+}
+
+/// A car seen end-on (ClassifierConfig::end_face_as_car): turns the box of @p cluster into a car
+/// along the viewing ray. True when it did.
+bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg, const Cloud& cloud, const std::vector<int>& cluster)
 {
   if (!cfg.end_face_as_car || isVehicleClass(b.label))
     return false;
@@ -153,7 +184,7 @@ bool endFaceToCar(ClassifiedBox& b, const ClassifierConfig& cfg)
   const float min_points_height = far ? cfg.end_face_far_min_points_height : cfg.car.min_height;
   const float min_base = far ? cfg.end_face_far_min_base_fraction : cfg.vehicle_min_base_fraction;
   if (d.x() < kEndFaceMinWidth || d.x() > cfg.car.max_width || d.y() > cfg.end_face_max_depth ||
-      b.box.pointsHeight() < min_points_height || d.z() > cfg.end_face_max_height || b.box.base_fraction < min_base)
+      b.box.pointsHeight() < min_points_height || b.box.base_fraction < min_base || !endFaceHeight(b, cfg, cloud, cluster))
     return false;
   return faceToBoxAlongRay(b, kClassCar, cfg.end_face_length);
 }
@@ -214,15 +245,16 @@ bool endFaceToTruck(ClassifiedBox& b, const Cloud& cloud, const std::vector<int>
  * a vehicle base, and the farther part's top stands higher than the nearer's, it becomes a car
  * along the ray, end_face_length long, its near side where it was. True when it did.
  */
-bool steppedEndToCar(ClassifiedBox& b, const FittedBox& pa, const FittedBox& pb, const ClassifierConfig& cfg)
+bool steppedEndToCar(ClassifiedBox& b, const FittedBox& pa, const FittedBox& pb, const ClassifierConfig& cfg,
+                     const Cloud& cloud, const std::vector<int>& cluster)
 {
   constexpr float kMinWidth = 1.2f;  // across the ray; a car's face seen a little short
   constexpr float kMinStep = 0.1f;   // the roof's top above the face's (m)
   if (!(cfg.stepped_end_max_depth > 0.0f) || b.label != kClassUnknown || b.box.footprint.empty())
     return false;
   const Eigen::Vector3f& d = b.box.dimensions;
-  if (b.box.pointsHeight() < cfg.car.min_height || d.z() > cfg.end_face_max_height ||
-      b.box.base_fraction < cfg.vehicle_min_base_fraction)
+  if (b.box.pointsHeight() < cfg.car.min_height || b.box.base_fraction < cfg.vehicle_min_base_fraction ||
+      !endFaceHeight(b, cfg, cloud, cluster))
     return false;
   const Eigen::Vector2f c = b.box.center.head<2>();
   const float range = c.norm();
@@ -438,7 +470,7 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
     {
       ClassifiedBox pb = classified(fitBox(cloud, part, angle_step_deg));
       ClassifiedBox view = pb;
-      vehicle = isVehicleClass(pb.label) || endFaceToCar(view, cfg) || grazingSideToCar(view, cfg) ||
+      vehicle = isVehicleClass(pb.label) || endFaceToCar(view, cfg, cloud, part) || grazingSideToCar(view, cfg) ||
                 endFaceToTruck(view, cloud, part, cfg);
       part_boxes[p] = std::move(pb);
       fitted[p] = 1;
@@ -776,9 +808,9 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
         classified(detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg));
     // A car's rear face and its roof line, joined, have a cyclist's size seen side-on.
     if (!isVehicleClass(merged.label))
-      endFaceToCar(merged, cfg);
+      endFaceToCar(merged, cfg, cloud, joined);
     if (!isVehicleClass(merged.label) && out[ra].label == kClassUnknown && out[rb].label == kClassUnknown)
-      steppedEndToCar(merged, out[ra].box, out[rb].box, cfg);
+      steppedEndToCar(merged, out[ra].box, out[rb].box, cfg, cloud, joined);
     // Two unknown pieces each longer than a person's fragment that together have a person's
     // size: a far parked car's face and the roof line behind it, or its face and a sliver of its
     // side (fragment_pair_min_length). One unknown box.
@@ -1234,7 +1266,7 @@ bool splitOffPole(const Cloud& cloud, std::vector<int>& cluster, ClassifiedBox& 
   if (rest.size() < kMinRest)
     return false;
   ClassifiedBox r = classifiedBox(fitBox(cloud, rest, angle_step_deg), cfg, ground);
-  if (!(isVehicleClass(r.label) || endFaceToCar(r, cfg) || grazingSideToCar(r, cfg)))
+  if (!(isVehicleClass(r.label) || endFaceToCar(r, cfg, cloud, rest) || grazingSideToCar(r, cfg)))
     return false;
   pole_box = classifiedBox(fitBox(cloud, pole, angle_step_deg), cfg, ground);
   cluster = std::move(rest);
@@ -1254,7 +1286,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   {
     std::vector<int> pole;
     ClassifiedBox pole_box;
-    if (endFaceToCar(out[i], cfg) || grazingSideToCar(out[i], cfg) || endFaceToTruck(out[i], cloud, clusters[i], cfg))
+    if (endFaceToCar(out[i], cfg, cloud, clusters[i]) || grazingSideToCar(out[i], cfg) || endFaceToTruck(out[i], cloud, clusters[i], cfg))
       continue;
     if (splitOffPole(cloud, clusters[i], out[i], cfg, angle_step_deg, ground, pole, pole_box))
     {

@@ -90,6 +90,8 @@ private:
     classifier_.end_face_length = paramFloat(pnh, "end_face_length", classifier_.end_face_length);
     classifier_.truck_face_length = paramFloat(pnh, "truck_face_length", classifier_.truck_face_length);
     classifier_.truck_face_min_height = paramFloat(pnh, "truck_face_min_height", classifier_.truck_face_min_height);
+    classifier_.end_face_flat_top_fraction =
+        paramFloat(pnh, "end_face_flat_top_fraction", classifier_.end_face_flat_top_fraction);
     classifier_.end_face_far_range = paramFloat(pnh, "end_face_far_range", classifier_.end_face_far_range);
     classifier_.end_face_far_min_points_height =
         paramFloat(pnh, "end_face_far_min_points_height", classifier_.end_face_far_min_points_height);
@@ -265,6 +267,7 @@ private:
     classifier_.end_face_length = static_cast<float>(c.end_face_length);
     classifier_.truck_face_length = static_cast<float>(c.truck_face_length);
     classifier_.truck_face_min_height = static_cast<float>(c.truck_face_min_height);
+    classifier_.end_face_flat_top_fraction = static_cast<float>(c.end_face_flat_top_fraction);
     classifier_.end_face_far_range = static_cast<float>(c.end_face_far_range);
     classifier_.end_face_far_min_points_height = static_cast<float>(c.end_face_far_min_points_height);
     classifier_.end_face_far_min_base_fraction = static_cast<float>(c.end_face_far_min_base_fraction);

@@ -1452,9 +1452,37 @@ TEST(DetectObjects, AnEndFaceIsACarAlongTheRay)
   Cloud edge_on;  // the same slab turned 90 deg: its long side points at the sensor
   addSlab(edge_on, 20.0f, 21.8f, -0.15f, 0.15f, 0.3f, 1.6f);
   EXPECT_NE(detect(edge_on, true).label, kClassCar);
-  Cloud tall;  // a cyclist seen side-on: as wide, but 1.9 m tall
-  addSlab(tall, 20.0f, 20.3f, -0.9f, 0.9f, 0.0f, 1.9f);
+  Cloud tall;  // a cyclist seen side-on: as wide, but 1.9 m tall, its rider 0.5 m wide above the wheels
+  addSlab(tall, 20.0f, 20.3f, -0.9f, 0.9f, 0.0f, 1.0f);
+  addSlab(tall, 20.0f, 20.3f, -0.25f, 0.25f, 1.0f, 1.9f);
   EXPECT_EQ(detect(tall, true).label, detect(tall, false).label);
+}
+
+// An SUV 20 m ahead seen from behind: its rear face 1.8 m wide, 0.3 m deep and 1.9 m tall, taller
+// than end_face_max_height, but its roof edge runs across the whole face: a car along the ray
+// with end_face_flat_top_fraction, not without it (0). Two people side by side make a face as
+// wide and as tall, but only their heads reach its top 0.25 m: not a car. Nor a cyclist's rider.
+TEST(DetectObjects, ATallFaceWithAFlatTopIsACar)
+{
+  auto detect = [](const Cloud& c, float fraction) {
+    return detectWith(c, &ClassifierConfig::end_face_flat_top_fraction, fraction);
+  };
+  Cloud suv;
+  addSlab(suv, 20.0f, 20.3f, -0.9f, 0.9f, 0.0f, 1.9f);
+  const ClassifiedBox on = detect(suv, 0.7f);
+  EXPECT_EQ(on.label, kClassCar);
+  expectAlongTheRay(on, 20.0f, 4.0f, 1.8f);
+  EXPECT_NE(detect(suv, 0.0f).label, kClassCar);
+
+  Cloud people;  // shoulders 1.5 m up across the pair, a 0.25 m head above each
+  addSlab(people, 20.0f, 20.3f, -0.9f, 0.9f, 0.0f, 1.5f);
+  addSlab(people, 20.0f, 20.3f, -0.6f, -0.35f, 1.5f, 1.85f);
+  addSlab(people, 20.0f, 20.3f, 0.35f, 0.6f, 1.5f, 1.85f);
+  EXPECT_NE(detect(people, 0.7f).label, kClassCar);
+  Cloud cyclist;
+  addSlab(cyclist, 20.0f, 20.3f, -0.9f, 0.9f, 0.0f, 1.0f);
+  addSlab(cyclist, 20.0f, 20.3f, -0.25f, 0.25f, 1.0f, 1.9f);
+  EXPECT_NE(detect(cyclist, 0.7f).label, kClassCar);
 }
 
 // A car 40 m ahead seen from behind by three rings: its face 1.6 m wide, 0.3 m deep, points

@@ -206,6 +206,12 @@ struct ClassifierConfig
   float end_face_max_depth = 0.8f;
   float end_face_max_height = 1.6f;
   float end_face_length = 4.0f;
+  /// A face taller than end_face_max_height (up to the car's max height: an SUV's or a van's
+  /// rear) is still a car's end face when its points within 0.25 m of its top cover at least
+  /// this share of its width, counting no gap wider than 0.4 m between neighbours along it: a
+  /// car's roof edge runs across its whole face, a cyclist's rider or two people's heads cover
+  /// a small part. Applies to end_face_as_car and stepped_end_max_depth. 0 = off.
+  float end_face_flat_top_fraction = 0.7f;
   /// From end_face_far_range (m, from the cloud's origin; 0 = never) an end face needs only
   /// end_face_far_min_points_height of points (instead of a car's min height) and a base
   /// fraction of end_face_far_min_base_fraction (instead of vehicle_min_base_fraction): 30 m out

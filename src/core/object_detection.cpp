@@ -243,10 +243,12 @@ bool endFaceToTruck(ClassifiedBox& b, const Cloud& cloud, const std::vector<int>
  * @p b (from @p pa and @p pb) deeper than an end face. When the joined box is a car's width across
  * the ray from the cloud's origin and at most stepped_end_max_depth along it, of a car's height with
  * a vehicle base, and the farther part's top stands higher than the nearer's, it becomes a car
- * along the ray, end_face_length long, its near side where it was. True when it did.
+ * along the ray, end_face_length long, its near side where it was. Without @p pa and @p pb, @p b is
+ * one cluster (ClassifierConfig::stepped_end_one_cluster): its points within 0.5 m of its nearest
+ * along the ray are the face, the rest the roof. True when it did.
  */
-bool steppedEndToCar(ClassifiedBox& b, const FittedBox& pa, const FittedBox& pb, const ClassifierConfig& cfg,
-                     const Cloud& cloud, const std::vector<int>& cluster)
+bool steppedEndToCar(ClassifiedBox& b, const ClassifierConfig& cfg, const Cloud& cloud, const std::vector<int>& cluster,
+                     const FittedBox* pa, const FittedBox* pb)
 {
   constexpr float kMinWidth = 1.2f;  // across the ray; a car's face seen a little short
   constexpr float kMinStep = 0.1f;   // the roof's top above the face's (m)
@@ -270,10 +272,30 @@ bool steppedEndToCar(ClassifiedBox& b, const FittedBox& pa, const FittedBox& pb,
   const float depth = along_hi - along_lo, width = across_hi - across_lo;
   if (width < kMinWidth || width > cfg.car.max_width || depth > cfg.stepped_end_max_depth || depth > width + 0.5f)
     return false;
-  // The nearer part (by its centre's range) is the face, the farther the roof over it.
-  const bool a_nearer = pa.center.head<2>().norm() <= pb.center.head<2>().norm();
-  const FittedBox &near = a_nearer ? pa : pb, &far = a_nearer ? pb : pa;
-  if (far.min_z + far.dimensions.z() < near.min_z + near.dimensions.z() + kMinStep)
+  float near_top, far_top;
+  if (pa != nullptr && pb != nullptr)
+  {
+    // The nearer part (by its centre's range) is the face, the farther the roof over it.
+    const bool a_nearer = pa->center.head<2>().norm() <= pb->center.head<2>().norm();
+    const FittedBox &near = a_nearer ? *pa : *pb, &far = a_nearer ? *pb : *pa;
+    near_top = near.min_z + near.dimensions.z(), far_top = far.min_z + far.dimensions.z();
+  }
+  else
+  {
+    // One cluster: its points within kFaceDepth of its nearest along the ray are the face.
+    constexpr float kFaceDepth = 0.5f;
+    float nearest = std::numeric_limits<float>::max();
+    for (int k : cluster)
+      nearest = std::min(nearest, cloud.points[static_cast<std::size_t>(k)].getVector3fMap().head<2>().dot(ray));
+    near_top = far_top = -std::numeric_limits<float>::max();
+    for (int k : cluster)
+    {
+      const auto& p = cloud.points[static_cast<std::size_t>(k)];
+      float& top = p.getVector3fMap().head<2>().dot(ray) <= nearest + kFaceDepth ? near_top : far_top;
+      top = std::max(top, p.z);
+    }
+  }
+  if (far_top < near_top + kMinStep)
     return false;
   const float length = std::max(depth, cfg.end_face_length);
   const float mid_across = 0.5f * (across_lo + across_hi);
@@ -810,7 +832,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     if (!isVehicleClass(merged.label))
       endFaceToCar(merged, cfg, cloud, joined);
     if (!isVehicleClass(merged.label) && out[ra].label == kClassUnknown && out[rb].label == kClassUnknown)
-      steppedEndToCar(merged, out[ra].box, out[rb].box, cfg, cloud, joined);
+      steppedEndToCar(merged, cfg, cloud, joined, &out[ra].box, &out[rb].box);
     // Two unknown pieces each longer than a person's fragment that together have a person's
     // size: a far parked car's face and the roof line behind it, or its face and a sliver of its
     // side (fragment_pair_min_length). One unknown box.
@@ -1286,7 +1308,9 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   {
     std::vector<int> pole;
     ClassifiedBox pole_box;
-    if (endFaceToCar(out[i], cfg, cloud, clusters[i]) || grazingSideToCar(out[i], cfg) || endFaceToTruck(out[i], cloud, clusters[i], cfg))
+    if (endFaceToCar(out[i], cfg, cloud, clusters[i]) || grazingSideToCar(out[i], cfg) ||
+        endFaceToTruck(out[i], cloud, clusters[i], cfg) ||
+        (cfg.stepped_end_one_cluster && steppedEndToCar(out[i], cfg, cloud, clusters[i], nullptr, nullptr)))
       continue;
     if (splitOffPole(cloud, clusters[i], out[i], cfg, angle_step_deg, ground, pole, pole_box))
     {

@@ -99,6 +99,7 @@ private:
         paramFloat(pnh, "end_face_far_min_base_fraction", classifier_.end_face_far_min_base_fraction);
     classifier_.pole_split_max_width = paramFloat(pnh, "pole_split_max_width", classifier_.pole_split_max_width);
     classifier_.stepped_end_max_depth = paramFloat(pnh, "stepped_end_max_depth", classifier_.stepped_end_max_depth);
+    pnh.param("stepped_end_one_cluster", classifier_.stepped_end_one_cluster, classifier_.stepped_end_one_cluster);
     pnh.param("grazing_side_as_car", classifier_.grazing_side_as_car, classifier_.grazing_side_as_car);
     classifier_.grazing_side_max_range = paramFloat(pnh, "grazing_side_max_range", classifier_.grazing_side_max_range);
     classifier_.grazing_side_min_length = paramFloat(pnh, "grazing_side_min_length", classifier_.grazing_side_min_length);
@@ -273,6 +274,7 @@ private:
     classifier_.end_face_far_min_base_fraction = static_cast<float>(c.end_face_far_min_base_fraction);
     classifier_.pole_split_max_width = static_cast<float>(c.pole_split_max_width);
     classifier_.stepped_end_max_depth = static_cast<float>(c.stepped_end_max_depth);
+    classifier_.stepped_end_one_cluster = c.stepped_end_one_cluster;
     classifier_.grazing_side_as_car = c.grazing_side_as_car;
     classifier_.grazing_side_max_range = static_cast<float>(c.grazing_side_max_range);
     classifier_.grazing_side_min_length = static_cast<float>(c.grazing_side_min_length);

@@ -1622,6 +1622,32 @@ TEST(DetectObjects, ARearFaceAndTheRoofOverTheTrunkAreACar)
   EXPECT_EQ(detect(0.3f, 0.8f, 2.0f).label, kClassUnknown);  // the farther part no higher
 }
 
+// The same car 40 m ahead, its trunk lid seen, so that the rear face, the lid and the roof make
+// one cluster: the rear face (1.6 m wide, 0.3-0.9 m up), the lid 0.9 m up over the next 0.6 m
+// and, up to 1.4 m from the face, its rear window and roof (1.0-1.8 m up). One 1.6 x 1.4 m unknown
+// box; with stepped_end_one_cluster a car along the ray, from the rear face away from the sensor.
+// Off, or with the farther part no higher than the face, unknown.
+TEST(DetectObjects, ARearFaceAndItsRoofInOneClusterAreACar)
+{
+  auto detect = [](float far_z1, bool one_cluster) {
+    Cloud c;
+    addSlab(c, 40.0f, 40.1f, -0.8f, 0.8f, 0.3f, 0.9f);
+    addSlab(c, 40.15f, 40.7f, -0.8f, 0.8f, 0.9f, 0.9f);
+    addSlab(c, 40.75f, 41.4f, -0.7f, 0.7f, far_z1 - 0.8f, far_z1, 0.1f);
+    ClassifierConfig cfg;
+    cfg.stepped_end_one_cluster = one_cluster;
+    return detectOne(c, cfg);
+  };
+  const ClassifiedBox on = detect(1.8f, true);
+  EXPECT_EQ(on.label, kClassCar);
+  EXPECT_NEAR(std::remainder(on.box.yaw, static_cast<float>(M_PI)), 0.0f, 0.05f);
+  EXPECT_NEAR(on.box.dimensions.x(), 4.0f, 1e-3f);
+  EXPECT_NEAR(on.box.center.x(), 40.0f + 2.0f, 0.1f);
+  EXPECT_NEAR(on.box.center.y(), 0.0f, 0.1f);
+  EXPECT_EQ(detect(1.8f, false).label, kClassUnknown);
+  EXPECT_EQ(detect(0.85f, true).label, kClassUnknown);  // the farther part no higher than the face
+}
+
 // A car parked 15 m behind the sensor, 2.3 m to its right, seen along its near side at a grazing
 // angle with a sliver of its end: a 4.3 x 0.6 m box, 1.4 m tall, too thin for a car. With
 // grazing_side_as_car it is a car 1.8 m wide whose near side stays where it was (the box extends

@@ -241,6 +241,10 @@ struct ClassifierConfig
   /// part stands higher than the nearer, becomes a car along the ray as end_face_as_car makes
   /// one (end_face_max_height, end_face_length). 0 = off.
   float stepped_end_max_depth = 2.0f;
+  /// stepped_end_max_depth for one unknown cluster too (farther off, the trunk's gap is within
+  /// the clustering's range-adaptive tolerance): its points within 0.5 m of its nearest along the
+  /// ray are the face, the rest the roof.
+  bool stepped_end_one_cluster = true;
   /// A car ahead of or behind the sensor, beside its line of sight, shows its near side at a
   /// grazing angle and a sliver of its end: a box grazing_side_min_length to a car's max length
   /// long but thinner than a car's min width, of a car's height, whose points span at least

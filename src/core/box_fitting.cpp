@@ -447,9 +447,11 @@ FittedBox fitGathered(std::size_t n, float min_z, float max_z, const Eigen::Vect
   float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
   // Extent of the base (points in the lowest kBaseBand) along each axis of the box.
   float base_lo1 = min1, base_hi1 = -min1, base_lo2 = min1, base_hi2 = -min1;
-  const float base_top = min_z + kBaseBand;
+  const float base_top = min_z + kBaseBand, high = min_z + kHighBand;
+  std::size_t n_high = 0;
   for (std::size_t k = 0; k < n; ++k)
   {
+    n_high += s.z[k] > high;
     const float a = c * s.x[k] + sn * s.y[k], b = -sn * s.x[k] + c * s.y[k];
     min1 = std::min(min1, a), max1 = std::max(max1, a);
     min2 = std::min(min2, b), max2 = std::max(max2, b);
@@ -469,6 +471,7 @@ FittedBox fitGathered(std::size_t n, float min_z, float max_z, const Eigen::Vect
     base_length = base_hi2 - base_lo2;
   }
   box.base_fraction = length > 1e-3f ? std::max(0.0f, base_length) / length : 1.0f;
+  box.high_fraction = static_cast<float>(n_high) / static_cast<float>(n);
   if (yaw > static_cast<float>(M_PI_2))
     yaw -= static_cast<float>(M_PI);
   box.yaw = yaw;
@@ -562,7 +565,7 @@ uint8_t classify(const FittedBox& box, const ClassifierConfig& cfg, float& confi
     return kClassCyclist;
   const bool base = box.base_fraction >= cfg.vehicle_min_base_fraction ||
                     (cfg.vehicle_base_max_length > 0.0f && box.dimensions.x() >= cfg.vehicle_base_max_length);
-  if (base && box.pointsHeight() >= cfg.vehicle_min_points_height)
+  if (base && box.pointsHeight() >= cfg.vehicle_min_points_height && box.high_fraction >= cfg.vehicle_min_high_fraction)
   {
     if (cfg.car.fits(box.dimensions))
       return kClassCar;

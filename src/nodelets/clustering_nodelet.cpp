@@ -78,6 +78,8 @@ private:
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = paramFloat(pnh, "vehicle_base_max_length", classifier_.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
+    classifier_.vehicle_min_high_fraction =
+        paramFloat(pnh, "vehicle_min_high_fraction", classifier_.vehicle_min_high_fraction);
     classifier_.person_min_points_height = paramFloat(pnh, "person_min_points_height", classifier_.person_min_points_height);
     classifier_.person_group_min_dip = paramFloat(pnh, "person_group_min_dip", classifier_.person_group_min_dip);
     classifier_.person_fov_margin_deg = paramFloat(pnh, "person_fov_margin_deg", classifier_.person_fov_margin_deg);
@@ -256,6 +258,7 @@ private:
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = static_cast<float>(c.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);
+    classifier_.vehicle_min_high_fraction = static_cast<float>(c.vehicle_min_high_fraction);
     classifier_.person_min_points_height = static_cast<float>(c.person_min_points_height);
     classifier_.person_group_min_dip = static_cast<float>(c.person_group_min_dip);
     classifier_.person_fov_margin_deg = static_cast<float>(c.person_fov_margin_deg);

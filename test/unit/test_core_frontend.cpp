@@ -1806,6 +1806,25 @@ TEST(GroundGrid, StrideTakesEveryNthPoint)
   EXPECT_FLOAT_EQ(at(30.5f, 30.5f), 9.0f);
 }
 
+// Far off on a hill, rows of ground left in the cloud (a flat strip 4.5 m by 1.8 m) with a pole
+// standing at one end of them make one cluster with a car's box, height and base: its points
+// above 0.3 m from the lowest are the pole's, a twentieth of them. With vehicle_min_high_fraction
+// (0.3) it is no vehicle (0 = off: a car); a car's body of the same footprint is a car.
+TEST(DetectObjects, GroundRowsWithAPoleAreNoCar)
+{
+  Cloud strip;
+  addSlab(strip, 20.0f, 24.5f, -0.9f, 0.9f, 0.0f, 0.0f, 0.1f);
+  addSlab(strip, 24.5f, 24.6f, 0.0f, 0.1f, 0.05f, 1.6f, 0.1f);
+  const ClassifiedBox on = detectWith(strip, &ClassifierConfig::vehicle_min_high_fraction, 0.3f);
+  EXPECT_GT(on.box.dimensions.x(), 4.4f);
+  EXPECT_LT(on.box.high_fraction, 0.1f);
+  EXPECT_FALSE(isVehicleClass(on.label));
+  EXPECT_EQ(detectWith(strip, &ClassifierConfig::vehicle_min_high_fraction, 0.0f).label, kClassCar);
+  Cloud car;
+  addSlab(car, 20.0f, 24.5f, -0.9f, 0.9f, 0.3f, 1.5f, 0.1f);
+  EXPECT_EQ(detectWith(car, &ClassifierConfig::vehicle_min_high_fraction, 0.3f).label, kClassCar);
+}
+
 // A far car seen through two rings of its body only (0.4-0.9 m above a sloped road): by its
 // points it is 0.5 m tall and no car; standing on the local ground it is 0.9 m tall, a car. A
 // flat patch of roof 1.4 m up (seen over an occluder) stands on the ground too but shows no
@@ -1822,12 +1841,14 @@ TEST(DetectObjects, BoxesStandOnTheLocalGround)
   addSlopedGround(ground, mask, 0.0f, 50.0f, 27.5f, 33.0f, -0.5f, 2.5f);
   GroundHeightGrid grid;
   buildGroundGrid(ground, mask, 1.0f, 120.0f, grid);
-  auto detect = [](const Cloud& c, const GroundHeightGrid* g, float min_points_height = 0.25f) {
+  auto detect = [](const Cloud& c, const GroundHeightGrid* g, float min_points_height = 0.25f,
+                   float min_high_fraction = 0.3f) {
     Clusters clusters = fixedThresholdClusters(c);
     EXPECT_EQ(clusters.size(), 1u);
     std::vector<ClassifiedBox> boxes;
     ClassifierConfig cfg;
     cfg.vehicle_min_points_height = min_points_height;
+    cfg.vehicle_min_high_fraction = min_high_fraction;
     detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f, g);
     EXPECT_EQ(boxes.size(), 1u);
     return boxes.empty() ? ClassifiedBox() : boxes[0];
@@ -1847,7 +1868,8 @@ TEST(DetectObjects, BoxesStandOnTheLocalGround)
   const ClassifiedBox patch = detect(roof, &grid);
   EXPECT_NEAR(patch.box.dimensions.z(), 1.4f, 0.06f);
   EXPECT_FALSE(isVehicleClass(patch.label));
-  EXPECT_EQ(detect(roof, &grid, 0.0f).label, kClassCar);  // what the points-height rule prevents
+  EXPECT_EQ(detect(roof, &grid, 0.0f, 0.0f).label, kClassCar);  // what the points-height rule prevents
+  EXPECT_FALSE(isVehicleClass(detect(roof, &grid, 0.0f).label));  // and vehicle_min_high_fraction too
 
   // A window pillar, 0.4 m of points under the roof, stands on the ground as tall as a person:
   // no pedestrian, unless person_min_points_height is off.

@@ -34,10 +34,15 @@ struct FittedBox
   /// length: about 1 for a car (its body spans it just above the wheels), small for a tree whose
   /// trunk is all that reaches down below a canopy slice. 1 when not computed.
   float base_fraction = 1.0f;
+  /// Share of the points higher than kHighBand above the lowest point: most of a car's, few of
+  /// a flat strip of ground left in the cloud with a pole's points at one end. 1 when not computed.
+  float high_fraction = 1.0f;
 };
 
 /// Height band above a box's lowest point that FittedBox::base_fraction looks at (m).
 constexpr float kBaseBand = 0.8f;
+/// Height above a box's lowest point over which FittedBox::high_fraction counts points (m).
+constexpr float kHighBand = 0.3f;
 
 /**
  * @brief Search-based rectangle fitting on the bird's-eye points: of the headings in
@@ -156,6 +161,10 @@ struct ClassifierConfig
   /// ground (standOnGround) is as tall as a car even when all it shows is a flat patch of roof
   /// seen over an occluder, which says nothing of where the car is.
   float vehicle_min_points_height = 0.25f;
+  /// A vehicle box needs this share of its points higher than kHighBand (0.3 m) above its lowest
+  /// point (FittedBox::high_fraction; 0 = off): far off on a hill, rows of ground left in the
+  /// cloud and a pole's few points at one end of them have a car's box, height and base.
+  float vehicle_min_high_fraction = 0.3f;
   /// A pedestrian or cyclist box needs its points to span at least this height (m): standing on
   /// the ground, a car's window pillar (0.4 m of points under its roof) has a person's size.
   float person_min_points_height = 0.7f;

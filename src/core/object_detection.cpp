@@ -252,7 +252,9 @@ bool steppedEndToCar(ClassifiedBox& b, const ClassifierConfig& cfg, const Cloud&
 {
   constexpr float kMinWidth = 1.2f;  // across the ray; a car's face seen a little short
   constexpr float kMinStep = 0.1f;   // the roof's top above the face's (m)
-  if (!(cfg.stepped_end_max_depth > 0.0f) || b.label != kClassUnknown || b.box.footprint.empty())
+  const bool one_cluster = pa == nullptr || pb == nullptr;
+  if (!(cfg.stepped_end_max_depth > 0.0f) || (one_cluster && !cfg.stepped_end_one_cluster) ||
+      b.label != kClassUnknown || b.box.footprint.empty())
     return false;
   const Eigen::Vector3f& d = b.box.dimensions;
   if (b.box.pointsHeight() < cfg.car.min_height || b.box.base_fraction < cfg.vehicle_min_base_fraction ||
@@ -273,7 +275,7 @@ bool steppedEndToCar(ClassifiedBox& b, const ClassifierConfig& cfg, const Cloud&
   if (width < kMinWidth || width > cfg.car.max_width || depth > cfg.stepped_end_max_depth || depth > width + 0.5f)
     return false;
   float near_top, far_top;
-  if (pa != nullptr && pb != nullptr)
+  if (!one_cluster)
   {
     // The nearer part (by its centre's range) is the face, the farther the roof over it.
     const bool a_nearer = pa->center.head<2>().norm() <= pb->center.head<2>().norm();
@@ -1310,7 +1312,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
     ClassifiedBox pole_box;
     if (endFaceToCar(out[i], cfg, cloud, clusters[i]) || grazingSideToCar(out[i], cfg) ||
         endFaceToTruck(out[i], cloud, clusters[i], cfg) ||
-        (cfg.stepped_end_one_cluster && steppedEndToCar(out[i], cfg, cloud, clusters[i], nullptr, nullptr)))
+        steppedEndToCar(out[i], cfg, cloud, clusters[i], nullptr, nullptr))
       continue;
     if (splitOffPole(cloud, clusters[i], out[i], cfg, angle_step_deg, ground, pole, pole_box))
     {

@@ -1,5 +1,6 @@
 #include "lidar_tracking/core/drivable_area.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lidar_tracking
@@ -80,6 +81,27 @@ bool DrivableArea::covers(double x, double y) const
   const Eigen::Vector3d g = map_to_grid_ * Eigen::Vector3d(x, y, 0.0);
   return g.x() >= 0 && g.y() >= 0 && g.x() < width_ * static_cast<double>(resolution_) &&
          g.y() < height_ * static_cast<double>(resolution_);
+}
+
+double DrivableArea::drivableFraction(double x, double y, double yaw, double length, double width) const
+{
+  const double step = 0.5 * resolution_;
+  const int nl = std::max(1, static_cast<int>(std::ceil(std::max(0.0, length) / step)));
+  const int nw = std::max(1, static_cast<int>(std::ceil(std::max(0.0, width) / step)));
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  int on_map = 0, on_road = 0;
+  for (int i = 0; i < nl; ++i)
+    for (int j = 0; j < nw; ++j)
+    {
+      // Sample at the centre of each of the nl x nw sub-rectangles of the footprint.
+      const double a = ((i + 0.5) / nl - 0.5) * length, b = ((j + 0.5) / nw - 0.5) * width;
+      const double px = x + c * a - s * b, py = y + s * a + c * b;
+      if (!covers(px, py))
+        continue;
+      ++on_map;
+      on_road += drivable(px, py);
+    }
+  return on_map > 0 ? static_cast<double>(on_road) / on_map : -1.0;
 }
 
 void DrivableArea::filter(const Cloud& in, const Eigen::Isometry3d& sensor_to_map, Cloud& out) const

@@ -86,7 +86,7 @@ bool Track::isStill(const TrackerConfig& cfg) const
 
 bool Track::takesPartialView(const Detection& det, const TrackerConfig& cfg) const
 {
-  if (!cfg.vehicle_partial_views || state_ == kTrackTentative || !isPartialView(det, cfg))
+  if (!cfg.vehicle_partial_views || state_ == kTrackTentative || det.off_road || !isPartialView(det, cfg))
     return false;
   // No taller than the vehicle: a tree or a pole beside a parked car is not a view of it.
   if (cfg.partial_view_max_height && det.dimensions.z() > dims_.z() + cfg.partial_view_margin)

@@ -174,6 +174,11 @@ private:
     };
     offroad_margin_ = margin("offroad_margin", offroad_margin_);
     map_confirm_margin_ = margin("map_confirm_margin", map_confirm_margin_);
+    const float footprint = paramFloat(pnh, "offroad_min_footprint", offroad_min_footprint_);
+    if (footprint >= 0.0f && footprint <= 1.0f)
+      offroad_min_footprint_ = footprint;
+    else
+      NODELET_ERROR("offroad_min_footprint (%.2f) must be in [0, 1]; using %.2f", footprint, offroad_min_footprint_);
     if (offroad_unknown_)
       map_sub_ = nh.subscribe<nav_msgs::OccupancyGrid>("drivable_area", 1, &TrackerNodelet::mapCallback, this);
     plain_sub_ = nh.subscribe<DetectedObjectArray>("detections", queue,
@@ -284,14 +289,16 @@ private:
     }
   }
 
-  /// A drivable-area map (offroad_vehicles_unknown): kept twice, with offroad_margin around its
-  /// free cells for the off-road check and with map_confirm_margin for map_confirm_hits.
+  /// A drivable-area map (offroad_vehicles_unknown): kept three times, with offroad_margin around
+  /// its free cells for the off-road check, with map_confirm_margin for map_confirm_hits, and
+  /// without a margin for the footprint test (offroad_min_footprint).
   void mapCallback(const nav_msgs::OccupancyGridConstPtr& grid)
   {
     std::string frame, error;
     auto area = drivableAreaFromGrid(*grid, offroad_margin_, 50, frame, error);
     auto road = area ? drivableAreaFromGrid(*grid, map_confirm_margin_, 50, frame, error) : nullptr;
-    if (!area || !road)
+    auto exact = road ? drivableAreaFromGrid(*grid, 0.0f, 50, frame, error) : nullptr;
+    if (!area || !road || !exact)
     {
       NODELET_ERROR("ignoring drivable-area map: %s", error.c_str());
       return;
@@ -300,6 +307,7 @@ private:
       std::lock_guard<std::mutex> lock(map_mutex_);
       map_ = area;
       road_ = road;
+      exact_ = exact;
       map_frame_ = frame;
     }
     NODELET_INFO("drivable-area map in frame '%s': car, truck and bus detections more than %.1f m off it are unknown",
@@ -308,18 +316,21 @@ private:
 
   /// Vehicle-class detections (fixed frame) whose centre lies on the map but off its drivable
   /// area and margin become unknown: a building's corner or a wall has a truck's size, a car
-  /// does not park inside a building. Those whose centre lies within map_confirm_margin of the
+  /// does not park inside a building. So do those with less than offroad_min_footprint of their
+  /// footprint on the drivable area itself (a bench beside the road): every such detection, of
+  /// any class, is marked off_road, and is no partial view of a vehicle. Those whose centre lies within map_confirm_margin of the
   /// drivable area are marked on it (map_confirm_hits). Unknown ones of a car's size
   /// (isCarSizedBox) centred there are marked road boxes (road_boxes_as_cars). Without a map,
   /// or its transform at @p stamp, nothing.
   void markOffroadVehicles(std::vector<Detection>& detections, const ros::Time& stamp)
   {
-    std::shared_ptr<const DrivableArea> area, road;
+    std::shared_ptr<const DrivableArea> area, road, exact;
     std::string frame;
     {
       std::lock_guard<std::mutex> lock(map_mutex_);
       area = map_;
       road = road_;
+      exact = exact_;
       frame = map_frame_;
     }
     if (!area)
@@ -335,12 +346,14 @@ private:
                             fixed_frame_.c_str(), frame.c_str(), stamp.toSec(), e.what());
       return;
     }
+    const double yaw_to_map = std::atan2(fixed_to_map.linear()(1, 0), fixed_to_map.linear()(0, 0));
     for (Detection& d : detections)
     {
+      const Eigen::Vector3d p = fixed_to_map * d.center;
+      d.off_road = offFootprint(*exact, p, d.yaw + yaw_to_map, d.dimensions);
       const bool road_box_size = d.label == kClassUnknown && isCarSizedBox(d.dimensions);
       if (!road_box_size && !isVehicleClass(d.label))
         continue;
-      const Eigen::Vector3d p = fixed_to_map * d.center;
       if (road_box_size)
       {
         d.road_box = road->drivable(p.x(), p.y());  // false off the map too
@@ -348,7 +361,7 @@ private:
       }
       if (!area->covers(p.x(), p.y()))
         continue;
-      if (!area->drivable(p.x(), p.y()))
+      if (!area->drivable(p.x(), p.y()) || d.off_road)
       {
         d.label = kClassUnknown;
         d.confidence = 0.0f;
@@ -356,6 +369,16 @@ private:
       else
         d.on_drivable_area = road->drivable(p.x(), p.y());
     }
+  }
+
+  /// Whether less than offroad_min_footprint of the map-frame box (centre @p p, heading @p yaw)
+  /// lies on the drivable area @p exact (its samples on the map; none on it: false).
+  bool offFootprint(const DrivableArea& exact, const Eigen::Vector3d& p, double yaw, const Eigen::Vector3d& dims) const
+  {
+    if (!(offroad_min_footprint_ > 0.0f))
+      return false;
+    const double share = exact.drivableFraction(p.x(), p.y(), yaw, dims.x(), dims.y());
+    return share >= 0.0 && share < offroad_min_footprint_;
   }
 
   /// Ego velocity (linear, in the fixed frame) and yaw rate from two base-frame poses 0.1 s apart.
@@ -540,8 +563,9 @@ private:
   bool offroad_unknown_ = true;
   float offroad_margin_ = 1.0f;
   float map_confirm_margin_ = 0.0f;
+  float offroad_min_footprint_ = 0.2f;
   std::mutex map_mutex_;
-  std::shared_ptr<const DrivableArea> map_, road_;
+  std::shared_ptr<const DrivableArea> map_, road_, exact_;
   std::string map_frame_;
 };
 }  // namespace lidar_tracking

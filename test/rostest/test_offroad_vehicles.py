@@ -4,12 +4,14 @@
 The drivable area is a road |y| <= 4 m in `map` (40 x 40 m, 0.5 m cells), occupied elsewhere;
 map -> odom is a 2 m shift in +y and odom -> lidar the identity. Twelve sweeps 0.1 s apart each
 hold a still car at (10, -1) in the lidar frame (map y 1: on the road) and a truck-sized box at
-(10, 9) (map y 11: 7 m off the road, beyond the 1 m margin), and a car at (15, 2.8) (map y
-4.8: 0.8 m beside the road, within the 1 m margin). The tracker with the check reports the cars
-and not the truck; the one without reports all three. The one with map_confirm_hits 3 reports
-the car on the road from its third sweep, and the car beside the road only from its sixth
-(confirm_hits): its centre is off the drivable area itself (map_confirm_margin 0); that tracker
-has map_alone_hits off. The one with the defaults reports the car on the road from its second
+(10, 9) (map y 11: 7 m off the road, beyond the 1 m margin), a car at (16, 2.4) (map y 4.4:
+0.4 m beside the road, within the 1 m margin, a quarter of its footprint on the road), and a
+bench-sized "car" at (-10, 2.8) (map y 4.8: within the margin too, but its footprint wholly off
+the road, under offroad_min_footprint). The tracker with the check reports the two cars and
+neither the truck nor the bench; the one without reports all four. The one with
+map_confirm_hits 3 reports the car on the road from its third sweep, and the car beside the road
+only from its sixth (confirm_hits): its centre is off the drivable area itself
+(map_confirm_margin 0); that tracker has map_alone_hits off. The one with the defaults reports the car on the road from its second
 sweep: no other track comes within map_alone_margin of its box (map_alone_hits 2).
 """
 import threading
@@ -82,7 +84,7 @@ class OffroadVehicles(unittest.TestCase):
             msg = DetectedObjectArray()
             msg.header.stamp, msg.header.frame_id = stamp, "lidar"
             msg.objects = [box(CAR, 10.0, -1.0, 4.5, 1.8, 1.5), box(TRUCK, 10.0, 9.0, 9.0, 2.8, 2.7),
-                           box(CAR, 15.0, 2.8, 4.5, 1.8, 1.5)]
+                           box(CAR, 16.0, 2.4, 4.5, 1.8, 1.5), box(CAR, -10.0, 2.8, 2.7, 1.4, 0.9)]
             det_pub.publish(msg)
             time.sleep(0.15)
         with cv:
@@ -90,20 +92,23 @@ class OffroadVehicles(unittest.TestCase):
         for topic, msgs in got.items():
             self.assertGreaterEqual(len(msgs), n, topic)
         last = {topic: msgs[-1].objects for topic, msgs in got.items()}
-        near = lambda objs, y: [o for o in objs if abs(o.pose.position.y - y) < 1.0]
+        near = lambda objs, y, x=None: [o for o in objs if abs(o.pose.position.y - y) < 1.0 and
+                                        (x is None or abs(o.pose.position.x - x) < 2.0)]
         # odom = lidar here: the car at y -1, the truck at y 9
         self.assertEqual(len(near(last["/or/tracks"], -1.0)), 1, last["/or/tracks"])
         self.assertEqual(near(last["/or/tracks"], -1.0)[0].label, CAR)
         self.assertEqual(near(last["/or/tracks"], 9.0), [], "the off-road truck was tracked")
         self.assertEqual(len(near(last["/or/tracks_no_check"], -1.0)), 1)
         self.assertEqual(len(near(last["/or/tracks_no_check"], 9.0)), 1, "without the check the truck is tracked")
-        self.assertEqual(len(near(last["/or/tracks"], 2.8)), 1, "a car beside the road is not off-road")
+        self.assertEqual(len(near(last["/or/tracks"], 2.4, 16.0)), 1, "a car beside the road is not off-road")
+        self.assertEqual(near(last["/or/tracks"], 2.8, -10.0), [], "the bench beside the road was tracked")
+        self.assertEqual(len(near(last["/or/tracks_no_check"], 2.8, -10.0)), 1, "without the check the bench is tracked")
         # map_confirm_hits: the messages in stamp order, the k-th after k + 1 sweeps
         fast = sorted(got["/or/tracks_map_confirm"], key=lambda m: m.header.stamp)
         self.assertEqual(len(near(fast[1].objects, -1.0)), 0, "confirmed before its third hit")
         self.assertEqual(len(near(fast[2].objects, -1.0)), 1, "the car on the road is confirmed at its third hit")
-        self.assertEqual(len(near(fast[4].objects, 2.8)), 0, "the car beside the road was confirmed early")
-        self.assertEqual(len(near(fast[-1].objects, 2.8)), 1, "the car beside the road is confirmed at confirm_hits")
+        self.assertEqual(len(near(fast[4].objects, 2.4, 16.0)), 0, "the car beside the road was confirmed early")
+        self.assertEqual(len(near(fast[-1].objects, 2.4, 16.0)), 1, "the car beside the road is confirmed at confirm_hits")
         # map_alone_hits (the defaults): the car on the road, alone there, at its second hit
         alone = sorted(got["/or/tracks"], key=lambda m: m.header.stamp)
         self.assertEqual(len(near(alone[0].objects, -1.0)), 0, "confirmed at its first hit")

@@ -456,6 +456,33 @@ TEST(DrivableArea, GridLookupMarginAndTransform)
   EXPECT_FALSE(area.set(10, 10, 1.0f, origin, std::vector<int8_t>(5), 0.0f, 50, error));
 }
 
+TEST(DrivableArea, FootprintFraction)
+{
+  // 20 x 20 cells of 0.5 m, origin at (-5, -5): world x < 0 drivable (a road), x >= 0 not.
+  std::vector<int8_t> cells(400, 100);
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 10; ++x)
+      cells[y * 20 + x] = 0;
+  DrivableArea area;
+  std::string error;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+  origin.translation() = Eigen::Vector3d(-5, -5, 0);
+  ASSERT_TRUE(area.set(20, 20, 0.5f, origin, cells, 0.0f, 50, error)) << error;
+  // A 4 x 2 m box along the road edge (x = 0), heading +y: half of it on the road.
+  EXPECT_NEAR(area.drivableFraction(0.0, 0.0, M_PI / 2, 4.0, 2.0), 0.5, 1e-9);
+  // The same box 0.5 m farther off the road: a quarter; wholly off it: none.
+  EXPECT_NEAR(area.drivableFraction(0.5, 0.0, M_PI / 2, 4.0, 2.0), 0.25, 1e-9);
+  EXPECT_DOUBLE_EQ(area.drivableFraction(1.5, 0.0, M_PI / 2, 4.0, 2.0), 0.0);
+  // Heading +x, centred 1 m onto the road: it reaches 1 m off it, a quarter of its 4 m length.
+  EXPECT_NEAR(area.drivableFraction(-1.0, 0.0, 0.0, 4.0, 2.0), 0.75, 1e-9);
+  // Samples off the map do not count: a box half beyond the map's left edge is all road.
+  EXPECT_DOUBLE_EQ(area.drivableFraction(-5.0, 0.0, 0.0, 2.0, 2.0), 1.0);
+  // Wholly off the map: no judgement. A degenerate box is its centre.
+  EXPECT_LT(area.drivableFraction(100.0, 0.0, 0.0, 4.0, 2.0), 0.0);
+  EXPECT_DOUBLE_EQ(area.drivableFraction(-1.0, 0.0, 0.0, 0.0, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(area.drivableFraction(1.0, 0.0, 0.0, 0.0, 0.0), 0.0);
+}
+
 // ---- zone_pca ground segmentation on synthetic terrains with exact labels ----------------
 namespace
 {

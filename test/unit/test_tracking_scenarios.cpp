@@ -1231,6 +1231,27 @@ TEST(TrackerScenario, UnknownFragmentsKeepAStillVehicleOnly)
   EXPECT_TRUE(cfg.partial_view_max_height);  // the default
 }
 
+TEST(TrackerScenario, AnOffRoadFragmentIsNoViewOfAVehicle)
+{
+  // The same parked car and fragment inside its box, but the fragment marked off_road (the
+  // nodelet found it beside the road, off a drivable-area map): it does not keep the car's
+  // track alive, which goes at still_max_misses; unmarked, the same fragment keeps it.
+  const auto kept = [](bool off_road) {
+    MultiObjectTracker t;
+    int k = 0;
+    for (; k < 30; ++k)
+      t.update(k * kDt, {car(20, -8, 0)});
+    Detection d = car(21.5, -8.5, 0, 0.6, 0.1);
+    d.label = kClassUnknown;
+    d.off_road = off_road;
+    for (int g = 0; g < t.config().still_max_misses + 5; ++g, ++k)
+      t.update(k * kDt, {d});
+    return t.numTracks();
+  };
+  EXPECT_EQ(kept(false), 1u);
+  EXPECT_EQ(kept(true), 0u);
+}
+
 TEST(TrackerScenario, AMovingTruckTakesAnUnknownViewOfNearlyItsLength)
 {
   // A 9 m truck driving at 8 m/s, then seen obliquely: one side only, a 9 x 1.3 m box too thin

@@ -53,6 +53,12 @@ public:
   bool drivable(double x, double y) const;
   /// True when map-frame point (x, y) lies on the map at all (any cell).
   bool covers(double x, double y) const;
+  /**
+   * @brief The share of an x-y box's footprint (map frame: centre (@p x, @p y), heading @p yaw,
+   * @p length x @p width) that lies on drivable (or margin) cells, sampled on a grid of half a
+   * cell's pitch; the samples off the map do not count. Negative when no sample is on the map.
+   */
+  double drivableFraction(double x, double y, double yaw, double length, double width) const;
 
   /**
    * @brief Keeps the points of @p in that are drivable once moved into the map frame by

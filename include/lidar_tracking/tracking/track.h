@@ -57,7 +57,7 @@ public:
   bool movedOnMapAsTruck(const TrackerConfig& cfg) const;
 
   /// Whether @p det may update this track although their classes differ: see
-  /// TrackerConfig::vehicle_partial_views.
+  /// TrackerConfig::vehicle_partial_views. Never one marked Detection::off_road.
   bool takesPartialView(const Detection& det, const TrackerConfig& cfg) const;
   /// A detection of another class group than this vehicle track's (or unknown, when unknown
   /// detections are not tracked): what takesPartialView() lets through is such a view.

@@ -42,6 +42,10 @@ struct Detection
   /// An unknown box of a car's size or a car corner's (isCarSizedBox) centred on the drivable
   /// area itself: set by the nodelet from its map; see TrackerConfig::road_boxes_as_cars.
   bool road_box = false;
+  /// Less than the nodelet's offroad_min_footprint of the box's footprint lies on a drivable-area
+  /// map's free cells (a bench or a pole beside the road): no partial view of a vehicle, which
+  /// stands on the road. False without a map.
+  bool off_road = false;
 };
 
 /**

@@ -40,6 +40,8 @@ std::string validate(const GroundConfig& cfg)
     return "max_fit_points must be 0 (all points) or at least seed_points";
   if (!(cfg.min_normal_z > 0.0f && cfg.min_normal_z <= 1.0f))
     return "min_normal_z must be in (0, 1]";
+  if (!(cfg.descent_min_drop >= 0.0f))
+    return "descent_min_drop must be >= 0";
   return "";
 }
 

@@ -511,7 +511,7 @@ void segmentZonePca(const Cloud& cloud, const GroundConfig& cfg, GroundSegmenter
         // that ground's height, or (follow_descent) falling on at its grade, no steeper than
         // max_slope, where the road falls away (a parked car 34 m out on a 14 % descent stood
         // wholly below the height of the last ground found, 10 m nearer, and was all ground).
-        const bool falling = ref_g <= -0.05f && ref_h < -cfg.sensor_height - 0.3f;
+        const bool falling = ref_g <= -0.05f && ref_h < -cfg.sensor_height - cfg.descent_min_drop;
         const float descent = cfg.follow_descent && falling ? std::max(-cfg.max_slope, ref_g) : 0.0f;
         const auto nearGround = [&](int k) {
           float top = ref_h + cfg.plane_distance;

@@ -58,6 +58,7 @@ private:
     cfg_.max_slope = paramFloat(pnh, "max_slope", cfg_.max_slope);
     cfg_.max_flatness = paramFloat(pnh, "max_flatness", cfg_.max_flatness);
     pnh.param("follow_descent", cfg_.follow_descent, cfg_.follow_descent);
+    cfg_.descent_min_drop = paramFloat(pnh, "descent_min_drop", cfg_.descent_min_drop);
     const std::string problem = validate(cfg_);
     if (!problem.empty())
     {
@@ -100,6 +101,7 @@ private:
     next.max_slope = static_cast<float>(c.max_slope);
     next.max_flatness = static_cast<float>(c.max_flatness);
     next.follow_descent = c.follow_descent;
+    next.descent_min_drop = static_cast<float>(c.descent_min_drop);
     next.seed_margin = static_cast<float>(c.seed_margin);
     next.candidate_height = static_cast<float>(c.candidate_height);
     next.distance_threshold = static_cast<float>(c.distance_threshold);

@@ -718,6 +718,38 @@ TEST(GroundZonePca, ACarDownASlopeIsNotGround)
   // On flat ground the rule changes nothing (the ground does not fall away): FlatGround above.
 }
 
+TEST(GroundZonePca, ACarDownAGentleSlopeIsNotGround)
+{
+  // The road falls away at 7 % from x = 26 m, and beyond 29 m, around the car's bearing, the car
+  // hides it. The last ground found (26.6-31.2 m) lies only 0.2 m under the sensor's own ground;
+  // the car, 1.4 m tall, stands 36 m out, its bottom 0.7 m under the sensor's ground. With
+  // descent_min_drop 0.3 that nearer ground does not count as falling away, and the car's lower
+  // half, under its height, is ground; with the default (0: any fall of 5 % or more) its ground
+  // continues down the grade and the car stays whole.
+  const auto h = [](float x, float) { return -1.73f - (x > 26.0f ? 0.07f * (x - 26.0f) : 0.0f); };
+  Cloud c;
+  addTerrain(c, h, 45.0f);
+  c.points.erase(std::remove_if(c.points.begin(), c.points.end(),
+                                [](const PointXYZIRL& p) { return p.x > 29.0f && std::fabs(p.y) < 6.0f; }),
+                 c.points.end());
+  addObject(c, 36, 0, h(36, 0), 1.4f, 1001);
+  const auto carKept = [&](float min_drop) {
+    GroundConfig cfg;
+    cfg.descent_min_drop = min_drop;
+    std::vector<uint8_t> mask;
+    segmentGround(c, cfg, mask);
+    std::size_t car_high = 0, kept = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (c.points[i].label == 1001 && c.points[i].z > h(c.points[i].x, c.points[i].y) + 0.3f)
+        ++car_high, kept += !mask[i];
+    EXPECT_GT(car_high, 100u);
+    return static_cast<double>(kept) / std::max<std::size_t>(car_high, 1);
+  };
+  EXPECT_EQ(GroundConfig().descent_min_drop, 0.0f);
+  EXPECT_GT(carKept(GroundConfig().descent_min_drop), 0.95);
+  EXPECT_LT(carKept(0.3f), 0.8);
+}
+
 TEST(EuclideanGridClustering, RangeAdaptiveThresholdJoinsSparseFarPoints)
 {
   // Two pairs 0.7 m apart: one 5 m from the sensor, one 100 m away. With range_factor 0.01 the

@@ -57,9 +57,11 @@ struct GroundConfig
   float max_flatness = 0.01f;          ///< smallest eigenvalue (m^2) above which a bin is rough
   /// A bin without a plane of its own (too few points, or a car or a wall filling it) takes as
   /// ground the points under the nearer ground's height; with follow_descent, where that ground
-  /// was falling away (its plane's grade negative), under that height continued down the grade
-  /// (at most max_slope) to each point's range. Rising ground is not extrapolated.
+  /// was falling away (its plane's grade -5 % or steeper, and it lies at least descent_min_drop
+  /// under the sensor's own ground), under that height continued down the grade (at most
+  /// max_slope) to each point's range. Rising ground is not extrapolated.
   bool follow_descent = true;
+  float descent_min_drop = 0.0f;  ///< follow_descent: how far under the sensor's ground (m)
 };
 
 /// Returns the first problem with @p cfg as a sentence, or an empty string when it is valid.

@@ -685,6 +685,31 @@ TEST(GroundZonePca, SteepHillBeyondAZoneEdge)
   EXPECT_GE(s.object_high_kept, s.object_points_high * 99 / 100);
 }
 
+namespace
+{
+/// A car 1.4 m tall standing at (car_x, 0) on terrain @p h, which hides the ground beyond
+/// hidden_from around its bearing (no ground returns at x > hidden_from, |y| < 6 m): the share
+/// of its points more than 0.3 m above the ground that @p cfg leaves non-ground.
+template <typename Height>
+double carKeptBeyondHiddenGround(Height h, float hidden_from, float car_x, const GroundConfig& cfg)
+{
+  Cloud c;
+  addTerrain(c, h, 45.0f);
+  c.points.erase(std::remove_if(c.points.begin(), c.points.end(),
+                                [&](const PointXYZIRL& p) { return p.x > hidden_from && std::fabs(p.y) < 6.0f; }),
+                 c.points.end());
+  addObject(c, car_x, 0, h(car_x, 0), 1.4f, 1001);
+  std::vector<uint8_t> mask;
+  segmentGround(c, cfg, mask);
+  std::size_t car_high = 0, kept = 0;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.points[i].label == 1001 && c.points[i].z > h(c.points[i].x, c.points[i].y) + 0.3f)
+      ++car_high, kept += !mask[i];
+  EXPECT_GT(car_high, 100u);
+  return static_cast<double>(kept) / std::max<std::size_t>(car_high, 1);
+}
+}  // namespace
+
 TEST(GroundZonePca, ACarDownASlopeIsNotGround)
 {
   // The road falls away at 20 % from x = 10 m; beyond 26 m, around the car's bearing, the car
@@ -694,23 +719,10 @@ TEST(GroundZonePca, ACarDownASlopeIsNotGround)
   // ground continues down the grade, and the car's points above it are kept; without, every
   // point under the nearer ground's height is ground, the car too.
   const auto h = [](float x, float) { return -1.73f - (x > 10.0f ? 0.2f * (x - 10.0f) : 0.0f); };
-  Cloud c;
-  addTerrain(c, h, 45.0f);
-  c.points.erase(std::remove_if(c.points.begin(), c.points.end(),
-                                [](const PointXYZIRL& p) { return p.x > 26.0f && std::fabs(p.y) < 6.0f; }),
-                 c.points.end());
-  addObject(c, 35, 0, h(35, 0), 1.4f, 1001);
   const auto carKept = [&](bool follow) {
     GroundConfig cfg;
     cfg.follow_descent = follow;
-    std::vector<uint8_t> mask;
-    segmentGround(c, cfg, mask);
-    std::size_t car_high = 0, kept = 0;
-    for (std::size_t i = 0; i < c.size(); ++i)
-      if (c.points[i].label == 1001 && c.points[i].z > h(c.points[i].x, c.points[i].y) + 0.3f)
-        ++car_high, kept += !mask[i];
-    EXPECT_GT(car_high, 100u);
-    return static_cast<double>(kept) / std::max<std::size_t>(car_high, 1);
+    return carKeptBeyondHiddenGround(h, 26.0f, 35.0f, cfg);
   };
   EXPECT_TRUE(GroundConfig().follow_descent);
   EXPECT_GT(carKept(true), 0.95);
@@ -727,23 +739,10 @@ TEST(GroundZonePca, ACarDownAGentleSlopeIsNotGround)
   // half, under its height, is ground; with the default (0: any fall of 5 % or more) its ground
   // continues down the grade and the car stays whole.
   const auto h = [](float x, float) { return -1.73f - (x > 26.0f ? 0.07f * (x - 26.0f) : 0.0f); };
-  Cloud c;
-  addTerrain(c, h, 45.0f);
-  c.points.erase(std::remove_if(c.points.begin(), c.points.end(),
-                                [](const PointXYZIRL& p) { return p.x > 29.0f && std::fabs(p.y) < 6.0f; }),
-                 c.points.end());
-  addObject(c, 36, 0, h(36, 0), 1.4f, 1001);
   const auto carKept = [&](float min_drop) {
     GroundConfig cfg;
     cfg.descent_min_drop = min_drop;
-    std::vector<uint8_t> mask;
-    segmentGround(c, cfg, mask);
-    std::size_t car_high = 0, kept = 0;
-    for (std::size_t i = 0; i < c.size(); ++i)
-      if (c.points[i].label == 1001 && c.points[i].z > h(c.points[i].x, c.points[i].y) + 0.3f)
-        ++car_high, kept += !mask[i];
-    EXPECT_GT(car_high, 100u);
-    return static_cast<double>(kept) / std::max<std::size_t>(car_high, 1);
+    return carKeptBeyondHiddenGround(h, 29.0f, 36.0f, cfg);
   };
   EXPECT_EQ(GroundConfig().descent_min_drop, 0.0f);
   EXPECT_GT(carKept(GroundConfig().descent_min_drop), 0.95);

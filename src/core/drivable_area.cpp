@@ -67,13 +67,19 @@ bool DrivableArea::set(uint32_t width, uint32_t height, float resolution, const 
   return true;
 }
 
-bool DrivableArea::drivable(double x, double y) const
+long DrivableArea::cellIndex(double x, double y) const
 {
   const Eigen::Vector3d g = map_to_grid_ * Eigen::Vector3d(x, y, 0.0);
   const double cx = std::floor(g.x() / resolution_), cy = std::floor(g.y() / resolution_);
   if (cx < 0 || cy < 0 || cx >= width_ || cy >= height_)
-    return false;
-  return mask_[static_cast<std::size_t>(cy) * width_ + static_cast<std::size_t>(cx)] != 0;
+    return -1;
+  return static_cast<long>(cy) * static_cast<long>(width_) + static_cast<long>(cx);
+}
+
+bool DrivableArea::drivable(double x, double y) const
+{
+  const long i = cellIndex(x, y);
+  return i >= 0 && mask_[static_cast<std::size_t>(i)] != 0;
 }
 
 bool DrivableArea::covers(double x, double y) const
@@ -95,11 +101,11 @@ double DrivableArea::drivableFraction(double x, double y, double yaw, double len
     {
       // Sample at the centre of each of the nl x nw sub-rectangles of the footprint.
       const double a = ((i + 0.5) / nl - 0.5) * length, b = ((j + 0.5) / nw - 0.5) * width;
-      const double px = x + c * a - s * b, py = y + s * a + c * b;
-      if (!covers(px, py))
+      const long cell = cellIndex(x + c * a - s * b, y + s * a + c * b);
+      if (cell < 0)
         continue;
       ++on_map;
-      on_road += drivable(px, py);
+      on_road += mask_[static_cast<std::size_t>(cell)] != 0;
     }
   return on_map > 0 ? static_cast<double>(on_road) / on_map : -1.0;
 }

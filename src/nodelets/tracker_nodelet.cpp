@@ -289,15 +289,15 @@ private:
     }
   }
 
-  /// A drivable-area map (offroad_vehicles_unknown): kept three times, with offroad_margin around
-  /// its free cells for the off-road check, with map_confirm_margin for map_confirm_hits, and
-  /// without a margin for the footprint test (offroad_min_footprint).
+  /// A drivable-area map (offroad_vehicles_unknown): kept with offroad_margin around its free
+  /// cells for the off-road check, with map_confirm_margin for map_confirm_hits, and without a
+  /// margin for the footprint test (offroad_min_footprint; the second one when its margin is 0).
   void mapCallback(const nav_msgs::OccupancyGridConstPtr& grid)
   {
     std::string frame, error;
     auto area = drivableAreaFromGrid(*grid, offroad_margin_, 50, frame, error);
     auto road = area ? drivableAreaFromGrid(*grid, map_confirm_margin_, 50, frame, error) : nullptr;
-    auto exact = road ? drivableAreaFromGrid(*grid, 0.0f, 50, frame, error) : nullptr;
+    auto exact = road && map_confirm_margin_ > 0.0f ? drivableAreaFromGrid(*grid, 0.0f, 50, frame, error) : road;
     if (!area || !road || !exact)
     {
       NODELET_ERROR("ignoring drivable-area map: %s", error.c_str());
@@ -310,16 +310,17 @@ private:
       exact_ = exact;
       map_frame_ = frame;
     }
-    NODELET_INFO("drivable-area map in frame '%s': car, truck and bus detections more than %.1f m off it are unknown",
-                 frame.c_str(), offroad_margin_);
+    NODELET_INFO("drivable-area map in frame '%s': car, truck and bus detections more than %.1f m off it, or with "
+                 "less than %.2f of their footprint on it, are unknown",
+                 frame.c_str(), offroad_margin_, offroad_min_footprint_);
   }
 
   /// Vehicle-class detections (fixed frame) whose centre lies on the map but off its drivable
   /// area and margin become unknown: a building's corner or a wall has a truck's size, a car
   /// does not park inside a building. So do those with less than offroad_min_footprint of their
   /// footprint on the drivable area itself (a bench beside the road): every such detection, of
-  /// any class, is marked off_road, and is no partial view of a vehicle. Those whose centre lies within map_confirm_margin of the
-  /// drivable area are marked on it (map_confirm_hits). Unknown ones of a car's size
+  /// any class, is marked off_road, and is no partial view of a vehicle. Those whose centre lies
+  /// within map_confirm_margin of the drivable area are marked on it (map_confirm_hits). Unknown ones of a car's size
   /// (isCarSizedBox) centred there are marked road boxes (road_boxes_as_cars). Without a map,
   /// or its transform at @p stamp, nothing.
   void markOffroadVehicles(std::vector<Detection>& detections, const ros::Time& stamp)

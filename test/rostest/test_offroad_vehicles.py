@@ -11,8 +11,9 @@ the road, under offroad_min_footprint). The tracker with the check reports the t
 neither the truck nor the bench; the one without reports all four. The one with
 map_confirm_hits 3 reports the car on the road from its third sweep, and the car beside the road
 only from its sixth (confirm_hits): its centre is off the drivable area itself
-(map_confirm_margin 0); that tracker has map_alone_hits off. The one with the defaults reports the car on the road from its second
-sweep: no other track comes within map_alone_margin of its box (map_alone_hits 2).
+(map_confirm_margin 0); that tracker has map_alone_hits off. The one with the defaults reports
+the car on the road from its second sweep: no other track comes within map_alone_margin of its
+box (map_alone_hits 2).
 """
 import threading
 import time

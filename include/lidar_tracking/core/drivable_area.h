@@ -67,6 +67,9 @@ public:
   void filter(const Cloud& in, const Eigen::Isometry3d& sensor_to_map, Cloud& out) const;
 
 private:
+  /// Row-major index of the cell holding map-frame point (x, y); -1 off the map.
+  long cellIndex(double x, double y) const;
+
   uint32_t width_ = 0, height_ = 0;
   float resolution_ = 1.0f;
   Eigen::Isometry3d map_to_grid_ = Eigen::Isometry3d::Identity();

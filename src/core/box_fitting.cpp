@@ -57,35 +57,54 @@ void outsidePolygon(const float* x, const float* y, std::size_t n, float ox, flo
 
 
 /// Maxima over the points x, y [0, n) (padded to a multiple of 8) of the scores x, x + y, y,
-/// y - x and their negatives, into best[8].
+/// y - x and their negatives, into best[8], and the first point reaching each, into first[8]:
+/// every lane keeps its first strict improvement, and of the lanes reaching the maximum the
+/// lowest index wins.
 __attribute__((target_clones("avx2", "default")))
-void extremeScores(const float* x, const float* y, std::size_t n, float* best)
+void extremeScores(const float* x, const float* y, std::size_t n, float* best, int32_t* first)
 {
   const v8f lowest = splat8(-std::numeric_limits<float>::infinity());
   v8f hi[4] = { lowest, lowest, lowest, lowest }, lo[4] = { -lowest, -lowest, -lowest, -lowest };
+  v8i hi_at[4] = {}, lo_at[4] = {};
+  v8i at = { 0, 1, 2, 3, 4, 5, 6, 7 };
   const std::size_t full = n / 8 * 8;
-  for (std::size_t i = 0; i < full; i += 8)
+  for (std::size_t i = 0; i < full; i += 8, at += 8)
   {
     const v8f px = load8(x + i), py = load8(y + i);
     const v8f sc[4] = { px, px + py, py, py - px };
     for (int d = 0; d < 4; ++d)
-      hi[d] = sc[d] > hi[d] ? sc[d] : hi[d], lo[d] = sc[d] < lo[d] ? sc[d] : lo[d];
+    {
+      const v8i up = sc[d] > hi[d], down = sc[d] < lo[d];
+      hi[d] = up ? sc[d] : hi[d], hi_at[d] = up ? at : hi_at[d];
+      lo[d] = down ? sc[d] : lo[d], lo_at[d] = down ? at : lo_at[d];
+    }
   }
   float h[4], l[4];
+  int32_t hk[4], lk[4];
   for (int d = 0; d < 4; ++d)
   {
-    h[d] = hi[d][0], l[d] = lo[d][0];
+    h[d] = hi[d][0], l[d] = lo[d][0], hk[d] = hi_at[d][0], lk[d] = lo_at[d][0];
     for (int k = 1; k < 8; ++k)
-      h[d] = std::max(h[d], hi[d][k]), l[d] = std::min(l[d], lo[d][k]);
+    {
+      if (hi[d][k] > h[d] || (hi[d][k] == h[d] && hi_at[d][k] < hk[d]))
+        h[d] = hi[d][k], hk[d] = hi_at[d][k];
+      if (lo[d][k] < l[d] || (lo[d][k] == l[d] && lo_at[d][k] < lk[d]))
+        l[d] = lo[d][k], lk[d] = lo_at[d][k];
+    }
   }
-  for (std::size_t i = full; i < n; ++i)
+  for (std::size_t i = full; i < n; ++i)  // later than every vectorised point: strict only
   {
     const float sc[4] = { x[i], x[i] + y[i], y[i], y[i] - x[i] };
     for (int d = 0; d < 4; ++d)
-      h[d] = std::max(h[d], sc[d]), l[d] = std::min(l[d], sc[d]);
+    {
+      if (sc[d] > h[d])
+        h[d] = sc[d], hk[d] = static_cast<int32_t>(i);
+      if (sc[d] < l[d])
+        l[d] = sc[d], lk[d] = static_cast<int32_t>(i);
+    }
   }
   for (int d = 0; d < 4; ++d)
-    best[d] = h[d], best[d + 4] = -l[d];
+    best[d] = h[d], best[d + 4] = -l[d], first[d] = hk[d], first[d + 4] = lk[d];
 }
 }  // namespace detail
 
@@ -133,20 +152,11 @@ void hullCandidates(const float* x, const float* y, std::size_t n, Scratch& s, s
   };
   if (n < 32)
     return keepAll();
-  // Extremes in the directions 0, 45, ..., 315 degrees, counter-clockwise around the hull: the
-  // maxima first, eight points at a time, then the first point reaching each.
+  // Extremes in the directions 0, 45, ..., 315 degrees, counter-clockwise around the hull, and
+  // the first point reaching each.
   float best[8];
-  detail::extremeScores(x, y, n, best);
-  std::size_t ext[8];
-  int found = 0;
-  bool have[8] = { false, false, false, false, false, false, false, false };
-  for (std::size_t i = 0; i < n && found < 8; ++i)
-  {
-    const float sc[8] = { x[i], x[i] + y[i], y[i], y[i] - x[i], -x[i], -(x[i] + y[i]), -y[i], -(y[i] - x[i]) };
-    for (int d = 0; d < 8; ++d)
-      if (!have[d] && sc[d] == best[d])
-        have[d] = true, ext[d] = i, ++found;
-  }
+  int32_t ext[8];
+  detail::extremeScores(x, y, n, best, ext);
   if (best[0] + best[4] > 500.0f || best[2] + best[6] > 500.0f)
     return keepAll();
   // The polygon, relative to its first vertex; edges of zero length skipped.
@@ -186,6 +196,9 @@ void hullCandidates(const float* x, const float* y, std::size_t n, Scratch& s, s
   pts.resize(first + kept);
 }
 
+/// quickFilterStep()'s recursion depth, beyond which a set is kept whole.
+constexpr int kMaxDepth = 48;
+
 /// Signed distance of @p q to the directed line a -> b (positive on the left), in double.
 inline double leftOf(const Eigen::Vector2d& a, const Eigen::Vector2d& u, const Eigen::Vector2f& q)
 {
@@ -199,10 +212,10 @@ inline double leftOf(const Eigen::Vector2d& a, const Eigen::Vector2d& u, const E
  * sets are kept whole.
  */
 void quickFilterStep(std::vector<Eigen::Vector2f>& set, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                     std::vector<Eigen::Vector2f>& out, int depth)
+                     std::vector<Eigen::Vector2f>& out, std::vector<std::vector<Eigen::Vector2f>>& levels, int depth)
 {
   const double len = (b - a).norm();
-  if (set.size() <= 16 || depth > 48 || len < 1e-6)
+  if (set.size() <= 16 || depth > kMaxDepth || len < 1e-6)
   {
     out.insert(out.end(), set.begin(), set.end());
     return;
@@ -224,7 +237,12 @@ void quickFilterStep(std::vector<Eigen::Vector2f>& set, const Eigen::Vector2d& a
   const Eigen::Vector2d p = set[ip].cast<double>();
   const double l1 = (p - a).norm(), l2 = (b - p).norm();
   const Eigen::Vector2d u1 = (p - a) / l1, u2 = (b - p) / l2;
-  std::vector<Eigen::Vector2f> s1, s2;
+  // The two sub-sets in this depth's buffers (sized by quickFilter for every depth, so that
+  // @p set, a buffer of the depth above, never moves); the recursion into the first uses deeper
+  // levels only, so the second stays intact.
+  std::vector<Eigen::Vector2f>& s1 = levels[2 * depth];
+  std::vector<Eigen::Vector2f>& s2 = levels[2 * depth + 1];
+  s1.clear(), s2.clear();
   for (const auto& q : set)
   {
     if (leftOf(a, u1, q) > -kHullMargin)
@@ -233,10 +251,8 @@ void quickFilterStep(std::vector<Eigen::Vector2f>& set, const Eigen::Vector2d& a
       s2.push_back(q);
   }
   out.push_back(set[ip]);
-  set.clear();
-  set.shrink_to_fit();
-  quickFilterStep(s1, a, p, out, depth + 1);
-  quickFilterStep(s2, p, b, out, depth + 1);
+  quickFilterStep(s1, a, p, out, levels, depth + 1);
+  quickFilterStep(s2, p, b, out, levels, depth + 1);
 }
 
 /**
@@ -262,7 +278,12 @@ void quickFilter(std::vector<Eigen::Vector2f>& pts)
   if (len < 1e-6)
     return;
   const Eigen::Vector2d u = (r - l) / len;
-  std::vector<Eigen::Vector2f> upper, lower, out{ pts[il], pts[ir] };
+  // Working memory kept from fit to fit: the two halves, the result, and two sub-sets per depth
+  // (quickFilterStep goes no deeper than kMaxDepth).
+  thread_local std::vector<Eigen::Vector2f> upper, lower, out;
+  thread_local std::vector<std::vector<Eigen::Vector2f>> levels(2 * kMaxDepth + 2);
+  upper.clear(), lower.clear(), out.clear();
+  out.push_back(pts[il]), out.push_back(pts[ir]);
   for (const auto& q : pts)
   {
     const double d = leftOf(l, u, q);
@@ -271,9 +292,42 @@ void quickFilter(std::vector<Eigen::Vector2f>& pts)
     if (d < kHullMargin)
       lower.push_back(q);
   }
-  quickFilterStep(upper, l, r, out, 0);
-  quickFilterStep(lower, r, l, out, 0);
-  pts.swap(out);
+  quickFilterStep(upper, l, r, out, levels, 0);
+  quickFilterStep(lower, r, l, out, levels, 0);
+  pts.assign(out.begin(), out.end());
+}
+
+/// A float's bits as an unsigned key in the float's order (-0 taken as +0).
+inline uint32_t orderedKey(float v)
+{
+  v += 0.0f;
+  uint32_t u;
+  std::memcpy(&u, &v, sizeof u);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+inline float fromOrderedKey(uint32_t k)
+{
+  const uint32_t u = (k & 0x80000000u) ? (k & 0x7fffffffu) : ~k;
+  float v;
+  std::memcpy(&v, &u, sizeof v);
+  return v;
+}
+
+/// @p pts sorted by x, then y (lexLess), duplicates dropped: as 64-bit keys, whose comparisons
+/// cost far less than the points' two-step ones.
+void sortUnique(std::vector<Eigen::Vector2f>& pts)
+{
+  thread_local std::vector<uint64_t> keys;
+  keys.resize(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    keys[i] = (static_cast<uint64_t>(orderedKey(pts[i].x())) << 32) | orderedKey(pts[i].y());
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  pts.resize(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    pts[i] = Eigen::Vector2f(fromOrderedKey(static_cast<uint32_t>(keys[i] >> 32)),
+                             fromOrderedKey(static_cast<uint32_t>(keys[i])));
 }
 
 /// Andrew's monotone chain over @p pts (reordered), counter-clockwise from the lowest-x point,
@@ -282,8 +336,7 @@ std::vector<Eigen::Vector2f> monotoneChain(std::vector<Eigen::Vector2f>& pts, bo
 {
   if (filter)
     quickFilter(pts);
-  std::sort(pts.begin(), pts.end(), lexLess);
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  sortUnique(pts);
   if (pts.size() < 3)
     return pts;
   auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {

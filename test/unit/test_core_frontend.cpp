@@ -386,6 +386,79 @@ TEST(BoxFitting, HullWithInteriorDroppedIsTheSame)
   }
 }
 
+// The hull itself, against its definition: counter-clockwise from the lowest point by x then y,
+// strictly convex, made of input points, every input point on or inside every edge. Points on
+// both sides of zero (signed zeros too), duplicates and collinear runs.
+TEST(BoxFitting, HullIsTheConvexHull)
+{
+  std::mt19937 rng(23);
+  std::uniform_int_distribution<int> grid(-6, 6);
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    std::vector<Eigen::Vector2f> pts;
+    const std::size_t n = 3 + (trial * 29) % 400;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (trial % 3 == 0)  // on a coarse grid: duplicates, ties, collinear edges
+        pts.emplace_back(0.5f * static_cast<float>(grid(rng)), 0.5f * static_cast<float>(grid(rng)));
+      else
+        pts.emplace_back(3.0f * uni(rng), 0.2f * uni(rng));
+      if (i % 17 == 0)
+        pts.back().x() = (i % 34 == 0) ? -0.0f : 0.0f;
+    }
+    for (bool drop_interior : { true, false })
+    {
+      const auto hull = detail::convexHull(pts, drop_interior);
+      ASSERT_GE(hull.size(), 3u) << "trial " << trial;
+      const auto lowest = *std::min_element(pts.begin(), pts.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+        return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+      });
+      EXPECT_EQ(hull.front(), lowest) << "trial " << trial;
+      for (std::size_t k = 0; k < hull.size(); ++k)
+      {
+        const Eigen::Vector2f a = hull[k], b = hull[(k + 1) % hull.size()], c = hull[(k + 2) % hull.size()];
+        ASSERT_NE(std::find(pts.begin(), pts.end(), a), pts.end()) << "trial " << trial;
+        const Eigen::Vector2f e = b - a;
+        EXPECT_GT(e.x() * (c.y() - a.y()) - e.y() * (c.x() - a.x()), 0.0f) << "trial " << trial << " vertex " << k;
+        for (const auto& q : pts)
+          ASSERT_GE(e.x() * (q.y() - a.y()) - e.y() * (q.x() - a.x()), -1e-5f) << "trial " << trial << " edge " << k;
+      }
+    }
+  }
+}
+
+// The extremes of the hull filter: each maximum, and the first point reaching it, as a scan of
+// the points in order finds them (ties on a grid; sizes around the eight-lane blocks).
+TEST(BoxFitting, ExtremeScoresFindTheFirstPointReachingEach)
+{
+  std::mt19937 rng(31);
+  std::uniform_int_distribution<int> grid(-3, 3);
+  for (std::size_t n : { 1u, 7u, 8u, 9u, 16u, 31u, 100u, 257u })
+    for (int trial = 0; trial < 20; ++trial)
+    {
+      std::vector<float> x(n + 8, 0.0f), y(n + 8, 0.0f);
+      for (std::size_t i = 0; i < n; ++i)
+        x[i] = static_cast<float>(grid(rng)), y[i] = static_cast<float>(grid(rng));
+      float best[8];
+      int32_t first[8];
+      detail::extremeScores(x.data(), y.data(), n, best, first);
+      for (int d = 0; d < 8; ++d)
+      {
+        const auto score = [&](std::size_t i) {
+          const float s[4] = { x[i], x[i] + y[i], y[i], y[i] - x[i] };
+          return d < 4 ? s[d] : -s[d - 4];
+        };
+        std::size_t at = 0;
+        for (std::size_t i = 1; i < n; ++i)
+          if (score(i) > score(at))
+            at = i;
+        EXPECT_EQ(best[d], score(at)) << "n " << n << " direction " << d;
+        EXPECT_EQ(first[d], static_cast<int32_t>(at)) << "n " << n << " direction " << d;
+      }
+    }
+}
+
 // Two fragments' union fitted from their two hulls (as fragment joining does) gives the box of
 // fitting every point.
 TEST(BoxFitting, JoinedFitFromTwoHullsIsTheSame)

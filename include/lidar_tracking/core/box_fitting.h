@@ -74,8 +74,9 @@ FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, c
 void closenessScores(const float* ex, const float* ey, std::size_t n_extent, const float* x, const float* y,
                      std::size_t n, const float* cos, const float* sin, std::size_t headings, float* score);
 
-/// Maxima over the points x, y [0, n) of x, x + y, y, y - x and of their negatives, into best[8].
-void extremeScores(const float* x, const float* y, std::size_t n, float* best);
+/// Maxima over the points x, y [0, n) of x, x + y, y, y - x and of their negatives, into best[8],
+/// and the index of the first point reaching each maximum, into first[8].
+void extremeScores(const float* x, const float* y, std::size_t n, float* best, int32_t* first);
 
 /// Per point of x, y [0, n) (arrays padded to a multiple of 8): -1 unless it lies inside every
 /// edge k of a convex polygon, nx[k] * (x - ox) + ny[k] * (y - oy) > off[k] (normals inwards).

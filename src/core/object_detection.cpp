@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <tuple>
 #include <utility>
 
 #include "lidar_tracking/core/box_fitting.h"
@@ -1096,25 +1097,40 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     return;
   // Vehicles take fragments within absorb_margin; long unknown lines (a hedge) those within
   // kLineAbsorbMargin, on the line rather than beside it.
-  std::vector<std::pair<int, float>> targets;
+  // Each target's margin, and the margin within which a fragment of any width joins it.
+  std::vector<std::tuple<int, float, float>> targets;
+  const auto fragment = [&](const FittedBox& f) {
+    return static_cast<int>(f.num_points) <= cfg.absorb_max_points && f.dimensions.x() <= cfg.absorb_max_extent;
+  };
   for (std::size_t i = 0; i < out.size(); ++i)
+  {
+    const Extent e = extentOf(out[i].box);
+    const float range = (e.lo.cwiseMax(0.0f) - e.hi.cwiseMin(0.0f)).norm();  // of the nearest corner
+    const float margin = std::max(cfg.absorb_margin, cfg.absorb_margin_range_factor * range);
     if (isVehicleClass(out[i].label))
-      targets.emplace_back(static_cast<int>(i), cfg.absorb_margin);
+      targets.emplace_back(static_cast<int>(i), margin, cfg.absorb_margin);
     else if (cfg.line_join_max_gap > 0.0f && out[i].label == kClassUnknown && isLinePiece(out[i], cfg) &&
              out[i].box.dimensions.x() >= kLineMinLengthForPerson)
-      targets.emplace_back(static_cast<int>(i), std::min(cfg.absorb_margin, kLineAbsorbMargin));
+    {
+      const float line_margin = std::min(cfg.absorb_margin, kLineAbsorbMargin);
+      targets.emplace_back(static_cast<int>(i), line_margin, line_margin);
+    }
+    else if (cfg.absorb_far_min_range > 0.0f && range >= cfg.absorb_far_min_range && !fragment(out[i].box) &&
+             out[i].label != kClassPedestrian)
+      targets.emplace_back(static_cast<int>(i), margin, -1.0f);
+  }
   if (targets.empty())
     return;
   std::vector<char> gone(out.size(), 0);
   for (std::size_t i = 0; i < out.size(); ++i)
   {
     const FittedBox& f = out[i].box;
-    if (out[i].label != kClassUnknown || static_cast<int>(f.num_points) > cfg.absorb_max_points ||
-        f.dimensions.x() > cfg.absorb_max_extent)
+    if (out[i].label != kClassUnknown || !fragment(f))
       continue;
     int best = -1;
     float best_d = std::numeric_limits<float>::max();
-    for (const auto& [v, margin] : targets)
+    const bool thin = f.dimensions.y() <= cfg.absorb_far_max_width;
+    for (const auto& [v, margin, any_margin] : targets)
     {
       if (v == static_cast<int>(i))
         continue;
@@ -1126,7 +1142,9 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
       const float outside = std::hypot(std::max(u, 0.0f), std::max(w, 0.0f));
       const float z_lo = b.center.z() - 0.5f * b.dimensions.z(), z_hi = b.center.z() + 0.5f * b.dimensions.z();
       const float fz_lo = f.center.z() - 0.5f * f.dimensions.z(), fz_hi = f.center.z() + 0.5f * f.dimensions.z();
-      if (outside <= margin && fz_lo <= z_hi && fz_hi >= z_lo && outside < best_d)
+      // Beyond absorb_margin (the margin grown with range, the far boxes of any class) only a
+      // sliver joins: not a person cut to a fragment, beside a far car or in a group of people.
+      if (outside <= margin && (outside <= any_margin || thin) && fz_lo <= z_hi && fz_hi >= z_lo && outside < best_d)
         best = v, best_d = outside;
     }
     if (best < 0)

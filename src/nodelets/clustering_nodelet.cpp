@@ -109,6 +109,10 @@ private:
     classifier_.absorb_margin = paramFloat(pnh, "absorb_margin", classifier_.absorb_margin);
     pnh.param("absorb_max_points", classifier_.absorb_max_points, classifier_.absorb_max_points);
     classifier_.absorb_max_extent = paramFloat(pnh, "absorb_max_extent", classifier_.absorb_max_extent);
+    classifier_.absorb_far_min_range = paramFloat(pnh, "absorb_far_min_range", classifier_.absorb_far_min_range);
+    classifier_.absorb_margin_range_factor =
+        paramFloat(pnh, "absorb_margin_range_factor", classifier_.absorb_margin_range_factor);
+    classifier_.absorb_far_max_width = paramFloat(pnh, "absorb_far_max_width", classifier_.absorb_far_max_width);
     readBounds(pnh, "car_bounds", classifier_.car);
     readBounds(pnh, "truck_bounds", classifier_.truck);
     readBounds(pnh, "bus_bounds", classifier_.bus);
@@ -285,6 +289,9 @@ private:
     classifier_.absorb_margin = static_cast<float>(c.absorb_margin);
     classifier_.absorb_max_points = c.absorb_max_points;
     classifier_.absorb_max_extent = static_cast<float>(c.absorb_max_extent);
+    classifier_.absorb_far_min_range = static_cast<float>(c.absorb_far_min_range);
+    classifier_.absorb_margin_range_factor = static_cast<float>(c.absorb_margin_range_factor);
+    classifier_.absorb_far_max_width = static_cast<float>(c.absorb_far_max_width);
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
     merge_gap_ = static_cast<float>(c.merge_gap);
     merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);

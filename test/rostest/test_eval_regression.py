@@ -101,6 +101,9 @@ from lidar_tracking_eval.runner import built_tool  # noqa: E402  (standard libra
 # Those four thresholds raised, with room for a few tracks' worth of change. Twenty-fourth
 # session: vehicle MOTA / HOTA 0.921 / 0.866, vehicle speed RMSE 0.246 -> 0.196 m/s (the lone
 # cars' speed test); the MOTA floor is issue 7's 0.90, the speed ceiling 0.25 -> 0.22.
+# Thirtieth session: far boxes of any class but pedestrians take slivers within a margin grown
+# with range (absorb_far_min_range, absorb_margin_range_factor): parked split 0.039 -> 0.031,
+# tracking unchanged. Split ceiling 0.06 -> 0.04.
 SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f1": 0.96,
                 "ground.precision": 0.94, "ground.recall": 0.97,
                 "tracking.vehicle.MOTA": 0.90, "tracking.vehicle.HOTA": 0.83, "tracking.cyclist.HOTA": 0.40,
@@ -109,7 +112,7 @@ SCENARIO_MIN = {"detection.recall": 0.78, "detection.precision": 0.22, "ground.f
 SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.33, "state.velocity_rmse": 0.36,
                 "state.yaw_rate_rmse": 0.17, "state.vehicle_speed_rmse": 0.22, "state.vehicle_yaw_rate_rmse": 0.08,
                 "state.moving_vehicle_yaw_err_deg_median": 1.0, "state.parked_vehicle_speed_p95": 0.1,
-                "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.06}
+                "tracking.vehicle.IDS": 5, "detection_targets.parked_split_rate": 0.04}
 # hilly_street with its hedges (fourteenth session): hedge split rate 0.381 without the line
 # joins, 0.128 with them; vehicle MOTA / HOTA 0.824 / 0.784, speed RMSE 0.299. Fifteenth
 # session: speed RMSE 0.270 with the misfit views, so its ceiling is issue 7's target, 0.3.
@@ -123,8 +126,10 @@ SCENARIO_MAX = {"detection.heading_err_deg_median": 2.0, "state.speed_rmse": 0.3
 # Twenty-fourth session: 0.903 / 0.845 / 2 IDS of 41 GT tracks, speed RMSE 0.220, with the
 # tentative map cars' misses, the parked vans, the merged views, the lone cars' speed test and
 # the still duplicates; the floors are issue 7's targets now: MOTA 0.90, IDS <= 1 per 10 GT tracks.
+# Thirtieth session: parked split 0.037 -> 0.023 with the far boxes' slivers; a ceiling of 0.035.
 HILLY_MIN = {"tracking.vehicle.MOTA": 0.90, "tracking.vehicle.HOTA": 0.83}
-HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "state.vehicle_speed_rmse": 0.30,
+HILLY_MAX = {"detection_targets.hedge_split_rate": 0.05, "detection_targets.parked_split_rate": 0.035,
+             "state.vehicle_speed_rmse": 0.30,
              "state.parked_vehicle_speed_p95": 0.1, "tracking.vehicle.IDS": 4}
 # multi_lane and crowded_pedestrian (nineteenth session). multi_lane's 20 s bag: vehicle MOTA /
 # HOTA / IDS 0.977 / 0.902 / 0, vehicle speed RMSE 0.281 m/s (issue 7's ceiling, 0.3), yaw-rate

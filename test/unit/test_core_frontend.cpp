@@ -1860,6 +1860,53 @@ TEST(DetectObjects, SliversBesideAVehicleJoinItsCluster)
   EXPECT_NE(boxes[1].label, kClassUnknown);
 }
 
+// A far parked car seen end-on comes as a cyclist-sized piece (its face and the front of its
+// roof) and a sliver of its far corner 1.3 m beyond: outside absorb_margin (1 m). Beyond absorb_far_min_range the piece takes
+// the sliver within the margin grown with range (0.05 x 38 m = 1.9 m); the same pair 12 m out, a
+// sliver 2.5 m beyond, a fragment wider than absorb_far_max_width and the options off leave two
+// detections.
+TEST(DetectObjects, AFarPiecesSliverJoinsItsCluster)
+{
+  const auto scene = [](float x0, float gap) {
+    Cloud c;
+    addSlab(c, x0, x0 + 1.0f, 0.0f, 1.8f, 0.3f, 1.8f, 0.1f);  // the face and a little of the roof
+    addSlab(c, x0 + 1.0f + gap, x0 + 1.0f + gap, 0.9f, 0.9f, 0.3f, 1.8f, 0.1f);  // 16 points
+    return c;
+  };
+  const auto detect = [](const Cloud& cloud, const ClassifierConfig& cfg) {
+    Clusters clusters = fixedThresholdClusters(cloud);
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(cloud, clusters, cfg, 1.0f, 0.8f, boxes, 0.04f);
+    return boxes;
+  };
+  ClassifierConfig off;
+  off.absorb_far_min_range = 0.0f;
+  off.absorb_margin_range_factor = 0.0f;
+  ClassifierConfig on = off;
+  on.absorb_far_min_range = 25.0f;
+  on.absorb_margin_range_factor = 0.05f;
+  const Cloud far = scene(38.0f, 1.3f);
+  const auto two = detect(far, off);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_TRUE(isPersonClass(two[0].label) || isPersonClass(two[1].label));
+  const auto one = detect(far, on);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_TRUE(isPersonClass(one[0].label));
+  EXPECT_EQ(one[0].box.num_points, far.size());
+  EXPECT_NEAR(one[0].box.dimensions.x(), 1.8f, 0.05f);  // the piece's own box
+  EXPECT_EQ(detect(scene(12.0f, 1.3f), on).size(), 2u);  // near: not a far piece
+  EXPECT_EQ(detect(scene(38.0f, 2.5f), on).size(), 2u);  // beyond the grown margin
+  // A fragment 0.3 m across (a person cut to 20 points, beside the far piece) is no sliver.
+  Cloud person;
+  addSlab(person, 38.0f, 39.0f, 0.0f, 1.8f, 0.3f, 1.8f, 0.1f);
+  addSlab(person, 40.3f, 40.6f, 0.8f, 1.05f, 0.3f, 1.8f, 0.25f);
+  ASSERT_EQ(detect(person, off).size(), 2u);
+  EXPECT_EQ(detect(person, on).size(), 2u);
+  ClassifierConfig wide = on;
+  wide.absorb_far_max_width = 0.5f;
+  EXPECT_EQ(detect(person, wide).size(), 1u);
+}
+
 namespace
 {
 /// Ground points on the plane z = -1.7 + 0.05 x over x in [x0, x1], y in [-10, 10] (25 cm
@@ -2289,12 +2336,16 @@ TEST(DetectObjects, AHedgeCutByAPostsShadowIsOneLine)
   EXPECT_NEAR(unknownLengths(boxes)[0], 30.0f, 0.1f);
   EXPECT_EQ(joinedBoxes(c, off).size(), 3u);
   // A tuft of the hedge seen inside the shadow, 25 points alone 0.8 m from the nearer piece,
-  // joins the hedge too (absorbSlivers: it lies on the line's box), but not without the line.
+  // joins the hedge too (absorbSlivers: it lies on the line's box), but not without the line
+  // (the far boxes' absorption off too: 28 m out, the hedge's piece would take it as a sliver).
   Cloud tufted = c;
   addSlab(tufted, 28.0f, 28.2f, 7.6f, 7.6f, 1.0f, 1.2f);
   ASSERT_EQ(fixedThresholdClusters(tufted).size(), 4u);
   EXPECT_EQ(joinedBoxes(tufted, cfg).size(), 2u);
-  EXPECT_EQ(joinedBoxes(tufted, off).size(), 4u);
+  ClassifierConfig no_far = off;
+  no_far.absorb_far_min_range = 0.0f;
+  EXPECT_EQ(joinedBoxes(tufted, no_far).size(), 4u);
+  EXPECT_EQ(joinedBoxes(tufted, off).size(), 3u);
   // The same two pieces with nothing in front of the gap: it is seen to be empty, they stay two.
   Cloud bare;
   for (const auto& p : c.points)

@@ -274,6 +274,17 @@ struct ClassifierConfig
   float absorb_margin = 1.0f;
   int absorb_max_points = 40;
   float absorb_max_extent = 1.0f;
+  /// Beyond this range (of a box's nearest footprint point) every box that is no such fragment
+  /// itself and no pedestrian takes them: a far parked car comes as a cyclist-sized or unknown
+  /// piece with slivers of its edges and corners beside it. (A pedestrian does not: in a group,
+  /// the next person cut to a sliver would join it.) 0 = vehicles (and lines) only.
+  float absorb_far_min_range = 20.0f;
+  /// The margin grows with the target box's range: max(absorb_margin, this * range). 0 = fixed.
+  float absorb_margin_range_factor = 0.08f;
+  /// Beyond absorb_margin of a vehicle, and for the far boxes of the other classes, only
+  /// fragments at most this wide join (m): the slivers of a car's edges are a column or two of
+  /// points; a person cut to a fragment is wider.
+  float absorb_far_max_width = 0.15f;
   /// With a ground grid (detectObjects), a box's bottom is the local ground: the median ground
   /// height of the grid cells within this distance of its footprint (m).
   float ground_search_radius = 2.0f;

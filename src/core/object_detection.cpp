@@ -7,7 +7,6 @@
 #include <functional>
 #include <limits>
 #include <numeric>
-#include <tuple>
 #include <utility>
 
 #include "lidar_tracking/core/box_fitting.h"
@@ -1096,11 +1095,27 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
   if (!(cfg.absorb_margin > 0.0f))
     return;
   // Vehicles take fragments within absorb_margin; long unknown lines (a hedge) those within
-  // kLineAbsorbMargin, on the line rather than beside it.
-  // Each target's margin, and the margin within which a fragment of any width joins it.
-  std::vector<std::tuple<int, float, float>> targets;
+  // kLineAbsorbMargin, on the line rather than beside it; far boxes (absorb_far_min_range)
+  // slivers within the margin grown with range.
+  struct Target
+  {
+    int index;
+    float margin;      // a fragment's centre at most this far outside the box
+    float any_margin;  // within this, of any width; beyond it, slivers only
+    float c, s, x, y, half_l, half_w, z_lo, z_hi;
+    float reach2;      // no fragment centre farther from the box's centre can be within margin
+  };
+  std::vector<Target> targets;
   const auto fragment = [&](const FittedBox& f) {
     return static_cast<int>(f.num_points) <= cfg.absorb_max_points && f.dimensions.x() <= cfg.absorb_max_extent;
+  };
+  const auto addTarget = [&](std::size_t i, float margin, float any_margin) {
+    const FittedBox& b = out[i].box;
+    const float half_l = 0.5f * b.dimensions.x(), half_w = 0.5f * b.dimensions.y();
+    const float reach = std::hypot(half_l, half_w) + margin + 1e-3f;
+    targets.push_back({ static_cast<int>(i), margin, any_margin, std::cos(b.yaw), std::sin(b.yaw), b.center.x(),
+                        b.center.y(), half_l, half_w, b.center.z() - 0.5f * b.dimensions.z(),
+                        b.center.z() + 0.5f * b.dimensions.z(), reach * reach });
   };
   for (std::size_t i = 0; i < out.size(); ++i)
   {
@@ -1108,16 +1123,16 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     const float range = (e.lo.cwiseMax(0.0f) - e.hi.cwiseMin(0.0f)).norm();  // of the nearest corner
     const float margin = std::max(cfg.absorb_margin, cfg.absorb_margin_range_factor * range);
     if (isVehicleClass(out[i].label))
-      targets.emplace_back(static_cast<int>(i), margin, cfg.absorb_margin);
+      addTarget(i, margin, cfg.absorb_margin);
     else if (cfg.line_join_max_gap > 0.0f && out[i].label == kClassUnknown && isLinePiece(out[i], cfg) &&
              out[i].box.dimensions.x() >= kLineMinLengthForPerson)
     {
       const float line_margin = std::min(cfg.absorb_margin, kLineAbsorbMargin);
-      targets.emplace_back(static_cast<int>(i), line_margin, line_margin);
+      addTarget(i, line_margin, line_margin);
     }
     else if (cfg.absorb_far_min_range > 0.0f && range >= cfg.absorb_far_min_range && !fragment(out[i].box) &&
              out[i].label != kClassPedestrian)
-      targets.emplace_back(static_cast<int>(i), margin, -1.0f);
+      addTarget(i, margin, -1.0f);
   }
   if (targets.empty())
     return;
@@ -1130,22 +1145,20 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     int best = -1;
     float best_d = std::numeric_limits<float>::max();
     const bool thin = f.dimensions.y() <= cfg.absorb_far_max_width;
-    for (const auto& [v, margin, any_margin] : targets)
+    const float fz_lo = f.center.z() - 0.5f * f.dimensions.z(), fz_hi = f.center.z() + 0.5f * f.dimensions.z();
+    for (const Target& t : targets)
     {
-      if (v == static_cast<int>(i))
+      const float dx = f.center.x() - t.x, dy = f.center.y() - t.y;
+      if (dx * dx + dy * dy > t.reach2 || t.index == static_cast<int>(i) || gone[t.index])
         continue;
-      const FittedBox& b = out[v].box;
-      const float c = std::cos(b.yaw), s = std::sin(b.yaw);
-      const Eigen::Vector2f d = f.center.head<2>() - b.center.head<2>();
-      const float u = std::fabs(c * d.x() + s * d.y()) - 0.5f * b.dimensions.x();
-      const float w = std::fabs(-s * d.x() + c * d.y()) - 0.5f * b.dimensions.y();
+      const float u = std::fabs(t.c * dx + t.s * dy) - t.half_l;
+      const float w = std::fabs(-t.s * dx + t.c * dy) - t.half_w;
       const float outside = std::hypot(std::max(u, 0.0f), std::max(w, 0.0f));
-      const float z_lo = b.center.z() - 0.5f * b.dimensions.z(), z_hi = b.center.z() + 0.5f * b.dimensions.z();
-      const float fz_lo = f.center.z() - 0.5f * f.dimensions.z(), fz_hi = f.center.z() + 0.5f * f.dimensions.z();
       // Beyond absorb_margin (the margin grown with range, the far boxes of any class) only a
       // sliver joins: not a person cut to a fragment, beside a far car or in a group of people.
-      if (outside <= margin && (outside <= any_margin || thin) && fz_lo <= z_hi && fz_hi >= z_lo && outside < best_d)
-        best = v, best_d = outside;
+      if (outside <= t.margin && (outside <= t.any_margin || thin) && fz_lo <= t.z_hi && fz_hi >= t.z_lo &&
+          outside < best_d)
+        best = t.index, best_d = outside;
     }
     if (best < 0)
       continue;

@@ -294,7 +294,7 @@ void quickFilter(std::vector<Eigen::Vector2f>& pts)
   }
   quickFilterStep(upper, l, r, out, levels, 0);
   quickFilterStep(lower, r, l, out, levels, 0);
-  pts.assign(out.begin(), out.end());
+  pts.swap(out);  // out keeps the old storage for the next fit
 }
 
 /// A float's bits as an unsigned key in the float's order (-0 taken as +0).

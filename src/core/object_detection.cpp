@@ -109,6 +109,13 @@ Extent extentOf(const FittedBox& b)
     e.lo = e.lo.cwiseMin(v), e.hi = e.hi.cwiseMax(v);
   return e;
 }
+
+/// Horizontal range from the sensor (the origin) of the nearest point of @p e's bounding
+/// rectangle: at most the footprint's nearest range.
+float nearRange(const Extent& e)
+{
+  return (e.lo.cwiseMax(0.0f) - e.hi.cwiseMin(0.0f)).norm();
+}
 }  // namespace
 
 namespace
@@ -657,8 +664,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   for (std::size_t i = 0; i < n; ++i)
   {
     ext[i] = extentOf(out[i].box);
-    const Eigen::Vector2f near = ext[i].lo.cwiseMax(0.0f) - ext[i].hi.cwiseMin(0.0f);
-    near_range[i] = near.norm();  // of the bounding box: at most the footprint's nearest range
+    near_range[i] = nearRange(ext[i]);
     gap_limit[i] = std::max(merge_gap, merge_gap_range_factor * near_range[i]);
   }
   const bool shadow_joins = cfg.join_unknown_fragments && cfg.merge_gap_shadow > 0.0f;
@@ -1119,8 +1125,7 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
   };
   for (std::size_t i = 0; i < out.size(); ++i)
   {
-    const Extent e = extentOf(out[i].box);
-    const float range = (e.lo.cwiseMax(0.0f) - e.hi.cwiseMin(0.0f)).norm();  // of the nearest corner
+    const float range = nearRange(extentOf(out[i].box));
     const float margin = std::max(cfg.absorb_margin, cfg.absorb_margin_range_factor * range);
     if (isVehicleClass(out[i].label))
       addTarget(i, margin, cfg.absorb_margin);

@@ -274,7 +274,7 @@ struct ClassifierConfig
   float absorb_margin = 1.0f;
   int absorb_max_points = 40;
   float absorb_max_extent = 1.0f;
-  /// Beyond this range (of a box's nearest footprint point) every box that is no such fragment
+  /// Beyond this range (of the nearest point of a box's bounding rectangle) every box that is no such fragment
   /// itself and no pedestrian takes them: a far parked car comes as a cyclist-sized or unknown
   /// piece with slivers of its edges and corners beside it. (A pedestrian does not: in a group,
   /// the next person cut to a sliver would join it.) 0 = vehicles (and lines) only.

@@ -875,6 +875,10 @@ constexpr float kLineMaxAngle = 8.0f * static_cast<float>(M_PI) / 180.0f;
 constexpr float kLineAxisMinLength = 1.5f;
 /// A line piece is at least this long (m): a car's sliver (a pillar, a mirror) is shorter.
 constexpr float kLinePieceMinLength = 1.0f;
+/// A line piece wider than line_join_max_width is at least this many times as long as it is
+/// wide: a hedge's 7.5 x 1.7 m tilted box is, a parked car's 6.4 x 1.8 m box with a fragment of
+/// the next car, or a bench's, is not.
+constexpr float kLineWideMinAspect = 4.0f;
 /// A gap up to this long needs no occluder; an occluder lies this far off the line at least.
 constexpr float kLineTouch = 0.3f;
 constexpr float kLineOccluderOffset = 1.0f;
@@ -892,10 +896,16 @@ constexpr float kLineAbsorbMargin = 0.3f;
 /// A thin, elongated box: a piece of a hedge, a fence or a wall. A person-sized box (a short
 /// stretch of hedge seen between two parked cars has a cyclist's size) needs only to be half as
 /// long again as it is wide, and joins only a line of another class kLineMinLengthForPerson long.
+/// A piece of no class longer than the largest car and kLineWideMinAspect times as long as it is
+/// wide may be up to line_join_long_max_width wide (a hedge's box tilted by the ground points at
+/// its foot); no car is such a piece, nor a car's box lengthened by a fragment.
 bool isLinePiece(const ClassifiedBox& b, const ClassifierConfig& cfg)
 {
   const Eigen::Vector3f& d = b.box.dimensions;
-  return d.y() <= cfg.line_join_max_width && d.x() >= std::max((isPersonClass(b.label) ? 1.5f : 2.0f) * d.y(), kLinePieceMinLength);
+  if (d.y() > cfg.line_join_max_width)
+    return b.label == kClassUnknown && d.y() <= cfg.line_join_long_max_width && d.x() > cfg.car.max_length &&
+           d.x() >= kLineWideMinAspect * d.y();
+  return d.x() >= std::max((isPersonClass(b.label) ? 1.5f : 2.0f) * d.y(), kLinePieceMinLength);
 }
 
 /// A stub (ClassifierConfig::line_join_stubs): a piece of no class or a person's, no side

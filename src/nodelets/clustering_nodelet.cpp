@@ -74,6 +74,8 @@ private:
         paramFloat(pnh, "fragment_pair_min_length", classifier_.fragment_pair_min_length);
     classifier_.line_join_max_gap = paramFloat(pnh, "line_join_max_gap", classifier_.line_join_max_gap);
     classifier_.line_join_max_width = paramFloat(pnh, "line_join_max_width", classifier_.line_join_max_width);
+    classifier_.line_join_long_max_width =
+        paramFloat(pnh, "line_join_long_max_width", classifier_.line_join_long_max_width);
     pnh.param("line_join_stubs", classifier_.line_join_stubs, classifier_.line_join_stubs);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = paramFloat(pnh, "vehicle_base_max_length", classifier_.vehicle_base_max_length);
@@ -143,6 +145,7 @@ private:
                 " (0 = off)");
     nonNegative("line_join_max_gap", classifier_.line_join_max_gap, defaults.line_join_max_gap, " (0 = off)");
     nonNegative("line_join_max_width", classifier_.line_join_max_width, defaults.line_join_max_width, "");
+    nonNegative("line_join_long_max_width", classifier_.line_join_long_max_width, defaults.line_join_long_max_width, "");
     nonNegative("person_fov_margin_deg", classifier_.person_fov_margin_deg, defaults.person_fov_margin_deg, " (0 = off)");
     nonNegative("person_group_min_dip", classifier_.person_group_min_dip, defaults.person_group_min_dip, " (0 = off)");
     int queue = 10;
@@ -258,6 +261,7 @@ private:
     classifier_.fragment_pair_min_length = static_cast<float>(c.fragment_pair_min_length);
     classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);
     classifier_.line_join_max_width = static_cast<float>(c.line_join_max_width);
+    classifier_.line_join_long_max_width = static_cast<float>(c.line_join_long_max_width);
     classifier_.line_join_stubs = c.line_join_stubs;
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = static_cast<float>(c.vehicle_base_max_length);

@@ -2360,31 +2360,42 @@ TEST(DetectObjects, AHedgeCutByAPostsShadowIsOneLine)
   EXPECT_EQ(unknownLengths(joinedBoxes(close, cfg)).size(), 2u);
 }
 
+namespace
+{
+/// The points of @p hedge not hidden behind a post 4 m to the side and 15 m along (0.3 m across,
+/// 2.5 m tall; two faces seen), with the post's own points when @p post.
+Cloud behindAPost(const Cloud& hedge, bool post)
+{
+  Cloud c, post_points;
+  addSlab(post_points, 14.85f, 15.15f, 3.85f, 3.85f, 0.0f, 2.5f);
+  addSlab(post_points, 14.85f, 14.85f, 3.85f, 4.15f, 0.0f, 2.5f);
+  float lo = 10.0f, hi = -10.0f;
+  for (const auto& p : post_points.points)
+    lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
+  if (post)
+    c = post_points;
+  for (const auto& p : hedge.points)
+  {
+    const float b = std::atan2(p.y, p.x);
+    if (b < lo || b > hi)
+      c.points.push_back(p);
+  }
+  return c;
+}
+}  // namespace
+
 TEST(DetectObjects, AHedgesEndSeenPastAShadowJoinsItsLine)
 {
   // A hedge's face 7.6 m to the side, 10 to 30.6 m along, 1.4 m tall, behind a post 4 m to the
   // side and 15 m along: the post's shadow hides it from 27.2 to 29.9 m, so what is seen past
   // the shadow is a 0.7 m stub, too short for a line piece (ClassifierConfig::line_join_stubs).
   const auto scene = [](bool post, float stub_offset = 0.0f) {
-    Cloud c, post_points;
-    addSlab(post_points, 14.85f, 15.15f, 3.85f, 3.85f, 0.0f, 2.5f);
-    addSlab(post_points, 14.85f, 14.85f, 3.85f, 4.15f, 0.0f, 2.5f);
-    float lo = 10.0f, hi = -10.0f;
-    for (const auto& p : post_points.points)
-      lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
-    if (post)
-      c = post_points;
     Cloud hedge;
     addSlab(hedge, 10.0f, 30.6f, 7.6f, 7.6f, 0.0f, 1.4f);
-    for (auto p : hedge.points)
-    {
-      const float b = std::atan2(p.y, p.x);
+    for (auto& p : hedge.points)
       if (p.x > 29.0f)
         p.y += stub_offset;
-      if (b < lo || b > hi)
-        c.points.push_back(p);
-    }
-    return c;
+    return behindAPost(hedge, post);
   };
   const auto longest = [](const std::vector<ClassifiedBox>& boxes) {
     float l = 0.0f;
@@ -2412,6 +2423,33 @@ TEST(DetectObjects, AHedgesEndSeenPastAShadowJoinsItsLine)
   const Cloud off_axis = scene(true, 0.6f);
   ASSERT_EQ(fixedThresholdClusters(off_axis).size(), 3u);
   EXPECT_EQ(joinedBoxes(off_axis, cfg).size(), 2u);
+}
+
+TEST(DetectObjects, AWideHedgesEndSeenPastAShadowJoinsItsLine)
+{
+  // The scene of AHedgesEndSeenPastAShadowJoinsItsLine, but the hedge's piece up to the post's
+  // shadow is 1.8 m deep (its top seen from 10 m to 27 m along), wider than line_join_max_width:
+  // on a slope the ground points at a hedge's foot tilt its box as wide. A piece of no class
+  // longer than the largest car is a line piece up to line_join_long_max_width wide.
+  Cloud hedge;
+  addSlab(hedge, 10.0f, 30.6f, 7.6f, 7.6f, 0.0f, 1.4f);
+  addSlab(hedge, 10.0f, 27.0f, 7.6f, 9.4f, 1.4f, 1.4f, 0.1f);
+  ClassifierConfig cfg, off;
+  off.line_join_long_max_width = 0.0f;  // no wider than line_join_max_width
+  const Cloud c = behindAPost(hedge, true);
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 3u);  // the post, the wide piece, the stub
+  auto boxes = joinedBoxes(c, off);
+  ASSERT_EQ(boxes.size(), 3u);
+  float widest = 0.0f;
+  for (const auto& b : boxes)
+    widest = std::max(widest, b.box.dimensions.y());
+  ASSERT_GT(widest, cfg.line_join_max_width);
+  boxes = joinedBoxes(c, cfg);
+  ASSERT_EQ(boxes.size(), 2u);
+  float longest = 0.0f;
+  for (const auto& b : boxes)
+    longest = std::max(longest, b.box.dimensions.x());
+  EXPECT_NEAR(longest, 20.6f, 0.1f);
 }
 
 #include <sys/resource.h>

@@ -2382,6 +2382,15 @@ Cloud behindAPost(const Cloud& hedge, bool post)
   }
   return c;
 }
+
+/// The longest side among @p boxes.
+float longestBox(const std::vector<ClassifiedBox>& boxes)
+{
+  float l = 0.0f;
+  for (const auto& b : boxes)
+    l = std::max(l, b.box.dimensions.x());
+  return l;
+}
 }  // namespace
 
 TEST(DetectObjects, AHedgesEndSeenPastAShadowJoinsItsLine)
@@ -2397,23 +2406,17 @@ TEST(DetectObjects, AHedgesEndSeenPastAShadowJoinsItsLine)
         p.y += stub_offset;
     return behindAPost(hedge, post);
   };
-  const auto longest = [](const std::vector<ClassifiedBox>& boxes) {
-    float l = 0.0f;
-    for (const auto& b : boxes)
-      l = std::max(l, b.box.dimensions.x());
-    return l;
-  };
   ClassifierConfig cfg, off;
   off.line_join_stubs = false;
   const Cloud c = scene(true);
   ASSERT_EQ(fixedThresholdClusters(c).size(), 3u);  // the post, the hedge up to its shadow, the stub
   auto boxes = joinedBoxes(c, cfg);
   ASSERT_EQ(boxes.size(), 2u);
-  EXPECT_NEAR(longest(boxes), 20.6f, 0.1f);
+  EXPECT_NEAR(longestBox(boxes), 20.6f, 0.1f);
   // Without stubs the line join leaves the end alone.
   boxes = joinedBoxes(c, off);
   ASSERT_EQ(boxes.size(), 3u);
-  EXPECT_NEAR(longest(boxes), 17.2f, 0.1f);
+  EXPECT_NEAR(longestBox(boxes), 17.2f, 0.1f);
   // The same gap with nothing in front of it is seen to be empty: the stub stays apart.
   const Cloud bare = scene(false);
   ASSERT_EQ(fixedThresholdClusters(bare).size(), 2u);
@@ -2446,10 +2449,7 @@ TEST(DetectObjects, AWideHedgesEndSeenPastAShadowJoinsItsLine)
   ASSERT_GT(widest, cfg.line_join_max_width);
   boxes = joinedBoxes(c, cfg);
   ASSERT_EQ(boxes.size(), 2u);
-  float longest = 0.0f;
-  for (const auto& b : boxes)
-    longest = std::max(longest, b.box.dimensions.x());
-  EXPECT_NEAR(longest, 20.6f, 0.1f);
+  EXPECT_NEAR(longestBox(boxes), 20.6f, 0.1f);
 }
 
 #include <sys/resource.h>

@@ -147,10 +147,11 @@ struct ClassifierConfig
   /// thin and no person. 0 = off.
   float line_join_max_gap = 8.0f;
   float line_join_max_width = 1.5f;
-  /// A line piece of no class longer than the largest car (car.max_length) may be up to this
-  /// wide (m; at most line_join_max_width = no wider than the others): on a slope, the ground
-  /// points at a hedge's foot that the ground stage leaves tilt its box by 10 deg or more, 1.7 m
-  /// wide for a 0.9 m hedge. No car-sized box is such a piece.
+  /// A line piece of no class longer than the largest car (car.max_length) and at least four
+  /// times as long as it is wide may be up to this wide (m; at most line_join_max_width = no
+  /// wider than the others): on a slope, the ground points at a hedge's foot that the ground
+  /// stage leaves tilt its box by 10 deg or more, 1.7 m wide for a 0.9 m hedge. No car-sized box
+  /// is such a piece, nor a car's box lengthened by a fragment of the next car.
   float line_join_long_max_width = 2.5f;
   /// With line joins on, a stub (a piece of no class or a person's, no side longer than
   /// line_join_max_width and too short for a line piece: a hedge's end face seen along it, a

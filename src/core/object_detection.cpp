@@ -969,10 +969,12 @@ float lineGap(const FittedBox& a, const FittedBox& b, float offset_per_metre, Ei
  * kLineBearingMargin) of other boxes that lie nearer than the gap less 0.5 m and at least
  * kLineOccluderOffset off the line's axis. Boxes on
  * the line do not count: seen along a row of parked cars, the gap between two lies in the
- * nearer ones' own shadow, which says nothing.
+ * nearer ones' own shadow, which says nothing. With @p need_occluder, at least one such box must
+ * reach the gap's bearings (a gap along the line of sight spans none and is otherwise hidden).
  */
 bool gapHidden(const std::vector<ClassifiedBox>& out, const std::vector<Sight>& sights, DisjointSet& sets, int ra,
-               int rb, const FittedBox& line, const Eigen::Vector2f& g0, const Eigen::Vector2f& g1)
+               int rb, const FittedBox& line, const Eigen::Vector2f& g0, const Eigen::Vector2f& g1,
+               bool need_occluder = false)
 {
   const Eigen::Vector2f c = line.center.head<2>(), u(std::cos(line.yaw), std::sin(line.yaw)), nrm(-u.y(), u.x());
   const Eigen::Vector2f toward = (nrm.dot(c) > 0.0f ? -nrm : nrm) * (0.5f * line.dimensions.y());
@@ -998,6 +1000,8 @@ bool gapHidden(const std::vector<ClassifiedBox>& out, const std::vector<Sight>& 
     if (o_hi >= lo && o_lo <= hi)
       cover.emplace_back(o_lo, o_hi);
   }
+  if (need_occluder && cover.empty())  // a gap along the line of sight spans no bearing at all
+    return false;
   std::sort(cover.begin(), cover.end());
   float reached = lo;
   for (const auto& iv : cover)
@@ -1093,6 +1097,136 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     if (!isLinePiece(merged, cfg) || isPersonClass(merged.label))
       continue;
     commitJoin(sets, members, out, ra, rb, std::move(joined), std::move(merged));
+  }
+  keepRoots(sets, members, out, clusters);
+}
+
+/// hidden_end_max_gap: the longest piece that may be a vehicle's cut-off end (a car's rear face
+/// and the corner of its side: 1.9 x 1.2 m), and how far beyond the vehicle box's sides it may
+/// reach.
+constexpr float kHiddenEndMaxLength = 2.5f;
+constexpr float kHiddenEndLateralMargin = 0.3f;
+/// The piece's top at most this above the vehicle's (m): a car's end is no taller than the car,
+/// a person walking past a low car's end is. A person-sized piece's top also at most this below
+/// it (a person beside a van); an unknown piece may be lower (a car's bonnet or boot).
+constexpr float kHiddenEndMaxTopStep = 0.2f;
+
+/**
+ * Piece @p piece beyond an end of vehicle box @p v along its axis, within its width plus
+ * kHiddenEndLateralMargin, its top no higher than kHiddenEndMaxTopStep above v's (nor lower
+ * below it, when of a person's class) and above v's bottom: the gap between them along the axis
+ * (negative: overlapping), its ends in @p g0 (on v's end) and @p g1; NaN when not so placed.
+ */
+float hiddenEndGap(const FittedBox& v, const ClassifiedBox& piece, Eigen::Vector2f& g0, Eigen::Vector2f& g1)
+{
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const FittedBox& p = piece.box;
+  const float step = (p.min_z + p.dimensions.z()) - (v.min_z + v.dimensions.z());
+  if (step > kHiddenEndMaxTopStep || (isPersonClass(piece.label) && step < -kHiddenEndMaxTopStep) ||
+      p.min_z + p.dimensions.z() < v.min_z)
+    return nan;
+  const Eigen::Vector2f c = v.center.head<2>(), u(std::cos(v.yaw), std::sin(v.yaw)), nrm(-u.y(), u.x());
+  const float half_l = 0.5f * v.dimensions.x(), half_w = 0.5f * v.dimensions.y() + kHiddenEndLateralMargin;
+  float lo = std::numeric_limits<float>::max(), hi = -lo;
+  for (const auto& q : p.footprint)
+  {
+    if (std::fabs(nrm.dot(q - c)) > half_w)
+      return nan;
+    lo = std::min(lo, u.dot(q - c)), hi = std::max(hi, u.dot(q - c));
+  }
+  const float mid = 0.5f * (lo + hi);
+  if (p.footprint.empty() || std::fabs(mid) <= half_l)  // p's middle beside v, not beyond its end
+    return nan;
+  const float end = mid > 0.0f ? half_l : -half_l;
+  g0 = c + end * u, g1 = c + (mid > 0.0f ? lo : hi) * u;
+  return mid > 0.0f ? lo - half_l : -half_l - hi;
+}
+
+/**
+ * A vehicle's end seen past an occluder's shadow joins it (ClassifierConfig::hidden_end_max_gap):
+ * on a parked car 20-30 m off, the shadow of a post or a tree trunk nearer the sensor cuts off
+ * the car's rear face and the corner of its side, a box of a person's or cyclist's size that the
+ * fragment joins leave alone (no person joins a vehicle there). Pairs of a car or truck and a
+ * piece beside its end (hiddenEndGap) within the gap, hidden from the sensor by other boxes off
+ * the vehicle's axis (gapHidden), are tried closest first; the joined box is fitted and
+ * classified again and must still be a car or truck, or within the vehicle envelope.
+ */
+void joinHiddenEnds(const Cloud& cloud, Clusters& clusters, const ClassifierConfig& cfg, float angle_step_deg,
+                    std::vector<ClassifiedBox>& out, const GroundHeightGrid* ground)
+{
+  const std::size_t n = out.size();
+  if (!(cfg.hidden_end_max_gap > 0.0f) || n < 2)
+    return;
+  // Pieces: no vehicle, and no fragment that absorbSlivers gives a vehicle within its margin
+  // while keeping the vehicle's box (a box fitted again would lose what the end-face or
+  // grazing-side rules made of it).
+  const auto piece = [&](std::size_t i) {
+    const FittedBox& f = out[i].box;
+    const bool fragment = out[i].label == kClassUnknown && static_cast<int>(f.num_points) <= cfg.absorb_max_points &&
+                          f.dimensions.x() <= cfg.absorb_max_extent;
+    return !isVehicleClass(out[i].label) && !fragment && f.dimensions.x() <= kHiddenEndMaxLength;
+  };
+  // Vehicles: cars and trucks (a van). A bus-sized box beside people is as often a building's
+  // front or a shelter as a parked bus.
+  const auto vehicle = [&](std::size_t i) { return out[i].label == kClassCar || out[i].label == kClassTruck; };
+  struct Pair
+  {
+    float gap;
+    int v, p;
+  };
+  std::vector<Pair> pairs;
+  Eigen::Vector2f g0, g1;
+  for (std::size_t v = 0; v < n; ++v)
+  {
+    if (!vehicle(v))
+      continue;
+    const FittedBox& vb = out[v].box;
+    const float reach = 0.5f * vb.dimensions.head<2>().norm() + kHiddenEndMaxLength + cfg.hidden_end_max_gap;
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      if (!piece(p) || (out[p].box.center.head<2>() - vb.center.head<2>()).squaredNorm() > reach * reach)
+        continue;
+      const float gap = hiddenEndGap(vb, out[p], g0, g1);
+      if (gap <= cfg.hidden_end_max_gap && gap > 0.0f)  // false for NaN
+        pairs.push_back({ gap, static_cast<int>(v), static_cast<int>(p) });
+    }
+  }
+  if (pairs.empty())
+    return;
+  std::vector<Sight> sights(n);
+  for (std::size_t i = 0; i < n; ++i)
+    sights[i] = sightOf(out[i].box, extentOf(out[i].box));
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+    return a.gap < b.gap || (a.gap == b.gap && (a.v < b.v || (a.v == b.v && a.p < b.p)));
+  });
+  DisjointSet sets(n);
+  Clusters members(std::move(clusters));
+  std::vector<char> joined_piece(n, 0);  // a piece joins one vehicle
+  for (const Pair& pr : pairs)
+  {
+    const int rv = sets.find(pr.v), rp = sets.find(pr.p);
+    if (rv == rp || joined_piece[pr.p] || !vehicle(static_cast<std::size_t>(rv)))
+      continue;
+    const float gap = hiddenEndGap(out[rv].box, out[rp], g0, g1);
+    if (!(gap <= cfg.hidden_end_max_gap && gap > 0.0f) || !gapHidden(out, sights, sets, rv, rp, out[rv].box, g0, g1, true))
+      continue;
+    std::vector<int> joined = unionOf(members[rv], members[rp]);
+    ClassifiedBox merged = classifiedBox(
+        detail::fitBoxWithHulls(cloud, joined, out[rv].box.footprint, out[rp].box.footprint, angle_step_deg), cfg, ground);
+    if (merged.label != kClassCar && merged.label != kClassTruck)
+    {
+      // A van's end joined to its side is often neither a car (taller than a car) nor a truck
+      // (its fitted box a little narrower): within the vehicle envelope it keeps the class of
+      // the vehicle box it joined.
+      const Eigen::Vector3f& d = merged.box.dimensions;
+      const ClassBounds envelope{ cfg.car.min_length, cfg.truck.max_length, cfg.car.min_width,
+                                  cfg.truck.max_width, cfg.car.min_height, cfg.truck.max_height };
+      if (!envelope.fits(d) || merged.box.pointsHeight() < cfg.vehicle_min_points_height)
+        continue;
+      merged.label = out[rv].label, merged.confidence = out[rv].confidence;
+    }
+    joined_piece[pr.p] = 1;
+    commitJoin(sets, members, out, rv, rp, std::move(joined), std::move(merged));
   }
   keepRoots(sets, members, out, clusters);
 }
@@ -1366,6 +1500,7 @@ void detectObjects(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       out.push_back(std::move(pole_box));
     }
   }
+  joinHiddenEnds(cloud, clusters, cfg, angle_step_deg, out, ground);
   absorbSlivers(clusters, cfg, out);
   classifyCutByTheView(cloud, clusters, cfg, out);
 }

@@ -77,6 +77,7 @@ private:
     classifier_.line_join_long_max_width =
         paramFloat(pnh, "line_join_long_max_width", classifier_.line_join_long_max_width);
     pnh.param("line_join_stubs", classifier_.line_join_stubs, classifier_.line_join_stubs);
+    classifier_.hidden_end_max_gap = paramFloat(pnh, "hidden_end_max_gap", classifier_.hidden_end_max_gap);
     classifier_.vehicle_min_base_fraction = paramFloat(pnh, "vehicle_min_base_fraction", classifier_.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = paramFloat(pnh, "vehicle_base_max_length", classifier_.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = paramFloat(pnh, "vehicle_min_points_height", classifier_.vehicle_min_points_height);
@@ -146,6 +147,7 @@ private:
     nonNegative("line_join_max_gap", classifier_.line_join_max_gap, defaults.line_join_max_gap, " (0 = off)");
     nonNegative("line_join_max_width", classifier_.line_join_max_width, defaults.line_join_max_width, "");
     nonNegative("line_join_long_max_width", classifier_.line_join_long_max_width, defaults.line_join_long_max_width, "");
+    nonNegative("hidden_end_max_gap", classifier_.hidden_end_max_gap, defaults.hidden_end_max_gap, " (0 = off)");
     nonNegative("person_fov_margin_deg", classifier_.person_fov_margin_deg, defaults.person_fov_margin_deg, " (0 = off)");
     nonNegative("person_group_min_dip", classifier_.person_group_min_dip, defaults.person_group_min_dip, " (0 = off)");
     int queue = 10;
@@ -263,6 +265,7 @@ private:
     classifier_.line_join_max_width = static_cast<float>(c.line_join_max_width);
     classifier_.line_join_long_max_width = static_cast<float>(c.line_join_long_max_width);
     classifier_.line_join_stubs = c.line_join_stubs;
+    classifier_.hidden_end_max_gap = static_cast<float>(c.hidden_end_max_gap);
     classifier_.vehicle_min_base_fraction = static_cast<float>(c.vehicle_min_base_fraction);
     classifier_.vehicle_base_max_length = static_cast<float>(c.vehicle_base_max_length);
     classifier_.vehicle_min_points_height = static_cast<float>(c.vehicle_min_points_height);

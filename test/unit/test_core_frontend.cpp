@@ -2452,6 +2452,102 @@ TEST(DetectObjects, AWideHedgesEndSeenPastAShadowJoinsItsLine)
   EXPECT_NEAR(longestBox(boxes), 20.6f, 0.1f);
 }
 
+namespace
+{
+/// A vehicle 7 m to the side, 20 to 24.4 m along, 1.8 m wide: its side facing the sensor (up to
+/// @p side_top), its end face at 20 m (up to @p end_top), its roof seen over its rear half; a
+/// post 15 m along, nearer the sensor, hides the side from 21.1 to 22.2 m. The vehicle's points
+/// outside the post's shadow into @p seen; returns them with the post's.
+Cloud carBehindAPost(float side_top, float end_top, Cloud& seen)
+{
+  Cloud car, post;
+  addSlab(car, 20.0f, 24.4f, 7.0f, 7.0f, 0.2f, side_top);
+  addSlab(car, 20.0f, 20.0f, 7.05f, 8.8f, 0.2f, end_top);
+  addSlab(car, 22.2f, 24.4f, 7.05f, 8.8f, side_top, side_top);
+  addSlab(post, 14.85f, 14.85f, 4.73f, 4.93f, 0.0f, 2.5f);
+  addSlab(post, 14.85f, 15.0f, 4.73f, 4.73f, 0.0f, 2.5f);
+  float lo = 10.0f, hi = -10.0f;
+  for (const auto& p : post.points)
+    lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
+  seen.points.clear();
+  for (const auto& p : car.points)
+    if (std::atan2(p.y, p.x) < lo || std::atan2(p.y, p.x) > hi)
+      seen.points.push_back(p);
+  Cloud c = post;
+  c.points.insert(c.points.end(), seen.points.begin(), seen.points.end());
+  return c;
+}
+}  // namespace
+
+TEST(DetectObjects, ACarsEndCutOffByAPostsShadowJoinsTheCar)
+{
+  // carBehindAPost: the end face and 1.1 m of side are a cyclist's size (too deep for an end
+  // face), the rest a car's box; the gap between them lies in the post's shadow.
+  Cloud seen;
+  const Cloud c = carBehindAPost(1.5f, 1.5f, seen);
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 3u);  // the post, the end, the rest of the car
+  ClassifierConfig cfg, off;
+  off.hidden_end_max_gap = 0.0f;
+  const auto count = [](const std::vector<ClassifiedBox>& boxes, uint8_t label) {
+    return std::count_if(boxes.begin(), boxes.end(), [&](const ClassifiedBox& b) { return b.label == label; });
+  };
+  auto boxes = joinedBoxes(c, off);
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_EQ(count(boxes, kClassCyclist), 1);
+  EXPECT_EQ(count(boxes, kClassCar), 1);
+  boxes = joinedBoxes(c, cfg);
+  ASSERT_EQ(boxes.size(), 2u);
+  ASSERT_EQ(count(boxes, kClassCar), 1);
+  EXPECT_NEAR(longestBox(boxes), 4.4f, 0.1f);
+  // The same two pieces with nothing in front of the gap (a cyclist 1 m past a car's end,
+  // seen to be apart): they stay two.
+  ASSERT_EQ(fixedThresholdClusters(seen).size(), 2u);
+  boxes = joinedBoxes(seen, cfg);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(count(boxes, kClassCyclist), 1);
+  // A piece beside the car's side rather than beyond its end (a cyclist riding past) is no end.
+  Cloud beside = c;
+  for (auto& p : beside.points)
+    if (p.x < 21.15f && p.y > 6.0f)
+      p.x += 2.0f, p.y -= 2.5f;
+  ASSERT_EQ(fixedThresholdClusters(beside).size(), 3u);
+  EXPECT_EQ(joinedBoxes(beside, cfg).size(), 3u);
+  // A piece half a metre taller than the car (a person walking past its end) is no end of it; a
+  // lower one of no class (the bonnet, 0.9 m high) is.
+  const Cloud taller = carBehindAPost(1.5f, 2.0f, seen);
+  ASSERT_EQ(fixedThresholdClusters(taller).size(), 3u);
+  EXPECT_EQ(joinedBoxes(taller, cfg).size(), 3u);
+  Cloud bonnet;
+  for (const auto& p : c.points)
+    if (!(p.x < 21.15f && p.y > 6.0f && p.z > 0.9f))
+      bonnet.points.push_back(p);
+  ASSERT_EQ(fixedThresholdClusters(bonnet).size(), 3u);
+  EXPECT_EQ(joinedBoxes(bonnet, off).size(), 3u);
+  boxes = joinedBoxes(bonnet, cfg);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_NEAR(longestBox(boxes), 4.4f, 0.1f);
+}
+
+TEST(DetectObjects, AVansEndCutOffByAPostsShadowJoinsIt)
+{
+  // carBehindAPost as a van: its side 2.05 m tall (a car's box), its end face 2.2 m. Joined, it
+  // is taller than a car and, 1.8 m wide, narrower than a truck: within the vehicle envelope
+  // it keeps the car's class.
+  Cloud seen;
+  const Cloud c = carBehindAPost(2.25f, 2.4f, seen);
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 3u);
+  ClassifierConfig cfg;
+  const auto boxes = joinedBoxes(c, cfg);
+  ASSERT_EQ(boxes.size(), 2u);
+  const auto van = std::max_element(boxes.begin(), boxes.end(), [](const ClassifiedBox& a, const ClassifiedBox& b) {
+    return a.box.dimensions.x() < b.box.dimensions.x();
+  });
+  EXPECT_EQ(van->label, kClassCar);
+  EXPECT_NEAR(van->box.dimensions.x(), 4.4f, 0.1f);
+  EXPECT_GT(van->box.dimensions.z(), cfg.car.max_height);
+  EXPECT_LT(van->box.dimensions.y(), cfg.truck.min_width);
+}
+
 #include <sys/resource.h>
 
 namespace

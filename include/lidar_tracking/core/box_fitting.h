@@ -158,6 +158,16 @@ struct ClassifierConfig
   /// stretch seen between two occluders) joins a line piece of no class the same way; never
   /// another stub, nor a car's side (an end face of the car parked behind it would lengthen it).
   bool line_join_stubs = true;
+  /// A vehicle's end cut off by an occluder's shadow (a post or a tree trunk between the sensor
+  /// and the car): the end is a box of its own, often of a person's size, beside the vehicle's
+  /// box. A piece of no vehicle class, at most kHiddenEndMaxLength (2.5 m) long and no fragment
+  /// that absorb_margin would give the vehicle, that lies within a car's or truck's box's width
+  /// (plus 0.3 m) beyond one of its ends, its top at most 0.2 m above the vehicle's (a person's
+  /// size: also at most 0.2 m below; an unknown piece may be a bonnet), joins it when the gap between them
+  /// along its axis is at most this (m) and hidden from the sensor by nearer boxes off the axis
+  /// (as for line joins) and the joined box is a car or truck, or within the vehicle envelope (a
+  /// van: taller than a car, narrower than a truck; it keeps the class). 0 = off.
+  float hidden_end_max_gap = 1.5f;
   /// A car, truck or bus needs a base_fraction of at least this (0 = no test): a tree seen
   /// through its trunk and the underside of its canopy has a car's size but no base.
   float vehicle_min_base_fraction = 0.3f;

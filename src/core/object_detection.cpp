@@ -1015,6 +1015,52 @@ bool gapHidden(const std::vector<ClassifiedBox>& out, const std::vector<Sight>& 
   return reached >= hi;
 }
 
+/// A candidate join of boxes a and b, gap apart: pairs are tried closest first, ties by index.
+struct GapPair
+{
+  float gap;
+  int a, b;
+  bool operator<(const GapPair& o) const
+  {
+    return gap < o.gap || (gap == o.gap && (a < o.a || (a == o.a && b < o.b)));
+  }
+};
+
+/**
+ * Tries @p pairs of boxes in @p out closest first, with their groups' current roots ra, rb:
+ * accept(pair, ra, rb, sights, sets) says whether they may join (sights: every box's as it was
+ * before any join, for gapHidden); their joined box, fitted and classified again, then goes to
+ * keep(pair, ra, rb, merged), which may change it and says whether the join is made. The groups
+ * left are put back into @p clusters and @p out (keepRoots).
+ */
+template <class Accept, class Keep>
+void joinPairs(const Cloud& cloud, std::vector<GapPair>& pairs, Clusters& clusters, std::vector<ClassifiedBox>& out,
+               const ClassifierConfig& cfg, float angle_step_deg, const GroundHeightGrid* ground, Accept accept,
+               Keep keep)
+{
+  if (pairs.empty())
+    return;
+  std::vector<Sight> sights(out.size());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    sights[i] = sightOf(out[i].box, extentOf(out[i].box));
+  std::sort(pairs.begin(), pairs.end());
+  DisjointSet sets(out.size());
+  Clusters members(std::move(clusters));
+  for (const GapPair& p : pairs)
+  {
+    const int ra = sets.find(p.a), rb = sets.find(p.b);
+    if (ra == rb || !accept(p, ra, rb, sights, sets))
+      continue;
+    std::vector<int> joined = unionOf(members[ra], members[rb]);
+    ClassifiedBox merged = classifiedBox(
+        detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg), cfg, ground);
+    if (!keep(p, ra, rb, merged))
+      continue;
+    commitJoin(sets, members, out, ra, rb, std::move(joined), std::move(merged));
+  }
+  keepRoots(sets, members, out, clusters);
+}
+
 /**
  * A hedge, a fence or a wall seen behind parked cars, trees and poles is cut into pieces along
  * its line, each a box of its own (and some of car size). Two line pieces (isLinePiece,
@@ -1054,12 +1100,7 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     const bool person = isPersonClass(out[a].label) || isPersonClass(out[b].label);
     return lineGap(*line, out[a_longer ? b : a].box, person ? 0.0f : kLineOffsetPerMetre, g0, g1);
   };
-  struct Pair
-  {
-    float gap;
-    int a, b;
-  };
-  std::vector<Pair> pairs;
+  std::vector<GapPair> pairs;
   for (std::size_t x = 0; x < pieces.size(); ++x)
     for (std::size_t y = x + 1; y < pieces.size(); ++y)
     {
@@ -1070,35 +1111,16 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
       if (gap <= cfg.line_join_max_gap)  // false for NaN
         pairs.push_back({ gap, a, b });
     }
-  if (pairs.empty())
-    return;
-  // Every box's sight, for the occluder test (the boxes as they were before any join).
-  std::vector<Sight> sights(n);
-  for (std::size_t i = 0; i < n; ++i)
-    sights[i] = sightOf(out[i].box, extentOf(out[i].box));
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& p, const Pair& q) {
-    return p.gap < q.gap || (p.gap == q.gap && (p.a < q.a || (p.a == q.a && p.b < q.b)));
-  });
-  DisjointSet sets(n);
-  Clusters members(std::move(clusters));
-  for (const Pair& p : pairs)
-  {
-    const int ra = sets.find(p.a), rb = sets.find(p.b);
-    if (ra == rb || !mayJoin(ra, rb))
-      continue;
+  const auto accept = [&](const GapPair&, int ra, int rb, const std::vector<Sight>& sights, DisjointSet& sets) {
+    if (!mayJoin(ra, rb))
+      return false;
     const float gap = gapOf(ra, rb);
-    if (!(gap <= cfg.line_join_max_gap))
-      continue;
-    if (gap > kLineTouch && !gapHidden(out, sights, sets, ra, rb, *line, g0, g1))
-      continue;
-    std::vector<int> joined = unionOf(members[ra], members[rb]);
-    ClassifiedBox merged = classifiedBox(
-        detail::fitBoxWithHulls(cloud, joined, out[ra].box.footprint, out[rb].box.footprint, angle_step_deg), cfg, ground);
-    if (!isLinePiece(merged, cfg) || isPersonClass(merged.label))
-      continue;
-    commitJoin(sets, members, out, ra, rb, std::move(joined), std::move(merged));
-  }
-  keepRoots(sets, members, out, clusters);
+    return gap <= cfg.line_join_max_gap && (gap <= kLineTouch || gapHidden(out, sights, sets, ra, rb, *line, g0, g1));
+  };
+  const auto keep = [&](const GapPair&, int, int, const ClassifiedBox& merged) {
+    return isLinePiece(merged, cfg) && !isPersonClass(merged.label);
+  };
+  joinPairs(cloud, pairs, clusters, out, cfg, angle_step_deg, ground, accept, keep);
 }
 
 /// hidden_end_max_gap: the longest piece that may be a vehicle's cut-off end (a car's rear face
@@ -1169,12 +1191,7 @@ void joinHiddenEnds(const Cloud& cloud, Clusters& clusters, const ClassifierConf
   // Vehicles: cars and trucks (a van). A bus-sized box beside people is as often a building's
   // front or a shelter as a parked bus.
   const auto vehicle = [&](std::size_t i) { return out[i].label == kClassCar || out[i].label == kClassTruck; };
-  struct Pair
-  {
-    float gap;
-    int v, p;
-  };
-  std::vector<Pair> pairs;
+  std::vector<GapPair> pairs;  // a: the vehicle, b: the piece
   Eigen::Vector2f g0, g1;
   for (std::size_t v = 0; v < n; ++v)
   {
@@ -1191,28 +1208,14 @@ void joinHiddenEnds(const Cloud& cloud, Clusters& clusters, const ClassifierConf
         pairs.push_back({ gap, static_cast<int>(v), static_cast<int>(p) });
     }
   }
-  if (pairs.empty())
-    return;
-  std::vector<Sight> sights(n);
-  for (std::size_t i = 0; i < n; ++i)
-    sights[i] = sightOf(out[i].box, extentOf(out[i].box));
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-    return a.gap < b.gap || (a.gap == b.gap && (a.v < b.v || (a.v == b.v && a.p < b.p)));
-  });
-  DisjointSet sets(n);
-  Clusters members(std::move(clusters));
   std::vector<char> joined_piece(n, 0);  // a piece joins one vehicle
-  for (const Pair& pr : pairs)
-  {
-    const int rv = sets.find(pr.v), rp = sets.find(pr.p);
-    if (rv == rp || joined_piece[pr.p] || !vehicle(static_cast<std::size_t>(rv)))
-      continue;
+  const auto accept = [&](const GapPair& pr, int rv, int rp, const std::vector<Sight>& sights, DisjointSet& sets) {
+    if (joined_piece[pr.b] || !vehicle(static_cast<std::size_t>(rv)))
+      return false;
     const float gap = hiddenEndGap(out[rv].box, out[rp], g0, g1);
-    if (!(gap <= cfg.hidden_end_max_gap && gap > 0.0f) || !gapHidden(out, sights, sets, rv, rp, out[rv].box, g0, g1, true))
-      continue;
-    std::vector<int> joined = unionOf(members[rv], members[rp]);
-    ClassifiedBox merged = classifiedBox(
-        detail::fitBoxWithHulls(cloud, joined, out[rv].box.footprint, out[rp].box.footprint, angle_step_deg), cfg, ground);
+    return gap <= cfg.hidden_end_max_gap && gap > 0.0f && gapHidden(out, sights, sets, rv, rp, out[rv].box, g0, g1, true);
+  };
+  const auto keep = [&](const GapPair& pr, int rv, int, ClassifiedBox& merged) {
     if (merged.label != kClassCar && merged.label != kClassTruck)
     {
       // A van's end joined to its side is often neither a car (taller than a car) nor a truck
@@ -1222,13 +1225,13 @@ void joinHiddenEnds(const Cloud& cloud, Clusters& clusters, const ClassifierConf
       const ClassBounds envelope{ cfg.car.min_length, cfg.truck.max_length, cfg.car.min_width,
                                   cfg.truck.max_width, cfg.car.min_height, cfg.truck.max_height };
       if (!envelope.fits(d) || merged.box.pointsHeight() < cfg.vehicle_min_points_height)
-        continue;
+        return false;
       merged.label = out[rv].label, merged.confidence = out[rv].confidence;
     }
-    joined_piece[pr.p] = 1;
-    commitJoin(sets, members, out, rv, rp, std::move(joined), std::move(merged));
-  }
-  keepRoots(sets, members, out, clusters);
+    joined_piece[pr.b] = 1;
+    return true;
+  };
+  joinPairs(cloud, pairs, clusters, out, cfg, angle_step_deg, ground, accept, keep);
 }
 
 /**

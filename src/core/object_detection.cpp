@@ -1234,6 +1234,10 @@ void joinHiddenEnds(const Cloud& cloud, Clusters& clusters, const ClassifierConf
   joinPairs(cloud, pairs, clusters, out, cfg, angle_step_deg, ground, accept, keep);
 }
 
+/// absorb_inside: how far outside a vehicle box a piece's footprint may reach (m; a fitted box's
+/// sides are a few centimetres off its points').
+constexpr float kAbsorbInsideMargin = 0.2f;
+
 /**
  * Small unknown fragments (at most absorb_max_points points, no side longer than
  * absorb_max_extent) whose centre lies within absorb_margin of a vehicle box, at heights that
@@ -1241,7 +1245,8 @@ void joinHiddenEnds(const Cloud& cloud, Clusters& clusters, const ClassifierConf
  * slivers of a far vehicle's pillars and edges, a few points each, otherwise sit beside its
  * box as extra detections. With line joins on, an unknown line (isLinePiece) at least
  * kLineMinLengthForPerson long takes them too within kLineAbsorbMargin: a stretch of hedge seen
- * between two occluders.
+ * between two occluders. With absorb_inside, an unknown piece of any size whose footprint lies
+ * inside a vehicle box (within kAbsorbInsideMargin) joins the first such vehicle the same way.
  */
 void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<ClassifiedBox>& out)
 {
@@ -1257,6 +1262,7 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     float any_margin;  // within this, of any width; beyond it, slivers only
     float c, s, x, y, half_l, half_w, z_lo, z_hi;
     float reach2;      // no fragment centre farther from the box's centre can be within margin
+    bool vehicle;      // takes the unknown pieces wholly inside it (absorb_inside)
   };
   std::vector<Target> targets;
   const auto fragment = [&](const FittedBox& f) {
@@ -1268,7 +1274,8 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     const float reach = std::hypot(half_l, half_w) + margin + 1e-3f;
     targets.push_back({ static_cast<int>(i), margin, any_margin, std::cos(b.yaw), std::sin(b.yaw), b.center.x(),
                         b.center.y(), half_l, half_w, b.center.z() - 0.5f * b.dimensions.z(),
-                        b.center.z() + 0.5f * b.dimensions.z(), reach * reach });
+                        b.center.z() + 0.5f * b.dimensions.z(), reach * reach,
+                        cfg.absorb_inside && isVehicleClass(out[i].label) });
   };
   for (std::size_t i = 0; i < out.size(); ++i)
   {
@@ -1292,8 +1299,9 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
   for (std::size_t i = 0; i < out.size(); ++i)
   {
     const FittedBox& f = out[i].box;
-    if (out[i].label != kClassUnknown || !fragment(f))
+    if (out[i].label != kClassUnknown)
       continue;
+    const bool is_fragment = fragment(f);
     int best = -1;
     float best_d = std::numeric_limits<float>::max();
     const bool thin = f.dimensions.y() <= cfg.absorb_far_max_width;
@@ -1303,6 +1311,19 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
       const float dx = f.center.x() - t.x, dy = f.center.y() - t.y;
       if (dx * dx + dy * dy > t.reach2 || t.index == static_cast<int>(i) || gone[t.index])
         continue;
+      if (!is_fragment)
+      {
+        // No fragment: only a piece wholly inside a vehicle box joins it.
+        if (!t.vehicle || fz_lo > t.z_hi || fz_hi < t.z_lo || best >= 0 ||
+            !std::all_of(f.footprint.begin(), f.footprint.end(), [&](const Eigen::Vector2f& q) {
+              const float qx = q.x() - t.x, qy = q.y() - t.y;
+              return std::fabs(t.c * qx + t.s * qy) <= t.half_l + kAbsorbInsideMargin &&
+                     std::fabs(-t.s * qx + t.c * qy) <= t.half_w + kAbsorbInsideMargin;
+            }) || f.footprint.empty())
+          continue;
+        best = t.index, best_d = 0.0f;
+        continue;
+      }
       const float u = std::fabs(t.c * dx + t.s * dy) - t.half_l;
       const float w = std::fabs(-t.s * dx + t.c * dy) - t.half_w;
       const float outside = std::hypot(std::max(u, 0.0f), std::max(w, 0.0f));

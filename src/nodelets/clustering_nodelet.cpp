@@ -116,6 +116,7 @@ private:
     classifier_.absorb_margin_range_factor =
         paramFloat(pnh, "absorb_margin_range_factor", classifier_.absorb_margin_range_factor);
     classifier_.absorb_far_max_width = paramFloat(pnh, "absorb_far_max_width", classifier_.absorb_far_max_width);
+    pnh.param("absorb_inside", classifier_.absorb_inside, classifier_.absorb_inside);
     readBounds(pnh, "car_bounds", classifier_.car);
     readBounds(pnh, "truck_bounds", classifier_.truck);
     readBounds(pnh, "bus_bounds", classifier_.bus);
@@ -299,6 +300,7 @@ private:
     classifier_.absorb_far_min_range = static_cast<float>(c.absorb_far_min_range);
     classifier_.absorb_margin_range_factor = static_cast<float>(c.absorb_margin_range_factor);
     classifier_.absorb_far_max_width = static_cast<float>(c.absorb_far_max_width);
+    classifier_.absorb_inside = c.absorb_inside;
     angle_step_deg_ = static_cast<float>(c.box_angle_step_deg);
     merge_gap_ = static_cast<float>(c.merge_gap);
     merge_gap_range_factor_ = static_cast<float>(c.merge_gap_range_factor);

@@ -1814,6 +1814,37 @@ TEST(DetectObjects, AGrazingSideIsACarWithinItsRange)
   EXPECT_EQ(detect(face_on, true).label, kClassUnknown);
 }
 
+// A car's side seen at a grazing angle (AGrazingSideIsACarWithinItsRange) is a car box reaching
+// 1.8 m away from the ray; a piece of its roof 1.4 m off the side, 1.5 m long (no sliver), lies
+// inside that box but too far from the side for the fragment joins, and outside its shadow.
+// absorb_inside gives its points to the car; a piece reaching 0.7 m out of the box stays apart.
+TEST(DetectObjects, APieceInsideAVehicleBoxJoinsIt)
+{
+  const auto scene = [](float y0) {
+    Cloud c;
+    addSlab(c, -19.3f, -15.0f, -2.0f, -2.0f, 0.3f, 1.4f);  // the near side
+    addSlab(c, -15.0f, -15.0f, -2.6f, -2.0f, 0.3f, 1.4f);  // a sliver of the end
+    addSlab(c, -18.5f, -17.0f, y0, -3.4f, 1.2f, 1.4f);      // the piece
+    return c;
+  };
+  ClassifierConfig cfg, off;
+  off.absorb_inside = false;
+  const Cloud c = scene(-3.4f);
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 2u);
+  ASSERT_EQ(joinedBoxes(c, off).size(), 2u);
+  Clusters clusters = fixedThresholdClusters(c);
+  std::vector<ClassifiedBox> boxes;
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.0f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].label, kClassCar);
+  EXPECT_NEAR(boxes[0].box.dimensions.y(), 1.8f, 1e-3f);  // the grazing side's box, kept
+  EXPECT_EQ(clusters[0].size(), c.size());
+  EXPECT_TRUE(std::is_sorted(clusters[0].begin(), clusters[0].end()));
+  const Cloud out_of_box = scene(-4.5f);
+  ASSERT_EQ(fixedThresholdClusters(out_of_box).size(), 2u);
+  EXPECT_EQ(joinedBoxes(out_of_box, cfg).size(), 2u);
+}
+
 // A parked car 10 m ahead (an L, 4.4 x 1.8 m) and a few-point sliver (a pillar seen alone) 0.9 m
 // beyond its end: too far for fragment joining (0.8 m), within absorb_margin. The sliver's
 // points join the car's cluster and the car keeps its box; a sliver 1.5 m away, a person-sized

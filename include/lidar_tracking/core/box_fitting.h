@@ -301,6 +301,11 @@ struct ClassifierConfig
   /// fragments at most this wide join (m): the slivers of a car's edges are a column or two of
   /// points; a person cut to a fragment is wider.
   float absorb_far_max_width = 0.15f;
+  /// With absorb_margin on, an unknown piece of any size whose footprint lies wholly inside a car,
+  /// truck or bus box (grown by 0.2 m), heights overlapping, joins its cluster too, the box
+  /// staying: a car's far side or roof cut off from its near side, inside the car box the end-face
+  /// or grazing-side rules made of the near one.
+  bool absorb_inside = true;
   /// With a ground grid (detectObjects), a box's bottom is the local ground: the median ground
   /// height of the grid cells within this distance of its footprint (m).
   float ground_search_radius = 2.0f;

@@ -1117,9 +1117,11 @@ TEST(DetectObjects, FarFragmentsJoinAcrossARangeAdaptiveGap)
   // the range-adaptive gap (0.04 * 40 = 1.6 m) joins them, the fixed 0.8 m does not; at 10 m
   // the gap is 0.8 m either way and they stay apart. (The cabin lies behind the rear face, in
   // its shadow, where merge_gap_shadow would join the two at any range: off here, this is the
-  // range-adaptive gap's test; UnknownFragmentsJoinAcrossTheNearersShadow is the shadow's.)
+  // range-adaptive gap's test; UnknownFragmentsJoinAcrossTheNearersShadow is the shadow's. So is
+  // absorb_inside, which gives the cabin to the car box the end-face rule makes of the rear face.)
   ClassifierConfig cfg;
   cfg.merge_gap_shadow = 0.0f;
+  cfg.absorb_inside = false;
   for (const float x : { 40.0f, 10.0f })
   {
     Cloud c;
@@ -1268,6 +1270,7 @@ TEST(DetectObjects, UnknownFragmentsJoinAcrossTheNearersShadow)
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_EQ(boxes[0].label, kClassUnknown);
   cfg.merge_gap_shadow = 0.0f;
+  cfg.absorb_inside = false;  // else the trunk's end-face car box, along the ray, holds the slice
   EXPECT_EQ(joinedBoxes(c, cfg, 0.06f).size(), 2u);
 
   // The same slice as far from the trunk but beside it, on other bearings: seen apart.
@@ -1291,6 +1294,7 @@ TEST(DetectObjects, TheShadowGapGrowsWithRange)
   };
   ClassifierConfig cfg;
   cfg.merge_gap_shadow_range_factor = 0.07f;
+  cfg.absorb_inside = false;  // the face's end-face car box, along the ray, would hold the slice
   const Cloud far = ends(40.0f);
   ASSERT_EQ(fixedThresholdClusters(far).size(), 2u);
   std::vector<ClassifiedBox> boxes = joinedBoxes(far, cfg, 0.06f);

@@ -1123,6 +1123,13 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
   joinPairs(cloud, pairs, clusters, out, cfg, angle_step_deg, ground, accept, keep);
 }
 
+/// A fragment that absorbSlivers may give a box: at most absorb_max_points points, no side
+/// longer than absorb_max_extent.
+bool isAbsorbFragment(const FittedBox& f, const ClassifierConfig& cfg)
+{
+  return static_cast<int>(f.num_points) <= cfg.absorb_max_points && f.dimensions.x() <= cfg.absorb_max_extent;
+}
+
 /// hidden_end_max_gap: the longest piece that may be a vehicle's cut-off end (a car's rear face
 /// and the corner of its side: 1.9 x 1.2 m), and how far beyond the vehicle box's sides it may
 /// reach.
@@ -1184,8 +1191,7 @@ void joinHiddenEnds(const Cloud& cloud, Clusters& clusters, const ClassifierConf
   // grazing-side rules made of it).
   const auto piece = [&](std::size_t i) {
     const FittedBox& f = out[i].box;
-    const bool fragment = out[i].label == kClassUnknown && static_cast<int>(f.num_points) <= cfg.absorb_max_points &&
-                          f.dimensions.x() <= cfg.absorb_max_extent;
+    const bool fragment = out[i].label == kClassUnknown && isAbsorbFragment(f, cfg);
     return !isVehicleClass(out[i].label) && !fragment && f.dimensions.x() <= kHiddenEndMaxLength;
   };
   // Vehicles: cars and trucks (a van). A bus-sized box beside people is as often a building's
@@ -1265,9 +1271,6 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     bool vehicle;      // takes the unknown pieces wholly inside it (absorb_inside)
   };
   std::vector<Target> targets;
-  const auto fragment = [&](const FittedBox& f) {
-    return static_cast<int>(f.num_points) <= cfg.absorb_max_points && f.dimensions.x() <= cfg.absorb_max_extent;
-  };
   const auto addTarget = [&](std::size_t i, float margin, float any_margin) {
     const FittedBox& b = out[i].box;
     const float half_l = 0.5f * b.dimensions.x(), half_w = 0.5f * b.dimensions.y();
@@ -1289,7 +1292,7 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
       const float line_margin = std::min(cfg.absorb_margin, kLineAbsorbMargin);
       addTarget(i, line_margin, line_margin);
     }
-    else if (cfg.absorb_far_min_range > 0.0f && range >= cfg.absorb_far_min_range && !fragment(out[i].box) &&
+    else if (cfg.absorb_far_min_range > 0.0f && range >= cfg.absorb_far_min_range && !isAbsorbFragment(out[i].box, cfg) &&
              out[i].label != kClassPedestrian)
       addTarget(i, margin, -1.0f);
   }
@@ -1301,7 +1304,7 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
     const FittedBox& f = out[i].box;
     if (out[i].label != kClassUnknown)
       continue;
-    const bool is_fragment = fragment(f);
+    const bool is_fragment = isAbsorbFragment(f, cfg);
     int best = -1;
     float best_d = std::numeric_limits<float>::max();
     const bool thin = f.dimensions.y() <= cfg.absorb_far_max_width;
@@ -1313,15 +1316,18 @@ void absorbSlivers(Clusters& clusters, const ClassifierConfig& cfg, std::vector<
         continue;
       if (!is_fragment)
       {
-        // No fragment: only a piece wholly inside a vehicle box joins it.
-        if (!t.vehicle || fz_lo > t.z_hi || fz_hi < t.z_lo || best >= 0 ||
-            !std::all_of(f.footprint.begin(), f.footprint.end(), [&](const Eigen::Vector2f& q) {
-              const float qx = q.x() - t.x, qy = q.y() - t.y;
-              return std::fabs(t.c * qx + t.s * qy) <= t.half_l + kAbsorbInsideMargin &&
-                     std::fabs(-t.s * qx + t.c * qy) <= t.half_w + kAbsorbInsideMargin;
-            }) || f.footprint.empty())
-          continue;
-        best = t.index, best_d = 0.0f;
+        // No fragment: only a piece wholly inside a vehicle box joins it, the first such one.
+        const auto inside = [&](const Eigen::Vector2f& q) {
+          const float qx = q.x() - t.x, qy = q.y() - t.y;
+          return std::fabs(t.c * qx + t.s * qy) <= t.half_l + kAbsorbInsideMargin &&
+                 std::fabs(-t.s * qx + t.c * qy) <= t.half_w + kAbsorbInsideMargin;
+        };
+        if (t.vehicle && fz_lo <= t.z_hi && fz_hi >= t.z_lo && !f.footprint.empty() &&
+            std::all_of(f.footprint.begin(), f.footprint.end(), inside))
+        {
+          best = t.index;
+          break;
+        }
         continue;
       }
       const float u = std::fabs(t.c * dx + t.s * dy) - t.half_l;

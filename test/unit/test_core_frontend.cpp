@@ -2397,6 +2397,21 @@ TEST(DetectObjects, AHedgeCutByAPostsShadowIsOneLine)
 
 namespace
 {
+/// The points of @p scene outside the bearings of @p occluder's points (its shadow, as seen
+/// from the origin), appended to @p out.
+void addOutsideShadow(const Cloud& occluder, const Cloud& scene, Cloud& out)
+{
+  float lo = 10.0f, hi = -10.0f;
+  for (const auto& p : occluder.points)
+    lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
+  for (const auto& p : scene.points)
+  {
+    const float b = std::atan2(p.y, p.x);
+    if (b < lo || b > hi)
+      out.points.push_back(p);
+  }
+}
+
 /// The points of @p hedge not hidden behind a post 4 m to the side and 15 m along (0.3 m across,
 /// 2.5 m tall; two faces seen), with the post's own points when @p post.
 Cloud behindAPost(const Cloud& hedge, bool post)
@@ -2404,17 +2419,9 @@ Cloud behindAPost(const Cloud& hedge, bool post)
   Cloud c, post_points;
   addSlab(post_points, 14.85f, 15.15f, 3.85f, 3.85f, 0.0f, 2.5f);
   addSlab(post_points, 14.85f, 14.85f, 3.85f, 4.15f, 0.0f, 2.5f);
-  float lo = 10.0f, hi = -10.0f;
-  for (const auto& p : post_points.points)
-    lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
   if (post)
     c = post_points;
-  for (const auto& p : hedge.points)
-  {
-    const float b = std::atan2(p.y, p.x);
-    if (b < lo || b > hi)
-      c.points.push_back(p);
-  }
+  addOutsideShadow(post_points, hedge, c);
   return c;
 }
 
@@ -2501,13 +2508,8 @@ Cloud carBehindAPost(float side_top, float end_top, Cloud& seen)
   addSlab(car, 22.2f, 24.4f, 7.05f, 8.8f, side_top, side_top);
   addSlab(post, 14.85f, 14.85f, 4.73f, 4.93f, 0.0f, 2.5f);
   addSlab(post, 14.85f, 15.0f, 4.73f, 4.73f, 0.0f, 2.5f);
-  float lo = 10.0f, hi = -10.0f;
-  for (const auto& p : post.points)
-    lo = std::min(lo, std::atan2(p.y, p.x)), hi = std::max(hi, std::atan2(p.y, p.x));
   seen.points.clear();
-  for (const auto& p : car.points)
-    if (std::atan2(p.y, p.x) < lo || std::atan2(p.y, p.x) > hi)
-      seen.points.push_back(p);
+  addOutsideShadow(post, car, seen);
   Cloud c = post;
   c.points.insert(c.points.end(), seen.points.begin(), seen.points.end());
   return c;

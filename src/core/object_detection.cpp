@@ -927,13 +927,63 @@ bool mayJoinLine(const ClassifiedBox& a, const ClassifiedBox& b)
          (!pb || a.box.dimensions.x() >= kLineMinLengthForPerson);
 }
 
+/// The top of a line piece's points within kLineEndBand of one end of its box, along its axis,
+/// and that end: a hedge along a climb rises with the road, so its box's top is its uphill end's
+/// and says little about the end next to a gap.
+struct EndTop
+{
+  Eigen::Vector2f at;
+  float top;
+};
+/// The end tops of a group of joined line pieces: its pieces' ends.
+using EndTops = std::vector<EndTop>;
+constexpr float kLineEndBand = 1.0f;
+
+/// The two end tops of the points @p cluster of box @p b.
+EndTops endTopsOf(const Cloud& cloud, const std::vector<int>& cluster, const FittedBox& b)
+{
+  const Eigen::Vector2f c = b.center.head<2>(), u(std::cos(b.yaw), std::sin(b.yaw));
+  float lo = std::numeric_limits<float>::max(), hi = -lo;
+  for (int i : cluster)
+  {
+    const auto& p = cloud.points[static_cast<std::size_t>(i)];
+    const float t = u.dot(Eigen::Vector2f(p.x, p.y) - c);
+    lo = std::min(lo, t), hi = std::max(hi, t);
+  }
+  float top_lo = -std::numeric_limits<float>::max(), top_hi = top_lo;
+  for (int i : cluster)
+  {
+    const auto& p = cloud.points[static_cast<std::size_t>(i)];
+    const float t = u.dot(Eigen::Vector2f(p.x, p.y) - c);
+    if (t <= lo + kLineEndBand)
+      top_lo = std::max(top_lo, p.z);
+    if (t >= hi - kLineEndBand)
+      top_hi = std::max(top_hi, p.z);
+  }
+  return { { c + lo * u, top_lo }, { c + hi * u, top_hi } };
+}
+
+/// The top of the end in @p tops nearest @p p.
+const EndTop& nearestEnd(const EndTops& tops, const Eigen::Vector2f& p)
+{
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < tops.size(); ++k)
+    if ((tops[k].at - p).squaredNorm() < (tops[best].at - p).squaredNorm())
+      best = k;
+  return tops[best];
+}
+
 /**
  * Two line pieces on one line: a's axis (a the longer) carries b within kLineMaxOffset, plus
  * @p offset_per_metre for every metre along the axis between their centres, their tops within
- * kLineMaxTopStep. Returns the gap between their footprints along that axis
- * (negative: overlapping) with its ends in @p g0, @p g1, or NaN when they are not on one line.
+ * kLineMaxTopStep plus kLineMaxSlope a metre between their centres, or (given their end tops
+ * @p ea, @p eb) the tops of their ends on either side of the gap within kLineMaxTopStep plus
+ * kLineMaxSlope a metre between those ends and their bands. Returns the gap between their
+ * footprints along that axis (negative: overlapping) with its ends in @p g0 and @p g1,
+ * or NaN when they are not on one line.
  */
-float lineGap(const FittedBox& a, const FittedBox& b, float offset_per_metre, Eigen::Vector2f& g0, Eigen::Vector2f& g1)
+float lineGap(const FittedBox& a, const FittedBox& b, float offset_per_metre, Eigen::Vector2f& g0, Eigen::Vector2f& g1,
+              const EndTops* ea = nullptr, const EndTops* eb = nullptr)
 {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   if (a.dimensions.x() >= kLineAxisMinLength && b.dimensions.x() >= kLineAxisMinLength &&
@@ -941,8 +991,7 @@ float lineGap(const FittedBox& a, const FittedBox& b, float offset_per_metre, Ei
     return nan;
   const Eigen::Vector2f c = a.center.head<2>(), u(std::cos(a.yaw), std::sin(a.yaw)), nrm(-u.y(), u.x());
   const Eigen::Vector2f d = b.center.head<2>() - c;
-  if (std::fabs(nrm.dot(d)) > kLineMaxOffset + offset_per_metre * std::fabs(u.dot(d)) ||
-      std::fabs((a.min_z + a.dimensions.z()) - (b.min_z + b.dimensions.z())) > kLineMaxTopStep + kLineMaxSlope * d.norm())
+  if (std::fabs(nrm.dot(d)) > kLineMaxOffset + offset_per_metre * std::fabs(u.dot(d)))
     return nan;
   const auto span = [&](const FittedBox& f, float& lo, float& hi) {
     lo = std::numeric_limits<float>::max(), hi = -lo;
@@ -952,13 +1001,27 @@ float lineGap(const FittedBox& a, const FittedBox& b, float offset_per_metre, Ei
   float a0, a1, b0, b1;
   span(a, a0, a1);
   span(b, b0, b1);
+  float gap;
   if (b0 - a1 >= a0 - b1)
+    g0 = c + a1 * u, g1 = c + b0 * u, gap = b0 - a1;
+  else
+    g0 = c + b1 * u, g1 = c + a0 * u, gap = a0 - b1;
+  // Swapped above when b lies before a: g0 is then b's end. Either way the tops compared are
+  // those of the ends that face each other.
+  const bool b_first = !(b0 - a1 >= a0 - b1);
+  const auto stepWithin = [](float top_a, float top_b, float distance) {
+    return std::fabs(top_a - top_b) <= kLineMaxTopStep + kLineMaxSlope * distance;
+  };
+  if (stepWithin(a.min_z + a.dimensions.z(), b.min_z + b.dimensions.z(), d.norm()))
+    return gap;
+  if (ea && eb && !ea->empty() && !eb->empty())
   {
-    g0 = c + a1 * u, g1 = c + b0 * u;
-    return b0 - a1;
+    const EndTop& ta = nearestEnd(*ea, b_first ? g1 : g0);
+    const EndTop& tb = nearestEnd(*eb, b_first ? g0 : g1);
+    if (stepWithin(ta.top, tb.top, (ta.at - tb.at).norm() + 2.0f * kLineEndBand))
+      return gap;
   }
-  g0 = c + b1 * u, g1 = c + a0 * u;
-  return a0 - b1;
+  return nan;
 }
 
 /**
@@ -1089,16 +1152,21 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     return mayJoinLine(out[a], out[b]) && !(sa && sb) && (!sa || out[b].label == kClassUnknown) &&
            (!sb || out[a].label == kClassUnknown);
   };
+  // The end tops of every piece, then of every group at its root.
+  std::vector<EndTops> tops(n);
+  for (int i : pieces)
+    tops[i] = endTopsOf(cloud, clusters[i], out[i].box);
   // The gap between two pieces along the longer one's axis (that piece is the line).
   Eigen::Vector2f g0, g1;
   const FittedBox* line = nullptr;
   const auto gapOf = [&](int a, int b) {
     const bool a_longer = out[a].box.dimensions.x() >= out[b].box.dimensions.x();
-    line = &out[a_longer ? a : b].box;
+    const int l = a_longer ? a : b, o = a_longer ? b : a;
+    line = &out[l].box;
     // A person-sized piece only within kLineMaxOffset: a person or a car's end face beside the
     // end of a long wall is no part of it.
     const bool person = isPersonClass(out[a].label) || isPersonClass(out[b].label);
-    return lineGap(*line, out[a_longer ? b : a].box, person ? 0.0f : kLineOffsetPerMetre, g0, g1);
+    return lineGap(*line, out[o].box, person ? 0.0f : kLineOffsetPerMetre, g0, g1, &tops[l], &tops[o]);
   };
   std::vector<GapPair> pairs;
   for (std::size_t x = 0; x < pieces.size(); ++x)
@@ -1117,8 +1185,12 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     const float gap = gapOf(ra, rb);
     return gap <= cfg.line_join_max_gap && (gap <= kLineTouch || gapHidden(out, sights, sets, ra, rb, *line, g0, g1));
   };
-  const auto keep = [&](const GapPair&, int, int, const ClassifiedBox& merged) {
-    return isLinePiece(merged, cfg) && !isPersonClass(merged.label);
+  const auto keep = [&](const GapPair&, int ra, int rb, const ClassifiedBox& merged) {
+    if (!isLinePiece(merged, cfg) || isPersonClass(merged.label))
+      return false;
+    tops[ra].insert(tops[ra].end(), tops[rb].begin(), tops[rb].end());
+    tops[rb] = tops[ra];  // the joined group's root is one of the two
+    return true;
   };
   joinPairs(cloud, pairs, clusters, out, cfg, angle_step_deg, ground, accept, keep);
 }

@@ -2470,6 +2470,49 @@ TEST(DetectObjects, AHedgesEndSeenPastAShadowJoinsItsLine)
   EXPECT_EQ(joinedBoxes(off_axis, cfg).size(), 2u);
 }
 
+TEST(DetectObjects, AHedgesEndDownAClimbSeenPastAShadowJoinsItsLine)
+{
+  // The scene of AHedgesEndSeenPastAShadowJoinsItsLine on ground falling 15 % along the hedge
+  // (the hedge 1.4 m tall all along): the long piece's top is its uphill end's, 3.0 m above the
+  // stub's, more than the tops' step allowed between the boxes' centres. The tops of the ends
+  // either side of the shadow are within it: one line. A kerb-high stub there stays apart.
+  const auto scene = [](float stub_height) {
+    Cloud hedge;
+    for (float x = 10.0f; x <= 30.6f + 1e-4f; x += 0.05f)
+    {
+      const float ground = 0.15f * (30.6f - x);
+      addSlab(hedge, x, x, 7.6f, 7.6f, ground, ground + (x > 29.0f ? stub_height : 1.4f));
+    }
+    return behindAPost(hedge, true);
+  };
+  ClassifierConfig cfg;
+  const Cloud c = scene(1.4f);
+  ASSERT_EQ(fixedThresholdClusters(c).size(), 3u);  // the post, the hedge up to its shadow, the stub
+  {
+    ClassifierConfig off = cfg;
+    off.line_join_max_gap = 0.0f;
+    const auto apart = joinedBoxes(c, off);
+    ASSERT_EQ(apart.size(), 3u);
+    const auto line = std::max_element(apart.begin(), apart.end(), [](const ClassifiedBox& a, const ClassifiedBox& b) {
+      return a.box.dimensions.x() < b.box.dimensions.x();
+    });
+    const ClassifiedBox* stub = nullptr;
+    for (const auto& b : apart)
+      if (b.box.center.x() > 29.0f)
+        stub = &b;
+    ASSERT_TRUE(stub);
+    const float step = (line->box.min_z + line->box.dimensions.z()) - (stub->box.min_z + stub->box.dimensions.z());
+    const float centres = (line->box.center.head<2>() - stub->box.center.head<2>()).norm();
+    EXPECT_GT(step, 0.4f + 0.15f * centres);  // the boxes' tops alone keep them apart
+  }
+  auto boxes = joinedBoxes(c, cfg);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_NEAR(longestBox(boxes), 20.6f, 0.1f);
+  const Cloud kerb = scene(0.3f);
+  ASSERT_EQ(fixedThresholdClusters(kerb).size(), 3u);
+  EXPECT_EQ(joinedBoxes(kerb, cfg).size(), 3u);
+}
+
 TEST(DetectObjects, AWideHedgesEndSeenPastAShadowJoinsItsLine)
 {
   // The scene of AHedgesEndSeenPastAShadowJoinsItsLine, but the hedge's piece up to the post's

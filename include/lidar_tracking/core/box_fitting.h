@@ -141,7 +141,9 @@ struct ClassifierConfig
   /// its line. Two thin pieces (at most line_join_max_width wide, at least twice as long and 1 m;
   /// a person-sized piece only with a line of another class 3 m long) on one line (axes within 8
   /// deg, the shorter's centre within 0.5 m of the longer's axis, plus 0.05 m a metre along it
-  /// when neither is of a person's size, tops within 0.4 m + 0.15 per metre between their centres) join
+  /// when neither is of a person's size, tops within 0.4 m + 0.15 per metre between their centres,
+  /// or the tops of their facing ends within 0.4 m + 0.15 per metre between those ends plus 2 m:
+  /// a hedge along a climb, its box's top its uphill end's) join
   /// when the gap between them is at most line_join_max_gap (m) and hidden behind other boxes
   /// off the line, as seen from the sensor; the joined box is classified again and must still be
   /// thin and no person. 0 = off.

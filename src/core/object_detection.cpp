@@ -558,6 +558,16 @@ Sight sightOf(const FittedBox& box, const Extent& ext)
   return v;
 }
 
+/// A roof line: one ring's returns off a far car's roof, a strip at most kRoofLineMaxHeight high
+/// and kRoofLineMaxWidth wide, its top within kRoofLineTopStep of the top of @p face (the face or
+/// windshield seen in front of it).
+constexpr float kRoofLineMaxHeight = 0.15f, kRoofLineMaxWidth = 0.3f, kRoofLineTopStep = 0.3f;
+bool isRoofLineBehind(const FittedBox& line, const FittedBox& face)
+{
+  return line.pointsHeight() <= kRoofLineMaxHeight && line.dimensions.y() <= kRoofLineMaxWidth &&
+         std::fabs((line.min_z + line.dimensions.z()) - (face.min_z + face.dimensions.z())) <= kRoofLineTopStep;
+}
+
 /// The union of two groups' point indices, each sorted: a linear merge keeps it sorted.
 std::vector<int> unionOf(const std::vector<int>& a, const std::vector<int>& b)
 {
@@ -709,9 +719,11 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   // A person-sized fragment far off, seen wholly behind an unknown fragment (in its shadow, within
   // the shadow gap): the middle of a far car seen end-on (its windshield, behind its face, over
   // the hood the beams miss) has a cyclist's size. It joins as an unknown fragment would, and
-  // keeps its class when it joins nothing. (Letting one seen in front of an unknown fragment
-  // join too, into vehicles only, took one more parked car under 5 % split on three bags but
-  // cost hilly_street seed 2's vehicle HOTA 0.861 -> 0.848.)
+  // keeps its class when it joins nothing. So does one seen in front of a roof line
+  // (person_before_roof_line): the face or windshield of a far car seen end-on, the ring over its
+  // roof behind it. (Letting one seen in front of any unknown fragment join, into vehicles only,
+  // took one more parked car under 5 % split on three bags but cost hilly_street seed 2's vehicle
+  // HOTA 0.861 -> 0.848.)
   std::vector<std::pair<std::size_t, ClassifiedBox>> shadowed;  // index, its box as classified
   if (shadow_joins && cfg.shadowed_person_min_range > 0.0f)
   {
@@ -725,8 +737,12 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
         if (!isUnknown(b))
           continue;
         const float gap = pairShadowGap(a, b);
-        if (boxGap(a, b) > gap || !(sightAt(b).far <= sightAt(a).near) || !inShadow(a, b) ||
-            !footprintsWithin(out[a].box.footprint, out[b].box.footprint, gap))
+        if (boxGap(a, b) > gap)
+          continue;
+        const bool behind = sightAt(b).far <= sightAt(a).near;
+        const bool before_roof = !behind && cfg.person_before_roof_line && isRoofLineBehind(out[b].box, out[a].box) &&
+                                 sightAt(a).far <= sightAt(b).near;
+        if (!(behind || before_roof) || !inShadow(a, b) || !footprintsWithin(out[a].box.footprint, out[b].box.footprint, gap))
           continue;
         shadowed.emplace_back(a, out[a]);
         break;

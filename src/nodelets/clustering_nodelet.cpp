@@ -68,6 +68,7 @@ private:
     classifier_.merge_gap_shadow = paramFloat(pnh, "merge_gap_shadow", classifier_.merge_gap_shadow);
     classifier_.shadowed_person_min_range =
         paramFloat(pnh, "shadowed_person_min_range", classifier_.shadowed_person_min_range);
+    pnh.param("person_before_roof_line", classifier_.person_before_roof_line, classifier_.person_before_roof_line);
     classifier_.merge_gap_shadow_range_factor =
         paramFloat(pnh, "merge_gap_shadow_range_factor", classifier_.merge_gap_shadow_range_factor);
     classifier_.fragment_pair_min_length =
@@ -260,6 +261,7 @@ private:
     classifier_.split_max_points = c.split_max_points;
     classifier_.merge_gap_shadow = static_cast<float>(c.merge_gap_shadow);
     classifier_.shadowed_person_min_range = static_cast<float>(c.shadowed_person_min_range);
+    classifier_.person_before_roof_line = c.person_before_roof_line;
     classifier_.merge_gap_shadow_range_factor = static_cast<float>(c.merge_gap_shadow_range_factor);
     classifier_.fragment_pair_min_length = static_cast<float>(c.fragment_pair_min_length);
     classifier_.line_join_max_gap = static_cast<float>(c.line_join_max_gap);

@@ -1349,6 +1349,38 @@ TEST(DetectObjects, AFarCarsWindshieldOfACyclistsSizeJoinsItsFaceAndRoof)
   EXPECT_EQ(boxes[1].label, kClassCyclist);
 }
 
+// A van 42 m ahead seen end-on from behind a crest: its face, 1.2 m across and 1.6 m of points
+// (a cyclist's size), and 1.8 m farther the ring over its roof, a strip 0.1 m high at the face's
+// top. The face, in front of the roof line, joins as an unknown fragment would
+// (person_before_roof_line): one box.
+TEST(DetectObjects, AFarVansFaceInFrontOfItsRoofLineJoinsIt)
+{
+  const auto van = [](float roof_top) {
+    Cloud c;
+    addSlab(c, 42.0f, 42.6f, -0.6f, 0.6f, 0.3f, 1.9f, 0.1f);
+    addSlab(c, 44.4f, 44.45f, -0.65f, 0.65f, roof_top - 0.1f, roof_top);
+    return c;
+  };
+  const Cloud c = van(1.95f);
+  Clusters clusters = fixedThresholdClusters(c);
+  ASSERT_EQ(clusters.size(), 2u);
+  ClassifierConfig cfg;
+  float confidence;
+  ASSERT_EQ(classify(fitBox(c, clusters[0]), cfg, confidence), kClassCyclist);  // the face, alone
+  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, 0.06f);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].box.num_points, c.size());
+  ClassifierConfig off = cfg;
+  off.person_before_roof_line = false;
+  boxes = joinedBoxes(c, off, 0.06f);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_TRUE(std::any_of(boxes.begin(), boxes.end(), [](const ClassifiedBox& b) { return b.label == kClassCyclist; }));
+  // A strip 0.5 m above the face's top is no roof of the same vehicle: the cyclist stays.
+  boxes = joinedBoxes(van(2.45f), cfg, 0.06f);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_TRUE(std::any_of(boxes.begin(), boxes.end(), [](const ClassifiedBox& b) { return b.label == kClassCyclist; }));
+}
+
 TEST(DetectObjects, APersonSizedColumnUpToTheTopBeamIsNoPerson)
 {
   // Sensor frame, the sensor 1.73 m up, its top beam at +2 deg. A tree trunk 5 m ahead is seen

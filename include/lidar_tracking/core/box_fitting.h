@@ -137,6 +137,12 @@ struct ClassifierConfig
   /// class when it joins nothing: a far car seen end-on shows its face, then (over the hood the
   /// beams miss) its windshield, a cyclist's size alone, then its roof. 0 = off.
   float shadowed_person_min_range = 25.0f;
+  /// With shadowed_person_min_range on, such a piece that far off seen in front of a roof line
+  /// (one ring's returns off a far car's roof: a strip at most 0.15 m high and 0.3 m wide, its top
+  /// within 0.3 m of the piece's, wholly beyond it and within its bearings) takes part as an
+  /// unknown fragment too: a far car seen end-on, its face or windshield a cyclist's size, the
+  /// rings over its roof 1.5-2 m apart.
+  bool person_before_roof_line = true;
   /// A hedge, a fence or a wall seen behind parked cars, trees and poles breaks into pieces along
   /// its line. Two thin pieces (at most line_join_max_width wide, at least twice as long and 1 m;
   /// a person-sized piece only with a line of another class 3 m long) on one line (axes within 8
@@ -356,7 +362,8 @@ struct ClassifiedBox
  * wholly beyond the other and within its bearings (in its shadow), may also join across
  * cfg.merge_gap_shadow (growing with range by cfg.merge_gap_shadow_range_factor) when both are
  * still unknown and the result is no larger than a car; a far person-sized fragment behind an
- * unknown one takes part as an unknown (cfg.shadowed_person_min_range). Then
+ * unknown one, or in front of a roof line, takes part as an unknown (cfg.shadowed_person_min_range,
+ * cfg.person_before_roof_line). Then
  * thin pieces of one line (a hedge, fence or wall cut by what stands in front of it) join across
  * a gap hidden from the sensor (cfg.line_join_max_gap). With @p ground (the ground
  * stage's grid of the same sweep, same frame) every box stands on the local ground before it is

@@ -1305,6 +1305,23 @@ TEST(DetectObjects, TheShadowGapGrowsWithRange)
   EXPECT_EQ(joinedBoxes(far, cfg, 0.06f).size(), 2u);
 }
 
+namespace
+{
+/// Checks that @p c is @p n fixed-threshold clusters of which cluster @p cyclist alone has a
+/// cyclist's box, and returns the boxes detectObjects makes of them with @p cfg (the joins'
+/// gap growing by 0.06 m per metre of range).
+std::vector<ClassifiedBox> boxesOfPiecesWithACyclist(const Cloud& c, std::size_t n, std::size_t cyclist,
+                                                     const ClassifierConfig& cfg)
+{
+  const Clusters clusters = fixedThresholdClusters(c);
+  EXPECT_EQ(clusters.size(), n);
+  float confidence;
+  if (cyclist < clusters.size())
+    EXPECT_EQ(classify(fitBox(c, clusters[cyclist]), cfg, confidence), kClassCyclist);
+  return joinedBoxes(c, cfg, 0.06f);
+}
+}  // namespace
+
 // A car 35 m ahead seen end-on, as the simulator's urban_intersection shows one: its face (1.2 m
 // across, 0.7 m of points), then, 1.25 m farther over the hood the beams miss, its windshield
 // with the column of its side's edge below it (1.2 x 0.4 x 1.15 m: a cyclist's size alone), then
@@ -1320,12 +1337,8 @@ TEST(DetectObjects, AFarCarsWindshieldOfACyclistsSizeJoinsItsFaceAndRoof)
     return c;
   };
   const Cloud c = car(35.0f);
-  Clusters clusters = fixedThresholdClusters(c);
-  ASSERT_EQ(clusters.size(), 3u);
   ClassifierConfig cfg;
-  float confidence;
-  ASSERT_EQ(classify(fitBox(c, clusters[1]), cfg, confidence), kClassCyclist);  // the windshield, alone
-  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, 0.06f);
+  std::vector<ClassifiedBox> boxes = boxesOfPiecesWithACyclist(c, 3, 1, cfg);  // 1: the windshield
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_EQ(boxes[0].label, kClassCar);
   EXPECT_EQ(boxes[0].box.num_points, c.size());
@@ -1362,12 +1375,8 @@ TEST(DetectObjects, AFarVansFaceInFrontOfItsRoofLineJoinsIt)
     return c;
   };
   const Cloud c = van(1.95f);
-  Clusters clusters = fixedThresholdClusters(c);
-  ASSERT_EQ(clusters.size(), 2u);
   ClassifierConfig cfg;
-  float confidence;
-  ASSERT_EQ(classify(fitBox(c, clusters[0]), cfg, confidence), kClassCyclist);  // the face, alone
-  std::vector<ClassifiedBox> boxes = joinedBoxes(c, cfg, 0.06f);
+  std::vector<ClassifiedBox> boxes = boxesOfPiecesWithACyclist(c, 2, 0, cfg);  // 0: the face
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_EQ(boxes[0].box.num_points, c.size());
   ClassifierConfig off = cfg;

@@ -17,11 +17,16 @@ namespace lidar_tracking
 {
 namespace
 {
-/// No larger than the largest car (the envelope of a car's fragments).
-bool withinCar(const Eigen::Vector3f& d, const ClassifierConfig& cfg)
+/// No larger than the largest car (the envelope of a car's fragments), or no taller than
+/// @p max_height when that is given.
+bool withinCar(const Eigen::Vector3f& d, const ClassifierConfig& cfg, float max_height = 0.0f)
 {
-  return d.x() <= cfg.car.max_length && d.y() <= cfg.car.max_width && d.z() <= cfg.car.max_height;
+  return d.x() <= cfg.car.max_length && d.y() <= cfg.car.max_width && d.z() <= std::max(cfg.car.max_height, max_height);
 }
+
+/// A far face and the roof line behind it (person_before_roof_line) may join into a box as tall
+/// as a van (m): a van's 2.1-2.4 m roof is taller than a car's.
+constexpr float kRoofFaceMaxHeight = 2.4f;
 
 float pointSegmentDistance(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b)
 {
@@ -725,6 +730,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   // took one more parked car under 5 % split on three bags but cost hilly_street seed 2's vehicle
   // HOTA 0.861 -> 0.848.)
   std::vector<std::pair<std::size_t, ClassifiedBox>> shadowed;  // index, its box as classified
+  std::vector<int> roof_of(n, -1);  // a person-sized piece shadowed for the roof line behind it: that line
   if (shadow_joins && cfg.shadowed_person_min_range > 0.0f)
   {
     // Found first, relabelled after: a person is no other person's unknown fragment.
@@ -745,6 +751,8 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
         if (!(behind || before_roof) || !inShadow(a, b) || !footprintsWithin(out[a].box.footprint, out[b].box.footprint, gap))
           continue;
         shadowed.emplace_back(a, out[a]);
+        if (before_roof)
+          roof_of[a] = static_cast<int>(b);
         break;
       }
     }
@@ -820,6 +828,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
   {
     bool unknown_pair = false;  // two unknown fragments that together fit inside a car's size
     const int ra = sets.find(p.a), rb = sets.find(p.b);
+    const float max_height = roof_of[p.a] == p.b || roof_of[p.b] == p.a ? kRoofFaceMaxHeight : 0.0f;
     if (ra == rb || isPersonClass(out[ra].label) || isPersonClass(out[rb].label) ||
         (isVehicleClass(out[ra].label) && isVehicleClass(out[rb].label)))
       continue;
@@ -845,7 +854,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       trial.dimensions = Eigen::Vector3f(lw.x(), lw.y(), z_hi - z_lo);
       float confidence;
       unknown_pair = cfg.join_unknown_fragments && out[ra].label == kClassUnknown &&
-                     out[rb].label == kClassUnknown && withinCar(trial.dimensions, cfg);
+                     out[rb].label == kClassUnknown && withinCar(trial.dimensions, cfg, max_height);
       if ((!isVehicleClass(classify(trial, cfg, confidence)) || shadow) && !unknown_pair)
         continue;
     }
@@ -864,9 +873,9 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
         std::min(out[ra].box.dimensions.x(), out[rb].box.dimensions.x()) >= cfg.fragment_pair_min_length)
       merged.label = kClassUnknown, merged.confidence = 0.0f;
     if (!isVehicleClass(merged.label) && !(unknown_pair && merged.label == kClassUnknown &&
-                                      withinCar(merged.box.dimensions, cfg)))
+                                      withinCar(merged.box.dimensions, cfg, max_height)))
       continue;
-    if (shadow && !withinCar(merged.box.dimensions, cfg))
+    if (shadow && !withinCar(merged.box.dimensions, cfg, max_height))
       continue;
     if (!took_part.empty())
       took_part[ra] = took_part[rb] = 1;

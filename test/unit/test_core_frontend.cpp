@@ -1365,7 +1365,7 @@ TEST(DetectObjects, AFarCarsWindshieldOfACyclistsSizeJoinsItsFaceAndRoof)
 // A van 42 m ahead seen end-on from behind a crest: its face, 1.2 m across and 1.6 m of points
 // (a cyclist's size), and 1.8 m farther the ring over its roof, a strip 0.1 m high at the face's
 // top. The face, in front of the roof line, joins as an unknown fragment would
-// (person_before_roof_line): one box.
+// (person_before_roof_line): one box, up to a van's height.
 TEST(DetectObjects, AFarVansFaceInFrontOfItsRoofLineJoinsIt)
 {
   const auto van = [](float roof_top) {
@@ -1388,6 +1388,15 @@ TEST(DetectObjects, AFarVansFaceInFrontOfItsRoofLineJoinsIt)
   boxes = joinedBoxes(van(2.45f), cfg, 0.06f);
   ASSERT_EQ(boxes.size(), 2u);
   EXPECT_TRUE(std::any_of(boxes.begin(), boxes.end(), [](const ClassifiedBox& b) { return b.label == kClassCyclist; }));
+  // A taller van, its face 0.1-2.3 m (still a cyclist's height) and its roof line at 2.35 m: the
+  // two together are taller than a car may be, and as a face and its roof line they still join.
+  Cloud tall;
+  addSlab(tall, 42.0f, 42.6f, -0.6f, 0.6f, 0.1f, 2.3f, 0.1f);
+  addSlab(tall, 44.4f, 44.45f, -0.65f, 0.65f, 2.25f, 2.35f);
+  boxes = boxesOfPiecesWithACyclist(tall, 2, 0, cfg);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_GT(boxes[0].box.dimensions.z(), cfg.car.max_height);
+  EXPECT_EQ(joinedBoxes(tall, off, 0.06f).size(), 2u);
 }
 
 TEST(DetectObjects, APersonSizedColumnUpToTheTopBeamIsNoPerson)

@@ -601,7 +601,7 @@ bool standOnGround(FittedBox& box, const GroundHeightGrid& ground, float radius,
   if (!(g < box.min_z))  // NaN (no ground near) or ground above the lowest point
     return false;
   box.ground_far = far;
-  const float top = box.min_z + box.dimensions.z();
+  const float top = box.top();
   box.min_z = g;
   box.dimensions.z() = top - g;
   box.center.z() = 0.5f * (top + g);

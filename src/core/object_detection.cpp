@@ -109,7 +109,7 @@ struct Extent
 Extent extentOf(const FittedBox& b)
 {
   Extent e{ Eigen::Vector2f::Constant(std::numeric_limits<float>::max()),
-            Eigen::Vector2f::Constant(-std::numeric_limits<float>::max()), b.min_z, b.min_z + b.dimensions.z() };
+            Eigen::Vector2f::Constant(-std::numeric_limits<float>::max()), b.min_z, b.top() };
   for (const auto& v : b.footprint)
     e.lo = e.lo.cwiseMin(v), e.hi = e.hi.cwiseMax(v);
   return e;
@@ -161,7 +161,7 @@ bool flatTopFace(const Cloud& cloud, const std::vector<int>& cluster, const Fitt
   constexpr float kTopBand = 0.25f, kMaxGap = 0.4f;
   if (!(cfg.end_face_flat_top_fraction > 0.0f) || b.dimensions.z() > cfg.car.max_height || !(b.dimensions.x() > 0.0f))
     return false;
-  const float c = std::cos(b.yaw), s = std::sin(b.yaw), top = b.min_z + b.dimensions.z() - kTopBand;
+  const float c = std::cos(b.yaw), s = std::sin(b.yaw), top = b.top() - kTopBand;
   std::vector<float> along;
   for (int k : cluster)
   {
@@ -292,7 +292,7 @@ bool steppedEndToCar(ClassifiedBox& b, const ClassifierConfig& cfg, const Cloud&
     // The nearer part (by its centre's range) is the face, the farther the roof over it.
     const bool a_nearer = pa->center.head<2>().norm() <= pb->center.head<2>().norm();
     const FittedBox &near = a_nearer ? *pa : *pb, &far = a_nearer ? *pb : *pa;
-    near_top = near.min_z + near.dimensions.z(), far_top = far.min_z + far.dimensions.z();
+    near_top = near.top(), far_top = far.top();
   }
   else
   {
@@ -570,7 +570,7 @@ constexpr float kRoofLineMaxHeight = 0.15f, kRoofLineMaxWidth = 0.3f, kRoofLineT
 bool isRoofLineBehind(const FittedBox& line, const FittedBox& face)
 {
   return line.pointsHeight() <= kRoofLineMaxHeight && line.dimensions.y() <= kRoofLineMaxWidth &&
-         std::fabs((line.min_z + line.dimensions.z()) - (face.min_z + face.dimensions.z())) <= kRoofLineTopStep;
+         std::fabs(line.top() - face.top()) <= kRoofLineTopStep;
 }
 
 /// The union of two groups' point indices, each sorted: a linear merge keeps it sorted.
@@ -849,7 +849,7 @@ void joinFragments(const Cloud& cloud, Clusters& clusters, const ClassifierConfi
       corners.insert(corners.end(), out[rb].box.footprint.begin(), out[rb].box.footprint.end());
       const Eigen::Vector2f lw = minAreaRectangle(corners);
       const float z_lo = std::min(out[ra].box.min_z, out[rb].box.min_z);
-      const float z_hi = std::max(out[ra].box.min_z + out[ra].box.dimensions.z(), out[rb].box.min_z + out[rb].box.dimensions.z());
+      const float z_hi = std::max(out[ra].box.top(), out[rb].box.top());
       FittedBox trial;
       trial.dimensions = Eigen::Vector3f(lw.x(), lw.y(), z_hi - z_lo);
       float confidence;
@@ -1026,18 +1026,18 @@ float lineGap(const FittedBox& a, const FittedBox& b, float offset_per_metre, Ei
   float a0, a1, b0, b1;
   span(a, a0, a1);
   span(b, b0, b1);
+  // When b lies before a, g0 is b's end. Either way the tops compared below are those of the
+  // ends that face each other.
+  const bool b_first = !(b0 - a1 >= a0 - b1);
   float gap;
-  if (b0 - a1 >= a0 - b1)
+  if (!b_first)
     g0 = c + a1 * u, g1 = c + b0 * u, gap = b0 - a1;
   else
     g0 = c + b1 * u, g1 = c + a0 * u, gap = a0 - b1;
-  // Swapped above when b lies before a: g0 is then b's end. Either way the tops compared are
-  // those of the ends that face each other.
-  const bool b_first = !(b0 - a1 >= a0 - b1);
   const auto stepWithin = [](float top_a, float top_b, float distance) {
     return std::fabs(top_a - top_b) <= kLineMaxTopStep + kLineMaxSlope * distance;
   };
-  if (stepWithin(a.min_z + a.dimensions.z(), b.min_z + b.dimensions.z(), d.norm()))
+  if (stepWithin(a.top(), b.top(), d.norm()))
     return gap;
   if (ea && eb && !ea->empty() && !eb->empty())
   {
@@ -1247,9 +1247,9 @@ float hiddenEndGap(const FittedBox& v, const ClassifiedBox& piece, Eigen::Vector
 {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const FittedBox& p = piece.box;
-  const float step = (p.min_z + p.dimensions.z()) - (v.min_z + v.dimensions.z());
+  const float step = p.top() - v.top();
   if (step > kHiddenEndMaxTopStep || (isPersonClass(piece.label) && step < -kHiddenEndMaxTopStep) ||
-      p.min_z + p.dimensions.z() < v.min_z)
+      p.top() < v.min_z)
     return nan;
   const Eigen::Vector2f c = v.center.head<2>(), u(std::cos(v.yaw), std::sin(v.yaw)), nrm(-u.y(), u.x());
   const float half_l = 0.5f * v.dimensions.x(), half_w = 0.5f * v.dimensions.y() + kHiddenEndLateralMargin;

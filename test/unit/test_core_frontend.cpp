@@ -2551,7 +2551,7 @@ TEST(DetectObjects, AHedgesEndDownAClimbSeenPastAShadowJoinsItsLine)
       if (b.box.center.x() > 29.0f)
         stub = &b;
     ASSERT_TRUE(stub);
-    const float step = (line->box.min_z + line->box.dimensions.z()) - (stub->box.min_z + stub->box.dimensions.z());
+    const float step = line->box.top() - stub->box.top();
     const float centres = (line->box.center.head<2>() - stub->box.center.head<2>()).norm();
     EXPECT_GT(step, 0.4f + 0.15f * centres);  // the boxes' tops alone keep them apart
   }

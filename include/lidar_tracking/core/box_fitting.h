@@ -27,8 +27,10 @@ struct FittedBox
   float min_z = 0.0f;                                    ///< box bottom: the lowest point, or the local ground (standOnGround)
   float lowest_z = 0.0f;                                 ///< the lowest point
   bool ground_far = false;  ///< min_z is ground found only by standOnGround's wider fallback search
+  /// The box's top: its highest point.
+  float top() const { return min_z + dimensions.z(); }
   /// Height of the points themselves (highest minus lowest), whatever the box's bottom.
-  float pointsHeight() const { return min_z + dimensions.z() - lowest_z; }
+  float pointsHeight() const { return top() - lowest_z; }
   uint32_t num_points = 0;
   /// Extent along the box's length of the points in its lowest base_band metres, over the
   /// length: about 1 for a car (its body spans it just above the wheels), small for a tree whose

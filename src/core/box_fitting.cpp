@@ -13,11 +13,15 @@ namespace
 using v8f = simd::Float8;
 using v8i = simd::Int8;
 
+using v16f = simd::Float16;
+
 inline v8f load8(const float* p) { return simd::load<v8f>(p); }
+inline v16f load16(const float* p) { return simd::load<v16f>(p); }
 
 /// A broadcast (scalar-to-vector conversion); brace initialisation of eight copies compiles to
 /// eight inserts.
 inline v8f splat8(float v) { return v8f{} + v; }
+inline v16f splat16(float v) { return v16f{} + v; }
 
 /// Points by x, then y: the monotone chain's order (and quickFilter's end points).
 inline bool lexLess(const Eigen::Vector2f& a, const Eigen::Vector2f& b)
@@ -381,7 +385,7 @@ std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool d
 namespace
 {
 /// The headings of the search and their sines and cosines, for one step (computed once per step:
-/// the search is the same for every box of a sweep). cos / sin are padded to a multiple of 8
+/// the search is the same for every box of a sweep). cos / sin are padded to a multiple of 16
 /// with copies of the first heading.
 struct HeadingTable
 {
@@ -402,7 +406,7 @@ const HeadingTable& headingTable(float step)
       table.cos.push_back(std::cos(theta));
       table.sin.push_back(std::sin(theta));
     }
-    while (table.cos.size() % 8)
+    while (table.cos.size() % 16)
       table.cos.push_back(table.cos[0]), table.sin.push_back(table.sin[0]);
   }
   return table;
@@ -411,33 +415,35 @@ const HeadingTable& headingTable(float step)
 
 namespace detail
 {
-// Eight headings at a time with GCC vector types: AVX where the CPU has it (a clone chosen at
-// load time), two SSE halves otherwise; the lanes, and so the scores, are the same either way.
-__attribute__((target_clones("avx2", "default")))
+// Sixteen headings at a time with GCC vector types: AVX-512 where the CPU has it, two AVX or four
+// SSE quarters otherwise (clones chosen at load time). Contraction into fused multiply-adds is
+// off (AVX-512 brings FMA, AVX2 and SSE do not), so the lanes, and the scores, are the same
+// in every clone.
+__attribute__((target_clones("avx512f", "avx2", "default"), optimize("fp-contract=off")))
 void closenessScores(const float* ex, const float* ey, std::size_t n_extent, const float* x, const float* y,
                      std::size_t n, const float* cos, const float* sin, std::size_t headings, float* score)
 {
-  for (std::size_t h = 0; h < headings; h += 8)
+  for (std::size_t h = 0; h < headings; h += 16)
   {
-    const v8f c = load8(cos + h), s = load8(sin + h);
+    const v16f c = load16(cos + h), s = load16(sin + h);
     // The rectangle at each heading: the extent of the hull along its two axes.
-    v8f min1 = splat8(std::numeric_limits<float>::max()), max1 = -min1, min2 = min1, max2 = -min1;
+    v16f min1 = splat16(std::numeric_limits<float>::max()), max1 = -min1, min2 = min1, max2 = -min1;
     for (std::size_t k = 0; k < n_extent; ++k)
     {
-      const v8f px = splat8(ex[k]), py = splat8(ey[k]);
-      const v8f a = c * px + s * py, b = c * py - s * px;
+      const v16f px = splat16(ex[k]), py = splat16(ey[k]);
+      const v16f a = c * px + s * py, b = c * py - s * px;
       min1 = a < min1 ? a : min1, max1 = a > max1 ? a : max1;
       min2 = b < min2 ? b : min2, max2 = b > max2 ? b : max2;
     }
     // Closeness: every sample point scores 1 / its distance to the nearest edge (at least 5 cm).
-    v8f acc = {};
+    v16f acc = {};
     for (std::size_t i = 0; i < n; ++i)
     {
-      const v8f px = splat8(x[i]), py = splat8(y[i]);
-      const v8f a = c * px + s * py, b = c * py - s * px;
-      const v8f d1 = max1 - a, d2 = a - min1, d3 = max2 - b, d4 = b - min2;
-      const v8f m12 = d1 < d2 ? d1 : d2, m34 = d3 < d4 ? d3 : d4;
-      v8f d = m12 < m34 ? m12 : m34;
+      const v16f px = splat16(x[i]), py = splat16(y[i]);
+      const v16f a = c * px + s * py, b = c * py - s * px;
+      const v16f d1 = max1 - a, d2 = a - min1, d3 = max2 - b, d4 = b - min2;
+      const v16f m12 = d1 < d2 ? d1 : d2, m34 = d3 < d4 ? d3 : d4;
+      v16f d = m12 < m34 ? m12 : m34;
       d = d > 0.05f ? d : 0.05f;
       acc += 1.0f / d;
     }

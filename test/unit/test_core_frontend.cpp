@@ -459,6 +459,51 @@ TEST(BoxFitting, ExtremeScoresFindTheFirstPointReachingEach)
     }
 }
 
+// The heading search's scores, sixteen headings at a time in whichever clone the CPU picks
+// (AVX-512 here), are bit for bit those of a plain loop doing the same operations one heading
+// at a time: no fused multiply-add changes a rounding, so no CPU picks another heading.
+TEST(BoxFitting, ClosenessScoresAreThoseOfThePlainLoop)
+{
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  constexpr std::size_t kHeadings = 96;
+  std::vector<float> cos(kHeadings), sin(kHeadings);
+  for (std::size_t h = 0; h < kHeadings; ++h)
+    cos[h] = std::cos(0.0165f * h), sin[h] = std::sin(0.0165f * h);
+  for (std::size_t n : { 1u, 5u, 40u, 256u })
+  {
+    std::vector<float> x(n), y(n);
+    for (std::size_t i = 0; i < n; ++i)
+      x[i] = 20.0f + u(rng), y[i] = 0.5f * u(rng);
+    const std::size_t n_extent = std::min<std::size_t>(n, 12);  // the first points as the "hull"
+    std::vector<float> got(kHeadings);
+    detail::closenessScores(x.data(), y.data(), n_extent, x.data(), y.data(), n, cos.data(), sin.data(), kHeadings,
+                            got.data());
+    for (std::size_t h = 0; h < kHeadings; ++h)
+    {
+      const float c = cos[h], s = sin[h];
+      float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
+      for (std::size_t k = 0; k < n_extent; ++k)
+      {
+        const float a = c * x[k] + s * y[k], b = c * y[k] - s * x[k];
+        min1 = a < min1 ? a : min1, max1 = a > max1 ? a : max1;
+        min2 = b < min2 ? b : min2, max2 = b > max2 ? b : max2;
+      }
+      float acc = 0.0f;
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        const float a = c * x[i] + s * y[i], b = c * y[i] - s * x[i];
+        const float d1 = max1 - a, d2 = a - min1, d3 = max2 - b, d4 = b - min2;
+        const float m12 = d1 < d2 ? d1 : d2, m34 = d3 < d4 ? d3 : d4;
+        float d = m12 < m34 ? m12 : m34;
+        d = d > 0.05f ? d : 0.05f;
+        acc += 1.0f / d;
+      }
+      EXPECT_EQ(got[h], acc) << "n " << n << " heading " << h;
+    }
+  }
+}
+
 // Two fragments' union fitted from their two hulls (as fragment joining does) gives the box of
 // fitting every point.
 TEST(BoxFitting, JoinedFitFromTwoHullsIsTheSame)

@@ -70,7 +70,7 @@ std::vector<Eigen::Vector2f> convexHull(std::vector<Eigen::Vector2f> pts, bool d
 FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, const std::vector<Eigen::Vector2f>& hull_a,
                           const std::vector<Eigen::Vector2f>& hull_b, float angle_step_deg);
 
-/// Closeness scores of @p headings headings (a multiple of 8; cosines and sines given): at each,
+/// Closeness scores of @p headings headings (a multiple of 16; cosines and sines given): at each,
 /// the rectangle spans the extent points ex, ey along the heading and its normal, and each
 /// point x, y scores 1 / max(distance to the nearest edge, 0.05 m).
 void closenessScores(const float* ex, const float* ey, std::size_t n_extent, const float* x, const float* y,

@@ -1362,7 +1362,9 @@ std::vector<ClassifiedBox> boxesOfPiecesWithACyclist(const Cloud& c, std::size_t
   EXPECT_EQ(clusters.size(), n);
   float confidence;
   if (cyclist < clusters.size())
+  {
     EXPECT_EQ(classify(fitBox(c, clusters[cyclist]), cfg, confidence), kClassCyclist);
+  }
   return joinedBoxes(c, cfg, 0.06f);
 }
 }  // namespace

@@ -450,6 +450,59 @@ void closenessScores(const float* ex, const float* ey, std::size_t n_extent, con
     std::memcpy(score + h, &acc, sizeof acc);
   }
 }
+
+// Sixteen points at a time (AVX-512, AVX2 or SSE clones, contraction off as above): every
+// clone, and the plain loop over the tail, computes each point's coordinates with the same
+// roundings, and minima, maxima and counts do not depend on the order.
+__attribute__((target_clones("avx512f", "avx2", "default"), optimize("fp-contract=off")))
+AxisExtents axisExtents(const float* x, const float* y, const float* z, std::size_t n, float c, float s,
+                        float base_top, float high)
+{
+  typedef int32_t v16i __attribute__((vector_size(64)));
+  const float big = std::numeric_limits<float>::max();
+  v16f lo1 = splat16(big), hi1 = -lo1, lo2 = lo1, hi2 = -lo1, blo1 = lo1, bhi1 = -lo1, blo2 = lo1, bhi2 = -lo1;
+  v16i n_high = {};
+  const v16f vc = splat16(c), vs = splat16(s), vtop = splat16(base_top), vhigh = splat16(high);
+  const v16f vbig = splat16(big);
+  std::size_t k = 0;
+  for (; k + 16 <= n; k += 16)
+  {
+    const v16f px = load16(x + k), py = load16(y + k), pz = load16(z + k);
+    n_high -= pz > vhigh;  // a true comparison is -1
+    const v16f a = vc * px + vs * py, b = -vs * px + vc * py;
+    lo1 = a < lo1 ? a : lo1, hi1 = a > hi1 ? a : hi1;
+    lo2 = b < lo2 ? b : lo2, hi2 = b > hi2 ? b : hi2;
+    const v16i base = pz < vtop;
+    const v16f a_lo = base ? a : vbig, a_hi = base ? a : -vbig, b_lo = base ? b : vbig, b_hi = base ? b : -vbig;
+    blo1 = a_lo < blo1 ? a_lo : blo1, bhi1 = a_hi > bhi1 ? a_hi : bhi1;
+    blo2 = b_lo < blo2 ? b_lo : blo2, bhi2 = b_hi > bhi2 ? b_hi : bhi2;
+  }
+  AxisExtents e;
+  e.lo[0] = e.lo[1] = e.base_lo[0] = e.base_lo[1] = big;
+  e.hi[0] = e.hi[1] = e.base_hi[0] = e.base_hi[1] = -big;
+  e.high = 0;
+  for (int j = 0; j < 16; ++j)
+  {
+    e.lo[0] = std::min(e.lo[0], lo1[j]), e.hi[0] = std::max(e.hi[0], hi1[j]);
+    e.lo[1] = std::min(e.lo[1], lo2[j]), e.hi[1] = std::max(e.hi[1], hi2[j]);
+    e.base_lo[0] = std::min(e.base_lo[0], blo1[j]), e.base_hi[0] = std::max(e.base_hi[0], bhi1[j]);
+    e.base_lo[1] = std::min(e.base_lo[1], blo2[j]), e.base_hi[1] = std::max(e.base_hi[1], bhi2[j]);
+    e.high += static_cast<std::size_t>(n_high[j]);
+  }
+  for (; k < n; ++k)
+  {
+    e.high += z[k] > high;
+    const float a = c * x[k] + s * y[k], b = -s * x[k] + c * y[k];
+    e.lo[0] = std::min(e.lo[0], a), e.hi[0] = std::max(e.hi[0], a);
+    e.lo[1] = std::min(e.lo[1], b), e.hi[1] = std::max(e.hi[1], b);
+    if (z[k] < base_top)
+    {
+      e.base_lo[0] = std::min(e.base_lo[0], a), e.base_hi[0] = std::max(e.base_hi[0], a);
+      e.base_lo[1] = std::min(e.base_lo[1], b), e.base_hi[1] = std::max(e.base_hi[1], b);
+    }
+  }
+  return e;
+}
 }  // namespace detail
 
 namespace
@@ -503,23 +556,13 @@ FittedBox fitGathered(std::size_t n, float min_z, float max_z, const Eigen::Vect
     if (s.score[h] > best_score)
       best_score = s.score[h], best_theta = headings.theta[h];
   const float c = std::cos(best_theta), sn = std::sin(best_theta);
-  float min1 = std::numeric_limits<float>::max(), max1 = -min1, min2 = min1, max2 = -min1;
-  // Extent of the base (points in the lowest kBaseBand) along each axis of the box.
-  float base_lo1 = min1, base_hi1 = -min1, base_lo2 = min1, base_hi2 = -min1;
-  const float base_top = min_z + kBaseBand, high = min_z + kHighBand;
-  std::size_t n_high = 0;
-  for (std::size_t k = 0; k < n; ++k)
-  {
-    n_high += s.z[k] > high;
-    const float a = c * s.x[k] + sn * s.y[k], b = -sn * s.x[k] + c * s.y[k];
-    min1 = std::min(min1, a), max1 = std::max(max1, a);
-    min2 = std::min(min2, b), max2 = std::max(max2, b);
-    if (s.z[k] < base_top)
-    {
-      base_lo1 = std::min(base_lo1, a), base_hi1 = std::max(base_hi1, a);
-      base_lo2 = std::min(base_lo2, b), base_hi2 = std::max(base_hi2, b);
-    }
-  }
+  // Extent of all points and of the base (points in the lowest kBaseBand) along each axis of
+  // the box, and the points above kHighBand.
+  const detail::AxisExtents e =
+      detail::axisExtents(s.x.data(), s.y.data(), s.z.data(), n, c, sn, min_z + kBaseBand, min_z + kHighBand);
+  const float min1 = e.lo[0], max1 = e.hi[0], min2 = e.lo[1], max2 = e.hi[1];
+  const float base_lo1 = e.base_lo[0], base_hi1 = e.base_hi[0], base_lo2 = e.base_lo[1], base_hi2 = e.base_hi[1];
+  const std::size_t n_high = e.high;
   const float mid1 = 0.5f * (min1 + max1), mid2 = 0.5f * (min2 + max2);
   float length = max1 - min1, width = max2 - min2, yaw = best_theta;
   float base_length = base_hi1 - base_lo1;

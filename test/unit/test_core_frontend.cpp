@@ -504,6 +504,49 @@ TEST(BoxFitting, ClosenessScoresAreThoseOfThePlainLoop)
   }
 }
 
+// The extents along a box's axes, sixteen points at a time in the CPU's clone, equal a plain
+// loop's bit for bit, with and without a tail of fewer than sixteen points.
+TEST(BoxFitting, AxisExtentsAreThoseOfThePlainLoop)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  for (std::size_t n : { 1u, 15u, 16u, 17u, 100u, 333u })
+  {
+    std::vector<float> x(n), y(n), z(n);
+    for (std::size_t i = 0; i < n; ++i)
+      x[i] = 30.0f + u(rng), y[i] = -12.0f + u(rng), z[i] = -1.5f + 0.4f * (u(rng) + 3.0f);
+    const float c = std::cos(0.37f), s = std::sin(0.37f), base_top = -1.2f, high = -0.4f;
+    const detail::AxisExtents e = detail::axisExtents(x.data(), y.data(), z.data(), n, c, s, base_top, high);
+    float lo[2] = { std::numeric_limits<float>::max(), std::numeric_limits<float>::max() };
+    float hi[2] = { -lo[0], -lo[0] }, base_lo[2] = { lo[0], lo[0] }, base_hi[2] = { -lo[0], -lo[0] };
+    std::size_t n_high = 0;
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      n_high += z[k] > high;
+      const float v[2] = { c * x[k] + s * y[k], -s * x[k] + c * y[k] };
+      for (int a = 0; a < 2; ++a)
+      {
+        lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+        if (z[k] < base_top)
+          base_lo[a] = std::min(base_lo[a], v[a]), base_hi[a] = std::max(base_hi[a], v[a]);
+      }
+    }
+    for (int a = 0; a < 2; ++a)
+    {
+      EXPECT_EQ(e.lo[a], lo[a]) << "n " << n;
+      EXPECT_EQ(e.hi[a], hi[a]) << "n " << n;
+      EXPECT_EQ(e.base_lo[a], base_lo[a]) << "n " << n;
+      EXPECT_EQ(e.base_hi[a], base_hi[a]) << "n " << n;
+    }
+    EXPECT_EQ(e.high, n_high) << "n " << n;
+    if (n > 1)
+    {
+      EXPECT_GT(n_high, 0u);  // both kinds of point occur
+      EXPECT_LT(n_high, n);
+    }
+  }
+}
+
 // Two fragments' union fitted from their two hulls (as fragment joining does) gives the box of
 // fitting every point.
 TEST(BoxFitting, JoinedFitFromTwoHullsIsTheSame)

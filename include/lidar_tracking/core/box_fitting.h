@@ -76,6 +76,19 @@ FittedBox fitBoxWithHulls(const Cloud& cloud, const std::vector<int>& indices, c
 void closenessScores(const float* ex, const float* ey, std::size_t n_extent, const float* x, const float* y,
                      std::size_t n, const float* cos, const float* sin, std::size_t headings, float* score);
 
+/// Extents of points along a box's axes (cosine c, sine s of its heading): of all of them, of those
+/// below base_top (the base), and how many lie above high.
+struct AxisExtents
+{
+  float lo[2], hi[2], base_lo[2], base_hi[2];
+  std::size_t high;
+};
+
+/// axisExtents of the points x, y, z [0, n): along (c, s) and (-s, c), each point's coordinate
+/// rounded as c * x + s * y and -s * x + c * y are.
+AxisExtents axisExtents(const float* x, const float* y, const float* z, std::size_t n, float c, float s, float base_top,
+                        float high);
+
 /// Maxima over the points x, y [0, n) of x, x + y, y, y - x and of their negatives, into best[8],
 /// and the index of the first point reaching each maximum, into first[8].
 void extremeScores(const float* x, const float* y, std::size_t n, float* best, int32_t* first);

@@ -448,6 +448,11 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
  * parts are returned (with their boxes) when one of them is a car, truck or bus by its own box,
  * or becomes one as an end face or a grazing side. Empty: no split.
  */
+/// split_pole_from_piece: a pole part is at least this tall (m), and its top this far above the
+/// other parts' tops (m).
+constexpr float kPoleMinHeight = 1.0f;
+constexpr float kPoleMinRise = 0.5f;
+
 std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::vector<int>& cluster,
                                                  const ClassifiedBox& b, const ClassifierConfig& cfg,
                                                  float angle_step_deg, std::vector<ClassifiedBox>& part_boxes,
@@ -512,6 +517,35 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
       fitted[p] = 1;
     }
     parts.push_back(std::move(part));
+  }
+  if (!vehicle && cfg.split_pole_from_piece && cfg.pole_split_max_width > 0.0f && d.x() <= cfg.car.max_length)
+  {
+    // A far car's low face (its bumper; the beams miss the bonnet) and a tree trunk or a post
+    // beside it, joined by the range-adaptive threshold across the 0.5-0.75 m between them: one
+    // part a pole (its points within pole_split_max_width of each other along x and y, at least
+    // kPoleMinHeight tall) reaching kPoleMinRise above every other part, none of them taller
+    // than a car. (A far van's sparse corner column is thin too, but no higher than the rest.)
+    int poles = 0;
+    float pole_top = 0.0f, rest_top = -std::numeric_limits<float>::max();
+    bool low_rest = true;
+    for (std::size_t p = 0; p < parts.size(); ++p)
+    {
+      float x0 = std::numeric_limits<float>::max(), y0 = x0, z0 = x0, x1 = -x0, y1 = -x0, z1 = -x0;
+      for (int k : parts[p])
+      {
+        const auto& q = cloud.points[k];
+        x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+        z0 = std::min(z0, q.z), z1 = std::max(z1, q.z);
+      }
+      if (x1 - x0 <= cfg.pole_split_max_width && y1 - y0 <= cfg.pole_split_max_width && z1 - z0 >= kPoleMinHeight)
+        ++poles, pole_top = z1;
+      else
+      {
+        low_rest = low_rest && z1 - z0 <= cfg.car.max_height;
+        rest_top = std::max(rest_top, z1);
+      }
+    }
+    vehicle = poles == 1 && low_rest && pole_top >= rest_top + kPoleMinRise;
   }
   if (!vehicle)
   {

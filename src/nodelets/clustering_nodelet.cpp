@@ -104,6 +104,7 @@ private:
     classifier_.end_face_far_min_base_fraction =
         paramFloat(pnh, "end_face_far_min_base_fraction", classifier_.end_face_far_min_base_fraction);
     classifier_.pole_split_max_width = paramFloat(pnh, "pole_split_max_width", classifier_.pole_split_max_width);
+    pnh.param("split_pole_from_piece", classifier_.split_pole_from_piece, classifier_.split_pole_from_piece);
     classifier_.stepped_end_max_depth = paramFloat(pnh, "stepped_end_max_depth", classifier_.stepped_end_max_depth);
     pnh.param("stepped_end_one_cluster", classifier_.stepped_end_one_cluster, classifier_.stepped_end_one_cluster);
     pnh.param("grazing_side_as_car", classifier_.grazing_side_as_car, classifier_.grazing_side_as_car);
@@ -290,6 +291,7 @@ private:
     classifier_.end_face_far_min_points_height = static_cast<float>(c.end_face_far_min_points_height);
     classifier_.end_face_far_min_base_fraction = static_cast<float>(c.end_face_far_min_base_fraction);
     classifier_.pole_split_max_width = static_cast<float>(c.pole_split_max_width);
+    classifier_.split_pole_from_piece = c.split_pole_from_piece;
     classifier_.stepped_end_max_depth = static_cast<float>(c.stepped_end_max_depth);
     classifier_.stepped_end_one_cluster = c.stepped_end_one_cluster;
     classifier_.grazing_side_as_car = c.grazing_side_as_car;

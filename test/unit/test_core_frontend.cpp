@@ -1117,6 +1117,53 @@ Clusters fixedThresholdClusters(const Cloud& c)
 }
 }  // namespace
 
+// 37 m out the range-adaptive threshold is 0.74 m: the low face of a far car (its bumper, 1.8 m
+// wide and 0.4 m tall, the bonnet behind it missed by the beams) and a tree trunk 0.6 m beside
+// it, 2.2 m tall, are one cluster, taller than a car and no vehicle. split_pole_from_piece cuts
+// it into the trunk and the face, so that the face may join the rest of its car. A bush there
+// (0.8 m across) is no pole, nor is a post whose top is only 0.2 m above the piece's (a far
+// van's sparse corner column beside the rest of it): the cluster stays whole, as it does with
+// the rule off.
+TEST(DetectObjects, ATreeTrunkBesideAFarCarsFaceIsSplitFromIt)
+{
+  const auto boxesOf = [](const Cloud& c, bool rule) {
+    ClusterConfig cc;
+    Clusters clusters;
+    cluster(c, cc, clusters);
+    EXPECT_EQ(clusters.size(), 1u);
+    ClassifierConfig cfg;
+    cfg.split_clustering = cc;
+    cfg.split_pole_from_piece = rule;
+    std::vector<ClassifiedBox> boxes;
+    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f, nullptr);
+    return boxes;
+  };
+  Cloud face;
+  addSlab(face, 37.1f, 37.1f, -0.55f, 1.25f, -1.7f, -1.3f, 0.1f);
+  Cloud scene = face;
+  addSlab(scene, 36.9f, 36.9f, -1.2f, -1.1f, -1.7f, 0.5f, 0.1f);  // the trunk, 0.58 m off
+  const auto split = boxesOf(scene, true);
+  ASSERT_EQ(split.size(), 2u);
+  const auto trunk = std::find_if(split.begin(), split.end(), [](const ClassifiedBox& b) { return b.box.dimensions.z() > 2.0f; });
+  ASSERT_NE(trunk, split.end());
+  EXPECT_LE(trunk->box.dimensions.x(), 0.2f);
+  const auto face_box = std::find_if(split.begin(), split.end(), [](const ClassifiedBox& b) { return b.box.dimensions.z() < 0.5f; });
+  ASSERT_NE(face_box, split.end());
+  EXPECT_EQ(face_box->box.num_points, static_cast<uint32_t>(face.size()));
+  EXPECT_NEAR(face_box->box.dimensions.x(), 1.8f, 0.05f);
+  EXPECT_EQ(boxesOf(scene, false).size(), 1u);
+
+  Cloud bush = face;
+  addSlab(bush, 36.5f, 37.3f, -1.9f, -1.1f, -1.7f, 0.5f, 0.2f);  // 0.8 m across: no pole
+  EXPECT_EQ(boxesOf(bush, true).size(), 1u);
+
+  Cloud corner;
+  addSlab(corner, 37.1f, 37.1f, -0.55f, 0.35f, -1.7f, 0.3f, 0.1f);  // a piece 0.9 m wide, 2.0 m tall
+  addSlab(corner, 36.9f, 36.9f, -1.2f, -1.1f, -1.7f, 0.5f, 0.1f);  // its top 0.2 m above the piece's
+  EXPECT_EQ(boxesOf(corner, false).size(), 1u);
+  EXPECT_EQ(boxesOf(corner, true).size(), 1u);
+}
+
 TEST(DetectObjects, ACarBesideAHedgeFarOutIsSplitFromIt)
 {
   // 35 m out the range-adaptive threshold is 0.7 m: a car (4.2 x 1.8 x 1.4 m, its rear and its

@@ -284,6 +284,11 @@ struct ClassifierConfig
   /// are split off and the rest becomes its own box, kept when it is a car, truck or bus by
   /// size (or an end face or a grazing side). 0 = off.
   float pole_split_max_width = 0.5f;
+  /// split_merged_vehicles also splits a cluster no longer than a car into a pole (a part
+  /// pole_split_max_width wide, at least 1 m tall, its top 0.5 m above the rest's) and pieces no
+  /// taller than a car: a far car's low face and the tree trunk beside it, joined by the
+  /// range-adaptive threshold.
+  bool split_pole_from_piece = true;
   /// A car seen end-on a little way off shows its rear face and, over the trunk, its rear window
   /// and roof, two unknown fragments joined into a box deeper than end_face_max_depth. Such a
   /// joined box, a car's width across the ray and at most this deep along it (m), whose farther

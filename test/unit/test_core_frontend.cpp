@@ -1106,6 +1106,20 @@ void addSlab(Cloud& c, float x0, float x1, float y0, float y1, float z0, float z
         c.points.push_back(pt(x, y, z));
 }
 
+/// The boxes detectObjects makes of @p c's clusters at the default clustering (range_factor
+/// 0.02, also split_merged_vehicles' clustering) with @p cfg, expecting @p expect_clusters clusters.
+std::vector<ClassifiedBox> boxesOfDefaultClusters(const Cloud& c, ClassifierConfig cfg, std::size_t expect_clusters)
+{
+  const ClusterConfig cc;
+  Clusters clusters;
+  cluster(c, cc, clusters);
+  EXPECT_EQ(clusters.size(), expect_clusters);
+  cfg.split_clustering = cc;
+  std::vector<ClassifiedBox> boxes;
+  detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f, nullptr);
+  return boxes;
+}
+
 /// Euclidean clusters of @p c at the fixed 0.5 m tolerance.
 Clusters fixedThresholdClusters(const Cloud& c)
 {
@@ -1127,16 +1141,9 @@ Clusters fixedThresholdClusters(const Cloud& c)
 TEST(DetectObjects, ATreeTrunkBesideAFarCarsFaceIsSplitFromIt)
 {
   const auto boxesOf = [](const Cloud& c, bool rule) {
-    ClusterConfig cc;
-    Clusters clusters;
-    cluster(c, cc, clusters);
-    EXPECT_EQ(clusters.size(), 1u);
     ClassifierConfig cfg;
-    cfg.split_clustering = cc;
     cfg.split_pole_from_piece = rule;
-    std::vector<ClassifiedBox> boxes;
-    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f, nullptr);
-    return boxes;
+    return boxesOfDefaultClusters(c, cfg, 1);
   };
   Cloud face;
   addSlab(face, 37.1f, 37.1f, -0.55f, 1.25f, -1.7f, -1.3f, 0.1f);
@@ -1175,16 +1182,9 @@ TEST(DetectObjects, ACarBesideAHedgeFarOutIsSplitFromIt)
   addSlab(scene, 34.0f, 34.0f, 1.1f, 2.8f, -1.6f, -0.3f, 0.1f);   // its rear
   addSlab(scene, 28.0f, 42.0f, 0.35f, 0.35f, -1.7f, 0.3f, 0.15f); // the hedge, 0.65 m nearer
   const auto detect = [](const Cloud& c, bool split, std::size_t expect_clusters) {
-    ClusterConfig cc;  // the defaults: range_factor 0.02
-    Clusters clusters;
-    cluster(c, cc, clusters);
-    EXPECT_EQ(clusters.size(), expect_clusters);
     ClassifierConfig cfg;
     cfg.split_merged_vehicles = split;
-    cfg.split_clustering = cc;
-    std::vector<ClassifiedBox> boxes;
-    detectObjects(c, clusters, cfg, 1.0f, 0.8f, boxes, 0.06f, nullptr);
-    return boxes;
+    return boxesOfDefaultClusters(c, cfg, expect_clusters);
   };
   ASSERT_LE(scene.size(), static_cast<std::size_t>(ClassifierConfig().split_max_points));
   const auto split = detect(scene, true, 1);

@@ -439,6 +439,11 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
   return parts;
 }
 
+/// split_pole_from_piece: a pole part is at least this tall (m), and its top this far above the
+/// other parts' tops (m).
+constexpr float kPoleMinHeight = 1.0f;
+constexpr float kPoleMinRise = 0.5f;
+
 /**
  * A vehicle 0.5-1 m from a tree, a hedge or a bollard beyond the range where the clustering's
  * threshold grows with range is one cluster with it, unknown (cfg.split_merged_vehicles). Such
@@ -446,13 +451,9 @@ std::vector<std::vector<int>> splitPersonGroup(const Cloud& cloud, const std::ve
  * wall's or a building's cluster is, and most of the points such tries would cost) and of
  * split_min_points to split_max_points points, is clustered again at the fixed tolerance; the
  * parts are returned (with their boxes) when one of them is a car, truck or bus by its own box,
- * or becomes one as an end face or a grazing side. Empty: no split.
+ * or becomes one as an end face or a grazing side, or (split_pole_from_piece, a cluster no longer
+ * than a car) when one part is a pole beside pieces no taller than a car. Empty: no split.
  */
-/// split_pole_from_piece: a pole part is at least this tall (m), and its top this far above the
-/// other parts' tops (m).
-constexpr float kPoleMinHeight = 1.0f;
-constexpr float kPoleMinRise = 0.5f;
-
 std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::vector<int>& cluster,
                                                  const ClassifiedBox& b, const ClassifierConfig& cfg,
                                                  float angle_step_deg, std::vector<ClassifiedBox>& part_boxes,
@@ -495,18 +496,27 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
   const float shortest = std::min({ kEndFaceMinWidth, cfg.car.min_length, cfg.truck.min_width, cfg.grazing_side_min_length });
   part_boxes.assign(sub_clusters.size(), ClassifiedBox());
   std::vector<char> fitted(sub_clusters.size(), 0);
+  // Each part's points' bounds, for the pole test below.
+  struct Bounds
+  {
+    float x0, y0, z0, x1, y1, z1;
+  };
+  std::vector<Bounds> bounds;
+  bounds.reserve(sub_clusters.size());
   bool vehicle = false;
   for (std::size_t p = 0; p < sub_clusters.size(); ++p)
   {
     const auto& sc = sub_clusters[p];
     std::vector<int> part(sc.size());
-    float x0 = std::numeric_limits<float>::max(), y0 = x0, x1 = -x0, y1 = -x0;
+    float x0 = std::numeric_limits<float>::max(), y0 = x0, z0 = x0, x1 = -x0, y1 = -x0, z1 = -x0;
     for (std::size_t k = 0; k < sc.size(); ++k)
     {
       part[k] = cluster[static_cast<std::size_t>(sc[k])];
       const auto& q = cloud.points[part[k]];
       x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+      z0 = std::min(z0, q.z), z1 = std::max(z1, q.z);
     }
+    bounds.push_back({ x0, y0, z0, x1, y1, z1 });
     if (!vehicle && (x1 - x0) * (x1 - x0) + (y1 - y0) * (y1 - y0) >= shortest * shortest)
     {
       ClassifiedBox pb = classified(fitBox(cloud, part, angle_step_deg));
@@ -518,7 +528,8 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
     }
     parts.push_back(std::move(part));
   }
-  if (!vehicle && cfg.split_pole_from_piece && cfg.pole_split_max_width > 0.0f && d.x() <= cfg.car.max_length)
+  bool keep = vehicle;
+  if (!keep && cfg.split_pole_from_piece && cfg.pole_split_max_width > 0.0f && d.x() <= cfg.car.max_length)
   {
     // A far car's low face (its bumper; the beams miss the bonnet) and a tree trunk or a post
     // beside it, joined by the range-adaptive threshold across the 0.5-0.75 m between them: one
@@ -528,26 +539,20 @@ std::vector<std::vector<int>> splitMergedVehicle(const Cloud& cloud, const std::
     int poles = 0;
     float pole_top = 0.0f, rest_top = -std::numeric_limits<float>::max();
     bool low_rest = true;
-    for (std::size_t p = 0; p < parts.size(); ++p)
+    for (const Bounds& e : bounds)
     {
-      float x0 = std::numeric_limits<float>::max(), y0 = x0, z0 = x0, x1 = -x0, y1 = -x0, z1 = -x0;
-      for (int k : parts[p])
-      {
-        const auto& q = cloud.points[k];
-        x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
-        z0 = std::min(z0, q.z), z1 = std::max(z1, q.z);
-      }
-      if (x1 - x0 <= cfg.pole_split_max_width && y1 - y0 <= cfg.pole_split_max_width && z1 - z0 >= kPoleMinHeight)
-        ++poles, pole_top = z1;
+      if (e.x1 - e.x0 <= cfg.pole_split_max_width && e.y1 - e.y0 <= cfg.pole_split_max_width &&
+          e.z1 - e.z0 >= kPoleMinHeight)
+        ++poles, pole_top = e.z1;
       else
       {
-        low_rest = low_rest && z1 - z0 <= cfg.car.max_height;
-        rest_top = std::max(rest_top, z1);
+        low_rest = low_rest && e.z1 - e.z0 <= cfg.car.max_height;
+        rest_top = std::max(rest_top, e.z1);
       }
     }
-    vehicle = poles == 1 && low_rest && pole_top >= rest_top + kPoleMinRise;
+    keep = poles == 1 && low_rest && pole_top >= rest_top + kPoleMinRise;
   }
-  if (!vehicle)
+  if (!keep)
   {
     parts.clear();
     return parts;

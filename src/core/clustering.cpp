@@ -583,6 +583,39 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     root_a = std::min(root_a, root_b);  // unite() roots the set at its smallest member
     return true;
   };
+  // Every point's cell. Two points that follow each other in the cloud (a ring's neighbours in a
+  // driver's firing order) within the tolerance are linked at any threshold: their cells are
+  // joined before any cell pair is looked at, which leaves more columns whole and already in
+  // one set below (half the pair tests of a KITTI sweep). Any cloud order gives the same
+  // clusters, only more slowly when successive points are not neighbours.
+  auto& cell_of = ws.cell_of;
+  cell_of.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    cell_of[order[k]] = sorted_cell[k];
+  {
+    const float t2 = cfg.tolerance * cfg.tolerance;
+    int root = -1;  // the set of point i - 1 while the chain of links goes on, else -1
+    for (std::size_t i = 1; i < n; ++i)
+    {
+      const auto& p = cloud.points[i - 1];
+      const auto& q = cloud.points[i];
+      const float dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
+      if (!(dx * dx + dy * dy + dz * dz <= t2))
+      {
+        root = -1;
+        continue;
+      }
+      if (root < 0)
+        root = sets.find(cell_of[i - 1]);
+      const int b = cell_of[i];
+      if (b == root || sets.parent[b] == root)  // most often: the same cell, or one below the root
+        continue;
+      const int root_b = sets.find(b);
+      if (root_b != root)
+        sets.parent[std::max(root, root_b)] = std::min(root, root_b);  // as unite(): the smaller roots
+      root = std::min(root, root_b);
+    }
+  }
   // Each column's own cells first (a cell and those above it in reach). A column whose cells are
   // then one set (most: a wall's, a car's) is "whole": a pair of whole columns already in one
   // set needs no look at their cells.
@@ -617,27 +650,20 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     const std::size_t half = static_cast<std::size_t>(col_radius) * (2 * col_radius + 2);
     if (neighbours.size() < half)
       neighbours.resize(half), neighbour_col.resize(half);
+    // A whole column skips the whole neighbour columns already in its set.
+    const bool col_whole = whole[col];
+    const int col_root = col_whole ? sets.find(first) : -1;
     std::size_t occupied = 0;
     for (int dx = 0; dx <= col_radius; ++dx)
     {
       const int dy0 = dx == 0 ? 1 : -col_radius;
       columns.forEachInRow(xy[0] + dx, xy[1] + dy0, col_radius - dy0 + 1, [&](int k, int other) {
-        neighbours[occupied] = { col_first_cell[other], col_first_cell[other + 1], std::max(dx, std::abs(dy0 + k)) };
+        const int from = col_first_cell[other];
+        if (col_whole && whole[other] && sets.find(from) == col_root)
+          return;
+        neighbours[occupied] = { from, col_first_cell[other + 1], std::max(dx, std::abs(dy0 + k)) };
         neighbour_col[occupied++] = other;
       });
-    }
-    const bool col_whole = whole[col];
-    if (col_whole)  // drop the whole neighbour columns already in this column's set
-    {
-      const int root = sets.find(first);
-      std::size_t kept = 0;
-      for (std::size_t m = 0; m < occupied; ++m)
-      {
-        neighbours[kept] = neighbours[m];
-        neighbour_col[kept] = neighbour_col[m];
-        kept += !(whole[neighbour_col[m]] && sets.find(neighbours[m].from) == root);
-      }
-      occupied = kept;
     }
     for (int ci = first; ci < last && occupied > 0; ++ci)
     {
@@ -663,11 +689,7 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
     }
   }
   columns.reset(col_xy);
-  // Every point's cell, the sets' point counts at their roots, the scan-line joins, the clusters.
-  auto& cell_of = ws.cell_of;
-  cell_of.resize(n);
-  for (std::size_t k = 0; k < n; ++k)
-    cell_of[order[k]] = sorted_cell[k];
+  // The sets' point counts at their roots, the scan-line joins, the clusters.
   auto& set_size = ws.cell_z;  // done with
   set_size.assign(ncells, 0);
   for (int c = 0; c < ncells; ++c)

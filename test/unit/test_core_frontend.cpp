@@ -267,6 +267,75 @@ TEST(EuclideanGridClustering, TallStructuresMatchBruteForce)
   }
 }
 
+// A sweep in firing order: 16 rings, each swept in azimuth over walls and cars 6-70 m out (a
+// gap between objects, and a depth step from one to the next, follow each other in the cloud).
+// The grid method first joins successive points of the cloud within the tolerance; the
+// clusters, range-adaptive threshold on, are the same as those of the same points shuffled,
+// where successive points are rarely neighbours, and in exact mode brute force's.
+TEST(EuclideanGridClustering, CloudInFiringOrderGivesTheClustersOfItsPointsShuffled)
+{
+  struct Object
+  {
+    float range, az0, az1, z1;  // a surface facing the sensor over [az0, az1] (rad), up to z1
+  };
+  // Two pairs whose surfaces follow each other in azimuth with a depth step of 0.55 m and 0.6 m
+  // (more than the threshold there), and a car at 40 m in front of a wall at 70 m.
+  const std::vector<Object> objects = { { 6.0f, 0.10f, 0.45f, 1.5f },  { 6.55f, 0.4501f, 0.60f, 1.4f },
+                                        { 14.0f, 0.62f, 0.90f, 3.0f }, { 25.0f, 0.95f, 1.00f, 2.5f },
+                                        { 25.6f, 1.0001f, 1.20f, 1.6f }, { 40.0f, 1.30f, 1.45f, 1.5f },
+                                        { 70.0f, 1.20f, 2.00f, 4.0f }, { 9.0f, -0.80f, -0.02f, 0.9f } };
+  Cloud c;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.02f, 0.02f);
+  for (int ring = 0; ring < 16; ++ring)
+  {
+    const float elevation = (-15.0f + 1.2f * ring) * static_cast<float>(M_PI) / 180.0f;
+    for (float az = -1.0f; az < 2.1f; az += 0.003f)
+    {
+      float best = std::numeric_limits<float>::max();
+      for (const Object& o : objects)  // the nearest surface on the ray, if within its height
+      {
+        const float z = 1.8f + o.range * std::tan(elevation);
+        if (az >= o.az0 && az <= o.az1 && z >= 0.2f && z <= o.z1 && o.range < best)
+          best = o.range;
+      }
+      if (best == std::numeric_limits<float>::max())
+        continue;
+      const float r = best + jitter(rng);
+      PointXYZIRL p = pt(r * std::cos(az), r * std::sin(az), 1.8f + best * std::tan(elevation) + jitter(rng));
+      p.ring = static_cast<uint16_t>(ring);
+      c.points.push_back(p);
+    }
+  }
+  ASSERT_GT(c.size(), 3000u);
+  std::vector<int> perm(c.size());
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  Cloud shuffled;
+  for (int i : perm)
+    shuffled.points.push_back(c.points[i]);
+  const auto labels = [](const Clusters& clusters, std::size_t n) {
+    std::vector<int> l(n, -1);
+    for (std::size_t k = 0; k < clusters.size(); ++k)
+      for (int i : clusters[k])
+        l[i] = static_cast<int>(k);
+    return l;
+  };
+  ClusterConfig cfg;  // the default range-adaptive threshold
+  cfg.min_points = 1;
+  cfg.scan_line_max_step = 0.0f;  // a join along the cloud order, which shuffling would change
+  Clusters ordered, mixed;
+  cluster(c, cfg, ordered);
+  cluster(shuffled, cfg, mixed);
+  EXPECT_GE(ordered.size(), 8u);
+  const std::vector<int> mixed_labels = labels(mixed, c.size());
+  std::vector<int> mixed_in_order(c.size());
+  for (std::size_t k = 0; k < perm.size(); ++k)
+    mixed_in_order[perm[k]] = mixed_labels[k];
+  expectSamePartition(ordered, mixed_in_order, "range-adaptive, firing order vs shuffled");
+  expectSamePartition(exactEuclideanClusters(c, 0.5f), bruteForceLabels(c, 0.5f), "exact, firing order");
+}
+
 // The grid clustering keeps its working memory (and a dense column index it resets column by
 // column) from call to call: clouds of other sizes and extents in between, on the dense and on
 // the hashed path, leave the next result as it would be from scratch.

@@ -409,10 +409,10 @@ void clustersFromCells(const std::vector<int>& cell_of, const std::vector<int>& 
  * within a threshold t lie at most ceil(t / side) cells away along each axis (2 at the base
  * tolerance, more for far cells when the threshold grows with range); each unordered pair of
  * cells is examined once. The cells' bounding boxes settle most pairs without looking at their
- * points: too far apart, or so close that every pair of points is within the threshold. Each
- * column's own cells are joined first; two columns that are then each one set and already in
- * the same set (a wall's, a car's neighbouring columns, joined through others) are not looked
- * at cell by cell. The partition does not depend on the order of the unions, so none of this
+ * points: too far apart, or so close that every pair of points is within the threshold. The
+ * cells of successive points of the cloud within the tolerance are joined first, then each
+ * column's own cells; two columns that are then each one set and already in the same set (a
+ * wall's, a car's neighbouring columns, joined through others) are not looked at cell by cell. The partition does not depend on the order of the unions, so none of this
  * changes the clusters.
  */
 template <class Columns>

@@ -659,7 +659,8 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       const int dy0 = dx == 0 ? 1 : -col_radius;
       columns.forEachInRow(xy[0] + dx, xy[1] + dy0, col_radius - dy0 + 1, [&](int k, int other) {
         const int from = col_first_cell[other];
-        if (col_whole && whole[other] && sets.find(from) == col_root)
+        if (col_whole && whole[other] &&
+            (from == col_root || sets.parent[from] == col_root || sets.find(from) == col_root))
           return;
         neighbours[occupied] = { from, col_first_cell[other + 1], std::max(dx, std::abs(dy0 + k)) };
         neighbour_col[occupied++] = other;

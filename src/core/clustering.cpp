@@ -306,16 +306,26 @@ void joinScanLines(const Cloud& cloud, const ClusterConfig& cfg, ScanLineScratch
   auto& triples = scratch.triples;
   last.clear();
   triples.clear();
+  // The last two points of the current ring are kept in la, lb (a cloud by ring, as KITTI's,
+  // changes ring once a ring; one in firing order, every point), last[] holds the other rings'.
+  uint16_t ring = kRingUnknown;
+  int la = -1, lb = -1;
   for (std::size_t i = 0; i < n; ++i)
   {
     const auto& c = cloud.points[i];
-    if (c.ring == kRingUnknown)
-      continue;
-    if (c.ring >= last.size())
-      last.resize(static_cast<std::size_t>(c.ring) + 1, { -1, -1 });
-    auto& l = last[c.ring];
-    const int a = l[0], b = l[1];
-    l[0] = b, l[1] = static_cast<int>(i);
+    if (c.ring != ring)
+    {
+      if (c.ring == kRingUnknown)
+        continue;
+      if (ring != kRingUnknown)
+        last[ring] = { la, lb };
+      if (c.ring >= last.size())
+        last.resize(static_cast<std::size_t>(c.ring) + 1, { -1, -1 });
+      ring = c.ring;
+      la = last[ring][0], lb = last[ring][1];
+    }
+    const int a = la, b = lb;
+    la = lb, lb = static_cast<int>(i);
     if (a < 0)
       continue;
     const auto& pb = cloud.points[b];

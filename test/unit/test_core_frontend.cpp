@@ -1043,6 +1043,40 @@ TEST(EuclideanGridClustering, ScanLineJoinJoinsAGrazingSurfaceButNotTheCarBehind
   ASSERT_EQ(clusters.size(), 2u);
   EXPECT_EQ(clusters[0].size(), side_a);
   EXPECT_EQ(clusters[1].size(), c.size() - side_a);
+  // The points in firing order (ring after ring in each column, as above) or ring by ring (as
+  // KITTI's), with points of no ring between them: the same two clusters. One ring of the first
+  // side alone (its 6 columns, each joined to the next only by that ring) is one cluster too.
+  for (const bool one_ring : { false, true })
+  {
+    Cloud by_ring;
+    for (uint16_t ring = 0; ring < 8; ++ring)
+      for (std::size_t i = 0; i < c.size(); ++i)
+        if (c.points[i].ring == ring && (!one_ring || (ring == 3 && i < side_a)))
+        {
+          by_ring.points.push_back(c.points[i]);
+          if (by_ring.size() % 5 == 0)  // a point far from everything, of no ring
+          {
+            PointXYZIRL far = pt(-20.0f, 10.0f + 2.0f * static_cast<float>(by_ring.size()), 0.0f);
+            far.ring = kRingUnknown;
+            by_ring.points.push_back(far);
+          }
+        }
+    Clusters ring_clusters;
+    cluster(by_ring, cfg, ring_clusters);
+    std::vector<std::size_t> sizes;
+    for (const auto& k : ring_clusters)
+      if (k.size() > 1)
+        sizes.push_back(k.size());
+    std::sort(sizes.begin(), sizes.end());
+    if (one_ring)
+    {
+      EXPECT_EQ(sizes, std::vector<std::size_t>{ side_a / 8 });
+    }
+    else
+    {
+      EXPECT_EQ(sizes, (std::vector<std::size_t>{ std::min(side_a, c.size() - side_a), std::max(side_a, c.size() - side_a) }));
+    }
+  }
 
   ClusterConfig off = cfg;
   off.scan_line_max_step = 0.0f;

@@ -138,7 +138,7 @@ struct GridWorkspace
     int reach;      // the column offset's Chebyshev radius: reached by cells of that radius or more
   };
   std::vector<int> point_col, point_z, col_start, order, by_z, zstart, fill, col_first_cell, point_cell, cell_radius,
-      cell_z, cell_of, cell_root, slot, neighbour_col;
+      cell_z, cell_of, slot, neighbour_col;
   std::vector<uint8_t> whole;
   std::vector<int*> next;
   std::vector<std::array<int32_t, 2>> col_xy;
@@ -399,13 +399,10 @@ void clustersOfGroups(std::size_t n, GroupOf group_of, const std::vector<int>& s
 /// The clusters of the cell sets: every point's cell (@p cell_of), the sets' point counts at
 /// their roots (@p set_size).
 void clustersFromCells(const std::vector<int>& cell_of, const std::vector<int>& set_size, DisjointSet& sets,
-                       int min_points, int max_points, std::vector<int>& root, std::vector<int>& slot,
-                       std::vector<int*>& next, Clusters& out)
+                       int min_points, int max_points, std::vector<int>& slot, std::vector<int*>& next, Clusters& out)
 {
-  const std::size_t cells = sets.parent.size();
-  root.resize(cells);
-  for (std::size_t c = 0; c < cells; ++c)
-    root[c] = sets.find(static_cast<int>(c));
+  sets.flatten();  // every cell's parent is its root
+  const std::vector<int>& root = sets.parent;
   clustersOfGroups(cell_of.size(), [&](std::size_t i) { return root[cell_of[i]]; }, set_size, min_points, max_points,
                    slot, next, out);
 }
@@ -703,11 +700,12 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
   // The sets' point counts at their roots, the scan-line joins, the clusters.
   auto& set_size = ws.cell_z;  // done with
   set_size.assign(ncells, 0);
+  sets.flatten();
   for (int c = 0; c < ncells; ++c)
-    set_size[sets.find(c)] += cells[c].end - cells[c].begin;
+    set_size[sets.parent[c]] += cells[c].end - cells[c].begin;
   if (cfg.scan_line_max_step > 0.0f)
     joinScanLines(cloud, cfg, ws.scan_line, cell_of, set_size, sets);
-  clustersFromCells(cell_of, set_size, sets, cfg.min_points, cfg.max_points, ws.cell_root, ws.slot, ws.next, out);
+  clustersFromCells(cell_of, set_size, sets, cfg.min_points, cfg.max_points, ws.slot, ws.next, out);
 }
 
 /// The x-y bounds of the cells, then the grid clustering with a dense column index when the

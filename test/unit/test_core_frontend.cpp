@@ -12,6 +12,7 @@
 
 #include "lidar_tracking/core/box_fitting.h"
 #include "lidar_tracking/core/clustering.h"
+#include "lidar_tracking/core/disjoint_set.h"
 #include "lidar_tracking/core/drivable_area.h"
 #include "lidar_tracking/core/ground_grid.h"
 #include "lidar_tracking/core/ground_segmentation.h"
@@ -264,6 +265,38 @@ TEST(EuclideanGridClustering, TallStructuresMatchBruteForce)
     for (int i = 0; i < 200; ++i)  // loose points among them
       c.points.push_back(pt(5.0f * u(rng) - 2.5f, 5.0f * u(rng) - 2.5f, 3.0f * u(rng)));
     expectSamePartition(exactEuclideanClusters(c, 0.5f), bruteForceLabels(c, 0.5f), "seed " + std::to_string(seed));
+  }
+}
+
+// flatten() makes every member's parent its root in one pass: after unions that chain 499
+// members one below the other, and after random unions and finds (which shorten paths), each
+// parent is the root find() gives and a root of itself.
+TEST(DisjointSet, FlattenPointsEveryMemberAtItsRoot)
+{
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial)
+  {
+    DisjointSet sets(500);
+    std::uniform_int_distribution<int> any(0, 499);
+    if (trial == 0)
+      for (int k = 499; k > 0; --k)
+        sets.unite(k - 1, k);  // 499 -> 498 -> ... -> 0
+    for (int k = 0; k < 400 && trial > 0; ++k)
+    {
+      sets.unite(any(rng), any(rng));
+      if (k % 3 == 0)
+        sets.find(any(rng));
+    }
+    DisjointSet copy = sets;
+    std::vector<int> roots(500);
+    for (int a = 0; a < 500; ++a)
+      roots[a] = copy.find(a);
+    sets.flatten();
+    for (int a = 0; a < 500; ++a)
+    {
+      ASSERT_EQ(sets.parent[a], roots[a]) << "trial " << trial << " member " << a;
+      ASSERT_EQ(sets.parent[sets.parent[a]], sets.parent[a]);
+    }
   }
 }
 

@@ -27,6 +27,14 @@ struct DisjointSet
       a = parent[a] = parent[parent[a]];
     return a;
   }
+  /// Every member's parent becomes its root, in one pass in index order: a parent is never
+  /// larger than its child (unions root at the smaller index and find() only shortens paths), so
+  /// each parent is flattened before its children are. find() is then one look-up.
+  void flatten()
+  {
+    for (std::size_t a = 0; a < parent.size(); ++a)
+      parent[a] = parent[parent[a]];
+  }
   /// Joins the sets of @p a and @p b; false when they were one set already.
   bool unite(int a, int b)
   {

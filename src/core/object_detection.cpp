@@ -1232,12 +1232,25 @@ void joinOccludedLines(const Cloud& cloud, Clusters& clusters, const ClassifierC
     const bool person = isPersonClass(out[a].label) || isPersonClass(out[b].label);
     return lineGap(*line, out[o].box, person ? 0.0f : kLineOffsetPerMetre, g0, g1, &tops[l], &tops[o]);
   };
+  // Pieces whose centres lie farther apart than any pair lineGap() could give a gap of at most
+  // line_join_max_gap are skipped before it: along the line's axis the other's centre lies at
+  // most the gap plus both footprints' reach from their centres away, across it kLineMaxOffset
+  // plus kLineOffsetPerMetre of that (1 m to spare for roundings). Most pairs of a sweep are.
+  std::vector<float> reach(n, 0.0f);
+  for (int i : pieces)
+    for (const auto& v : out[i].box.footprint)
+      reach[i] = std::max(reach[i], (v - out[i].box.center.head<2>()).norm());
+  const auto tooFar = [&](int a, int b) {
+    const float along = cfg.line_join_max_gap + reach[a] + reach[b];
+    const float most = along * (1.0f + kLineOffsetPerMetre) + kLineMaxOffset + 1.0f;
+    return (out[a].box.center.head<2>() - out[b].box.center.head<2>()).squaredNorm() > most * most;
+  };
   std::vector<GapPair> pairs;
   for (std::size_t x = 0; x < pieces.size(); ++x)
     for (std::size_t y = x + 1; y < pieces.size(); ++y)
     {
       const int a = pieces[x], b = pieces[y];
-      if (!mayJoin(a, b))
+      if (tooFar(a, b) || !mayJoin(a, b))
         continue;
       const float gap = gapOf(a, b);
       if (gap <= cfg.line_join_max_gap)  // false for NaN

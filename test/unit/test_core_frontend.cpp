@@ -2716,6 +2716,24 @@ TEST(DetectObjects, AHedgeCutByAPostsShadowIsOneLine)
   ASSERT_GT(hidden, 200u);
   ASSERT_EQ(fixedThresholdClusters(close).size(), 3u);
   EXPECT_EQ(unknownLengths(joinedBoxes(close, cfg)).size(), 2u);
+  // A wall 3.5 m long, 4 m to the side, hides 6.6 m of the hedge (26.6 to 33.2 m along): pieces
+  // of 16.6 and 6.8 m whose centres lie 18 m apart, though their gap is within
+  // line_join_max_gap, join (the pairs too far apart for any join are skipped first).
+  {
+    Cloud wide;
+    addSlab(wide, 14.0f, 17.5f, 4.0f, 4.0f, 0.0f, 2.5f);
+    Cloud hedge;
+    addSlab(hedge, 10.0f, 40.0f, 7.6f, 7.6f, 0.0f, 1.4f);
+    const float lo = std::atan2(4.0f, 17.5f), hi = std::atan2(4.0f, 14.0f);
+    for (const auto& p : hedge.points)
+      if (std::atan2(p.y, p.x) < lo || std::atan2(p.y, p.x) > hi)
+        wide.points.push_back(p);
+    ASSERT_EQ(fixedThresholdClusters(wide).size(), 3u);
+    const std::vector<float> lengths = unknownLengths(joinedBoxes(wide, cfg));
+    ASSERT_EQ(lengths.size(), 2u);  // the wall and one hedge
+    EXPECT_NEAR(lengths[1], 30.0f, 0.1f);
+    EXPECT_EQ(unknownLengths(joinedBoxes(wide, off)).size(), 3u);
+  }
 }
 
 namespace

@@ -419,8 +419,9 @@ void clustersFromCells(const std::vector<int>& cell_of, const std::vector<int>& 
  * points: too far apart, or so close that every pair of points is within the threshold. The
  * cells of successive points of the cloud within the tolerance are joined first, then each
  * column's own cells; two columns that are then each one set and already in the same set (a
- * wall's, a car's neighbouring columns, joined through others) are not looked at cell by cell. The partition does not depend on the order of the unions, so none of this
- * changes the clusters.
+ * wall's, a car's neighbouring columns, joined through others) are not looked at cell by cell.
+ * The partition does not depend on the order of the unions, so none of this changes the
+ * clusters.
  */
 template <class Columns>
 void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float cell_inv, Columns& columns,
@@ -618,9 +619,8 @@ void clusterEuclideanGrid(const Cloud& cloud, const ClusterConfig& cfg, float ce
       if (b == root || sets.parent[b] == root)  // most often: the same cell, or one below the root
         continue;
       const int root_b = sets.find(b);
-      if (root_b != root)
-        sets.parent[std::max(root, root_b)] = std::min(root, root_b);  // as unite(): the smaller roots
-      root = std::min(root, root_b);
+      sets.unite(root, root_b);
+      root = std::min(root, root_b);  // unite() roots the set at its smallest member
     }
   }
   // Each column's own cells first (a cell and those above it in reach). A column whose cells are

@@ -201,14 +201,21 @@ static Clusters exactEuclideanClusters(const Cloud& c, float tolerance)
   return clusters;
 }
 
+/// Every point's cluster (its index in @p clusters) of @p n points, -1 for points in none.
+static std::vector<int> clusterLabels(const Clusters& clusters, std::size_t n)
+{
+  std::vector<int> label(n, -1);
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    for (int i : clusters[k])
+      label[i] = static_cast<int>(k);
+  return label;
+}
+
 /// The clusters cover every point and equal @p ref (labels per point) up to relabelling: a
 /// bijection between the two labelings.
 static void expectSamePartition(const Clusters& clusters, const std::vector<int>& ref, const std::string& context)
 {
-  std::vector<int> got(ref.size(), -1);
-  for (std::size_t k = 0; k < clusters.size(); ++k)
-    for (int i : clusters[k])
-      got[i] = static_cast<int>(k);
+  const std::vector<int> got = clusterLabels(clusters, ref.size());
   std::map<int, int> a2b, b2a;
   for (std::size_t i = 0; i < ref.size(); ++i)
   {
@@ -347,13 +354,6 @@ TEST(EuclideanGridClustering, CloudInFiringOrderGivesTheClustersOfItsPointsShuff
   Cloud shuffled;
   for (int i : perm)
     shuffled.points.push_back(c.points[i]);
-  const auto labels = [](const Clusters& clusters, std::size_t n) {
-    std::vector<int> l(n, -1);
-    for (std::size_t k = 0; k < clusters.size(); ++k)
-      for (int i : clusters[k])
-        l[i] = static_cast<int>(k);
-    return l;
-  };
   ClusterConfig cfg;  // the default range-adaptive threshold
   cfg.min_points = 1;
   cfg.scan_line_max_step = 0.0f;  // a join along the cloud order, which shuffling would change
@@ -361,7 +361,7 @@ TEST(EuclideanGridClustering, CloudInFiringOrderGivesTheClustersOfItsPointsShuff
   cluster(c, cfg, ordered);
   cluster(shuffled, cfg, mixed);
   EXPECT_GE(ordered.size(), 8u);
-  const std::vector<int> mixed_labels = labels(mixed, c.size());
+  const std::vector<int> mixed_labels = clusterLabels(mixed, c.size());
   std::vector<int> mixed_in_order(c.size());
   for (std::size_t k = 0; k < perm.size(); ++k)
     mixed_in_order[perm[k]] = mixed_labels[k];
@@ -1197,10 +1197,7 @@ void expectRangeAdaptiveWithinBruteForce(int points, float tolerance, float rang
     // Every cluster is connected at the largest threshold in the cloud and no two clusters have
     // points closer than the smallest one.
     const float t_max = range_factor * 63.1f, t_min = range_factor * 56.0f;
-    std::vector<int> got(c.size(), -1);
-    for (std::size_t k = 0; k < clusters.size(); ++k)
-      for (int i : clusters[k])
-        got[i] = static_cast<int>(k);
+    const std::vector<int> got = clusterLabels(clusters, c.size());
     const std::vector<int> coarse = bruteForceLabels(c, t_max), fine = bruteForceLabels(c, t_min);
     for (std::size_t i = 0; i < c.size(); ++i)
       for (std::size_t j = i + 1; j < c.size(); ++j)
